@@ -1,0 +1,143 @@
+#include "common/defender_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/angles.h"
+#include "common/arc_formation.h"
+#include "common/formation_field.h"
+
+namespace herding::core {
+
+const char* toString(DefenderMode mode) {
+  switch (mode) {
+    case DefenderMode::kHold: return "hold";
+    case DefenderMode::kTrack: return "track";
+    case DefenderMode::kAvoid: return "avoid";
+  }
+  return "unknown";
+}
+
+// Eq. (formationHeadAngle2), paper-notes E6.
+double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time,
+                    double trap_eps) {
+  if (!safe_entry_time) return 0.0;
+  const double progress = std::clamp((time - *safe_entry_time) / transition_time, 0.0, 1.0);
+  return (0.5 * kPi - trap_eps) * progress;
+}
+
+// Eq. (formationHeadAngle2).
+double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
+                        std::optional<double> safe_entry_time) {
+  const Vec2 f = formationField(model.obstacles, model.safe_area.center, r_a).field;
+  return std::atan2(f.y(), f.x()) + trapRotation(time, safe_entry_time,
+                                                 model.defender.transition_time,
+                                                 model.defender.trap_eps);
+}
+
+// Eq. (desired_psi_dash), paper-notes E2.
+double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time,
+                         std::optional<double> safe_entry_time, int count, double* psi_out) {
+  const double psi = formationHeading(model, r_a, time, safe_entry_time);
+  if (psi_out) *psi_out = psi;
+  const Vec2 push = attackerObstaclePush(model.obstacles, r_a, model.attacker.sensing_radius).sum;
+  const double magnitude = push.norm();
+  if (magnitude == 0.0) return psi;
+  return solvePsiPrime(psi, magnitude, std::atan2(push.y(), push.x()),
+                       arcMagnitude(count, model.defender.spread));
+}
+
+// Eq. (defendCombVectField1), paper-notes E4.
+DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
+                            const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
+                            int self) {
+  double keep = 1.0;
+  Vec2 repulsion = Vec2::Zero();
+  for (const ObstacleModel& o : model.obstacles) {
+    if (!withinReach(o, o.defender_reach, r_dj)) continue;
+    const double sigma = blend(superEllipticDistance(o.shape, r_dj), o.defender_levels);
+    if (sigma <= 0.0) continue;
+    keep *= 1.0 - sigma;
+    // Eq. (defendRepulsField1): phi_ok^{dj,gj} is Eq. (fieldAngle) with r_gj in place of r_s.
+    const double phi = repulsiveFieldAngle(o.shape, r_dj, targetBearing(o.shape, r_gj));
+    repulsion += sigma * unitFromAngle(phi);
+  }
+  const Triplet& triplet = model.defender.defender_triplet;
+  for (int l = 0; l < static_cast<int>(defenders.size()); ++l) {
+    if (l == self || !alive[l]) continue;
+    const Vec2 away = r_dj - defenders[l];
+    const double distance = away.norm();
+    if (distance >= triplet.upper) continue;
+    const double sigma = blend(distance, triplet);
+    keep *= 1.0 - sigma;
+    repulsion += sigma * unitOrZero(away);  // Eq. (defendRepulsField2)
+  }
+  const bool conflict = keep < 1.0;
+  // Eq. (defendAttractField1).
+  return {keep * unitOrZero(r_gj - r_dj) + repulsion, conflict};
+}
+
+DefenderController::DefenderController(const HerdingModel& model, int index)
+    : model_(&model), index_(index) {}
+
+DefenderCommand DefenderController::command(const DefenderObservation& obs) {
+  const HerdingModel& m = *model_;
+  const DefenderModel& d = m.defender;
+  DefenderCommand out;
+  const Vec2& self = obs.defender_positions[index_];
+  out.goal = self;
+
+  // Assumption 1, paper-notes G2: wait for the attacker to enter SZ, then keep tracking it.
+  if (!attacker_sensed_ &&
+      (obs.attacker_position - m.protected_area.center).norm() <= d.sensing_radius) {
+    attacker_sensed_ = true;
+  }
+  if (!attacker_sensed_) return out;
+
+  // T_s: the first time the attacker is in S (paper-notes E6: latched).
+  if (!safe_entry_time_ &&
+      (obs.attacker_position - m.safe_area.center).norm() <= m.safe_area.radius) {
+    safe_entry_time_ = obs.time;
+  }
+
+  // The arc is formed by the live defenders; j is this defender's rank among them.
+  int count = 0;
+  int rank = 0;
+  for (int i = 0; i < static_cast<int>(obs.defender_alive.size()); ++i) {
+    if (!obs.defender_alive[i]) continue;
+    ++count;
+    if (i == index_) rank = count;
+  }
+  if (rank == 0) return out;
+
+  // psi' and its rate: a central difference of psi' along the attacker's motion (paper-notes E2).
+  out.psi_prime = formationPsiPrime(m, obs.attacker_position, obs.time, safe_entry_time_, count,
+                                    &out.psi);
+  const double h = d.rate_step;
+  const Vec2 shift = h * obs.attacker_velocity;
+  const double ahead = formationPsiPrime(m, obs.attacker_position + shift, obs.time + h,
+                                         safe_entry_time_, count);
+  const double behind = formationPsiPrime(m, obs.attacker_position - shift, obs.time - h,
+                                          safe_entry_time_, count);
+  out.psi_prime_rate = wrapPi(ahead - behind) / (2.0 * h);
+
+  const double alpha = arcAngle(out.psi_prime, arcOffset(rank, count, d.spread));
+  out.goal = goalPosition(obs.attacker_position, d.formation_radius, alpha);
+  const Vec2 goal_velocity =
+      goalVelocity(obs.attacker_velocity, d.formation_radius, alpha, out.psi_prime_rate);
+
+  const DefenderField field = defenderField(m, self, out.goal, obs.defender_positions,
+                                              obs.defender_alive, index_);
+  const Vec2 v0 = finiteTimeVelocity(self - out.goal, field.field, d.gains);
+  // Eq. (defendCont1).
+  if (field.conflict) {
+    out.mode = DefenderMode::kAvoid;
+    out.velocity = v0;
+  } else {
+    out.mode = DefenderMode::kTrack;
+    out.velocity = goal_velocity + v0;
+  }
+  return out;
+}
+
+}  // namespace herding::core

@@ -1,0 +1,80 @@
+#pragma once
+// One defender's herding controller: the formation heading psi (Eq. formationHeadAngle2), psi' and
+// its rate, the goal on the arc, the field F^dj (Eq. defendCombVectField1) and the control law
+// (Eq. defendCont1). Each defender runs its own instance on what it observes.
+#include <optional>
+#include <vector>
+
+#include "common/herding_model.h"
+#include "common/types.h"
+
+namespace herding::core {
+
+// What a defender observes at one step (Assumption 1 and Sec. VI).
+struct DefenderObservation {
+  double time = 0.0;
+  Vec2 attacker_position{0.0, 0.0};
+  Vec2 attacker_velocity{0.0, 0.0};    // the attacker's last applied velocity
+  std::vector<Vec2> defender_positions; // every defender, by index
+  std::vector<bool> defender_alive;     // the arc is formed by the live ones only
+};
+
+enum class DefenderMode {
+  kHold,   // the attacker has not entered the sensing zone yet (paper-notes G2)
+  kTrack,  // no conflict: r_g_dot + v^0 (first case of Eq. defendCont1)
+  kAvoid,  // in some obstacle's or defender's blending zone: v^0 only
+};
+const char* toString(DefenderMode mode);
+
+struct DefenderCommand {
+  Vec2 velocity{0.0, 0.0};  // as commanded, before the world clamps it to v_max
+  Vec2 goal{0.0, 0.0};      // r_gj
+  double psi = 0.0;
+  double psi_prime = 0.0;
+  double psi_prime_rate = 0.0;
+  DefenderMode mode = DefenderMode::kHold;
+};
+
+// Eq. (formationHeadAngle2) rotation term with paper-notes E6:
+// 0 before T_s, (pi/2 - eps_s)(t - T_s)/Delta T_t during the transition, pi/2 - eps_s after.
+double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time,
+                    double trap_eps);
+
+// Eq. (formationHeadAngle2): the heading of F^f at r_a plus the trap rotation.
+double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
+                        std::optional<double> safe_entry_time);
+
+// psi' at (r_a, t) for an arc of `count` defenders: Eq. (desired_psi_dash) via paper-notes E2, with
+// F_o and gamma from the attacker's own obstacle model (Eq. attackVectField3).
+double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time,
+                         std::optional<double> safe_entry_time, int count, double* psi = nullptr);
+
+struct DefenderField {
+  Vec2 field{0.0, 0.0};
+  bool conflict = false;  // some sigma_ok^dj or sigma_dl^dj is non-zero
+};
+
+// Eq. (defendCombVectField1) with paper-notes E4 (the defender product uses sigma_dl(R_dl)).
+// F_ok^dj is Eq. (defendRepulsField1), the field angle taken towards r_gj.
+// Dead defenders are not sensed.
+DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
+                            const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
+                            int self);
+
+class DefenderController {
+ public:
+  DefenderController(const HerdingModel& model, int index);
+
+  DefenderCommand command(const DefenderObservation& observation);
+
+  int index() const { return index_; }
+  std::optional<double> safeEntryTime() const { return safe_entry_time_; }
+
+ private:
+  const HerdingModel* model_;
+  int index_;
+  bool attacker_sensed_ = false;           // paper-notes G2: latched
+  std::optional<double> safe_entry_time_;  // T_s, latched at the first entry (paper-notes E6)
+};
+
+}  // namespace herding::core

@@ -1,0 +1,45 @@
+#include "common/embedded_simulator.h"
+
+namespace herding::core {
+
+AgentTeam::AgentTeam(const Scenario& scenario, const HerdingModel& model)
+    : attacker_(model.attacker, model.obstacles) {
+  for (int j = 0; j < scenario.defenderCount(); ++j) defenders_.emplace_back(model, j);
+  defender_commands_.resize(defenders_.size());
+}
+
+void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands) {
+  defenderPositions(state, live_positions_);
+  commands.attacker = attacker_.command(state.attacker.position, live_positions_);
+  observeForDefender(state, observation_);
+  commands.defenders.resize(defenders_.size());
+  for (std::size_t j = 0; j < defenders_.size(); ++j) {
+    defender_commands_[j] = defenders_[j].command(observation_);
+    commands.defenders[j] = defender_commands_[j].velocity;
+  }
+}
+
+EmbeddedSimulator::EmbeddedSimulator(const Scenario& scenario)
+    : scenario_(scenario),
+      model_(buildHerdingModel(scenario_)),
+      team_(scenario_, model_),
+      state_(initialState(scenario_)),
+      monitor_(scenario_, model_) {
+  monitor_.observeState(state_);
+}
+
+void EmbeddedSimulator::run(std::int64_t steps,
+                            const std::function<void(const WorldState&)>& on_state) {
+  if (on_state && state_.step == 0) on_state(state_);
+  for (std::int64_t k = 0; k < steps; ++k) {
+    team_.computeCommands(state_, commands_);
+    for (std::size_t j = 0; j < commands_.defenders.size(); ++j) {
+      if (state_.defenders[j].alive) monitor_.observeDefenderCommand(commands_.defenders[j]);
+    }
+    monitor_.countRejected(advanceWorld(state_, commands_, scenario_));
+    monitor_.observeState(state_);
+    if (on_state) on_state(state_);
+  }
+}
+
+}  // namespace herding::core

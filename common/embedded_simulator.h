@@ -1,0 +1,54 @@
+#pragma once
+// All agents in one process: the same controllers the agent processes run, stepped in lockstep.
+#include <functional>
+#include <vector>
+
+#include "common/attacker_controller.h"
+#include "common/defender_controller.h"
+#include "common/herding_model.h"
+#include "common/safety_metrics.h"
+#include "common/scenario.h"
+#include "common/world.h"
+
+namespace herding::core {
+
+// The agents' side of one lockstep step: every controller computes its command from the same state.
+// The distributed world does the same, one process per controller.
+class AgentTeam {
+ public:
+  AgentTeam(const Scenario& scenario, const HerdingModel& model);
+
+  // Fills `commands` (and `defender_commands` with diagnostics) from `state`.
+  void computeCommands(const WorldState& state, StepCommands& commands);
+
+  const std::vector<DefenderCommand>& defenderCommands() const { return defender_commands_; }
+
+ private:
+  AttackerController attacker_;
+  std::vector<DefenderController> defenders_;
+  DefenderObservation observation_;
+  std::vector<Vec2> live_positions_;
+  std::vector<DefenderCommand> defender_commands_;
+};
+
+class EmbeddedSimulator {
+ public:
+  explicit EmbeddedSimulator(const Scenario& scenario);
+
+  // Runs `steps` steps; `on_state` sees every state from the initial one on.
+  void run(std::int64_t steps, const std::function<void(const WorldState&)>& on_state = {});
+
+  const WorldState& state() const { return state_; }
+  const HerdingModel& model() const { return model_; }
+  RunSummary summary() const { return monitor_.summary(); }
+
+ private:
+  Scenario scenario_;
+  HerdingModel model_;
+  AgentTeam team_;
+  WorldState state_;
+  RunMonitor monitor_;
+  StepCommands commands_;
+};
+
+}  // namespace herding::core

@@ -1,0 +1,48 @@
+#include "common/herding_model.h"
+
+namespace herding::core {
+
+// rho_f = R_ad + rho_d (Sec. V).
+double formationInflation(const HerdingParams& herding, double defender_radius) {
+  return herding.formation_radius + defender_radius + herding.safe_margin;
+}
+
+HerdingModel buildHerdingModel(const Scenario& s) {
+  const HerdingParams& h = s.herding;
+  HerdingModel m;
+  m.protected_area = s.protected_area;
+  m.safe_area = s.safe_area;
+
+  const ObstacleMargins margins{formationInflation(h, s.defenders.radius),
+                                h.formation_obstacle_bar_extra,
+                                h.formation_obstacle_upper_extra,
+                                h.defender_obstacle,
+                                h.attacker_obstacle_bar_extra,
+                                h.attacker_obstacle_upper_extra,
+                                s.attacker.sensing_radius};
+  m.obstacles.reserve(s.obstacles.size());
+  for (const Rectangle& rect : s.obstacles) {
+    m.obstacles.push_back(makeObstacleModel(rect, margins, s.safe_area.center));
+  }
+
+  m.attacker.target = s.protected_area.center;
+  m.attacker.max_speed = s.attacker.max_speed;
+  m.attacker.sensing_radius = s.attacker.sensing_radius;
+  m.attacker.deadlock_eps = h.deadlock_eps;
+  m.attacker.defender_triplet = h.attacker_defender;
+
+  DefenderModel& d = m.defender;
+  d.max_speed = s.defenders.max_speed;
+  d.radius = s.defenders.radius;
+  d.sensing_radius = s.defenders.sensing_radius;
+  d.formation_radius = h.formation_radius;
+  d.spread = h.spread_deg * kPi / 180.0;
+  d.transition_time = h.transition_time;
+  d.trap_eps = h.trap_eps;
+  d.defender_triplet = h.defender_defender;
+  d.gains = finiteTimeGains(s.defenders.max_speed, s.attacker.max_speed, h.formation_radius,
+                            h.psi_prime_rate_max, h.k_d2);
+  return m;
+}
+
+}  // namespace herding::core

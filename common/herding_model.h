@@ -1,0 +1,39 @@
+#pragma once
+// Everything the controllers need, derived once from a validated scenario.
+#include <vector>
+
+#include "common/attacker_controller.h"
+#include "common/finite_time_control.h"
+#include "common/obstacle_model.h"
+#include "common/scenario.h"
+
+namespace herding::core {
+
+struct DefenderModel {
+  double max_speed = 3.0;
+  double radius = 0.1;
+  double sensing_radius = 70.0;   // rho_d^s round r_p (paper-notes G2: latched once sensed)
+  double formation_radius = 0.55; // R_ad
+  double spread = 0.0;            // Delta, rad
+  double transition_time = 3.0;   // Delta T_t
+  double trap_eps = 0.01;         // epsilon_s
+  Triplet defender_triplet;       // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
+  FiniteTimeGains gains;
+  double rate_step = 1e-3;        // s: half-width of the central difference for psi'_dot
+};
+
+struct HerdingModel {
+  Circle protected_area;
+  Circle safe_area;
+  std::vector<ObstacleModel> obstacles;
+  AttackerModel attacker;
+  DefenderModel defender;
+};
+
+// rho_f + R_safe: how far the formation keeps its centre from an obstacle's edge (Sec. V).
+double formationInflation(const HerdingParams& herding, double defender_radius);
+
+// Builds the model; the scenario must have passed validateScenario().
+HerdingModel buildHerdingModel(const Scenario& scenario);
+
+}  // namespace herding::core

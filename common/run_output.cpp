@@ -1,0 +1,106 @@
+#include "common/run_output.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "common/scenario_loader.h"
+
+namespace herding::core {
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+  buffer_.resize(1 << 16);
+  std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
+  std::fputs("t,id,x,y,vx,vy\n", file_);
+}
+
+TrajectoryWriter::~TrajectoryWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void TrajectoryWriter::write(const WorldState& state) {
+  const std::string t = formatDouble(state.time);
+  const auto row = [&](const std::string& id, const AgentState& a) {
+    line_.clear();
+    line_ += t;
+    line_ += ',';
+    line_ += id;
+    for (double v : {a.position.x(), a.position.y(), a.velocity.x(), a.velocity.y()}) {
+      line_ += ',';
+      line_ += formatDouble(v);
+    }
+    line_ += '\n';
+    std::fwrite(line_.data(), 1, line_.size(), file_);
+  };
+  row(kAttackerId, state.attacker);
+  for (std::size_t j = 0; j < state.defenders.size(); ++j) {
+    row(defenderId(static_cast<int>(j)), state.defenders[j]);
+  }
+}
+
+void TrajectoryWriter::close() {
+  if (!file_) return;
+  const bool failed = std::ferror(file_) != 0;
+  const bool close_failed = std::fclose(file_) != 0;
+  file_ = nullptr;
+  if (failed || close_failed) throw std::runtime_error(path_ + ": write failed");
+}
+
+std::string summaryJson(const RunSummary& s) {
+  nlohmann::ordered_json j;
+  j["name"] = s.name;
+  j["success"] = s.success;
+  j["herded"] = s.herded;
+  j["t_safe"] = s.t_safe ? nlohmann::ordered_json(*s.t_safe) : nlohmann::ordered_json(nullptr);
+  j["breached"] = s.breached;
+  j["t_breach"] =
+      s.t_breach ? nlohmann::ordered_json(*s.t_breach) : nlohmann::ordered_json(nullptr);
+  j["max_ratio_E_ao"] = s.max_ratio.e_ao;
+  j["max_ratio_E_do"] = s.max_ratio.e_do;
+  j["max_ratio_R_dd"] = s.max_ratio.r_dd;
+  j["max_ratio_R_ad"] = s.max_ratio.r_ad;
+  j["max_defender_speed_ratio"] = s.max_defender_speed_ratio;
+  j["steps"] = s.steps;
+  j["duration"] = s.duration;
+  j["rejected_commands"] = s.rejected_commands;
+  j["lost_defenders"] = s.lost_defenders;
+  return j.dump(2) + "\n";
+}
+
+void writeSummaryFile(const std::string& path, const RunSummary& summary) {
+  std::ofstream out(path);
+  out << summaryJson(summary);
+  if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+std::string summaryLine(const RunSummary& s) {
+  const SafetyRatios& r = s.max_ratio;
+  const std::pair<const char*, double> ratios[] = {
+      {"E_ao", r.e_ao}, {"E_do", r.e_do}, {"R_dd", r.r_dd}, {"R_ad", r.r_ad},
+      {"speed", s.max_defender_speed_ratio}};
+  const auto worst = *std::max_element(std::begin(ratios), std::end(ratios),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, "%s: %s, T_s = %s, worst ratio %s = %.3f%s (%lld steps)",
+                s.name.c_str(),
+                s.success ? "SUCCESS" : (s.breached ? "BREACH" : (s.herded ? "herded, unsafe" : "NOT HERDED")),
+                s.t_safe ? (formatDouble(std::round(*s.t_safe * 100.0) / 100.0) + " s").c_str() : "never",
+                worst.first, worst.second, worst.second >= 1.0 ? " (>= 1: violated)" : "",
+                static_cast<long long>(s.steps));
+  return buffer;
+}
+
+void makeDirectories(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot create the folder: " + ec.message());
+}
+
+}  // namespace herding::core

@@ -1,0 +1,42 @@
+#pragma once
+// The run folder: trajectory.csv and summary.json, written the same way by every tool.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "common/safety_metrics.h"
+#include "common/world.h"
+
+namespace herding::core {
+
+// trajectory.csv: header `t,id,x,y,vx,vy`; one row per agent per state (attacker, d1..dN), from
+// t = 0 on; v is the velocity applied over the step that ended at t. Numbers in shortest
+// round-trip form, so equal runs give equal bytes.
+class TrajectoryWriter {
+ public:
+  explicit TrajectoryWriter(const std::string& path);  // throws std::runtime_error
+  ~TrajectoryWriter();
+  TrajectoryWriter(const TrajectoryWriter&) = delete;
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
+
+  void write(const WorldState& state);
+  void close();  // flushes; throws on a write error
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::string line_;
+  std::vector<char> buffer_;
+};
+
+// summary.json of a run.
+std::string summaryJson(const RunSummary& summary);
+void writeSummaryFile(const std::string& path, const RunSummary& summary);
+
+// The one-line human summary printed by the tools.
+std::string summaryLine(const RunSummary& summary);
+
+// Creates the folder (and its parents) if missing; throws std::runtime_error on failure.
+void makeDirectories(const std::string& path);
+
+}  // namespace herding::core

@@ -1,0 +1,82 @@
+#include "common/safety_metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace herding::core {
+
+double criticalRatio(double minimum, double actual) {
+  constexpr double kTouching = 1e9;
+  if (!(actual > 0.0)) return kTouching;
+  return std::min(minimum / actual, kTouching);
+}
+
+// Sec. VII, the definitions of E_rel^ao, E_rel^do, R_rel^dd, R_rel^ad.
+SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state) {
+  SafetyRatios r;
+  const Vec2& r_a = state.attacker.position;
+  for (const ObstacleModel& o : model.obstacles) {
+    r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower,
+                                            superEllipticDistance(o.shape, r_a)));
+    for (const AgentState& d : state.defenders) {
+      if (!d.alive) continue;
+      r.e_do = std::max(r.e_do, criticalRatio(o.defender_levels.lower,
+                                              superEllipticDistance(o.shape, d.position)));
+    }
+  }
+  const double r_dd_min = model.defender.defender_triplet.lower;
+  const double r_ad_min = model.attacker.defender_triplet.lower;
+  for (std::size_t j = 0; j < state.defenders.size(); ++j) {
+    const AgentState& dj = state.defenders[j];
+    if (!dj.alive) continue;
+    r.r_ad = std::max(r.r_ad, criticalRatio(r_ad_min, (dj.position - r_a).norm()));
+    for (std::size_t l = j + 1; l < state.defenders.size(); ++l) {
+      if (!state.defenders[l].alive) continue;
+      r.r_dd = std::max(r.r_dd, criticalRatio(r_dd_min,
+                                              (dj.position - state.defenders[l].position).norm()));
+    }
+  }
+  return r;
+}
+
+RunMonitor::RunMonitor(const Scenario& scenario, const HerdingModel& model)
+    : model_(&model), defender_max_speed_(scenario.defenders.max_speed) {
+  summary_.name = scenario.name;
+}
+
+void RunMonitor::observeState(const WorldState& state) {
+  const SafetyRatios now = safetyRatios(*model_, state);
+  SafetyRatios& worst = summary_.max_ratio;
+  worst.e_ao = std::max(worst.e_ao, now.e_ao);
+  worst.e_do = std::max(worst.e_do, now.e_do);
+  worst.r_dd = std::max(worst.r_dd, now.r_dd);
+  worst.r_ad = std::max(worst.r_ad, now.r_ad);
+
+  const Vec2& r_a = state.attacker.position;
+  const bool in_safe = (r_a - model_->safe_area.center).norm() <= model_->safe_area.radius;
+  if (in_safe && !summary_.t_safe) summary_.t_safe = state.time;
+  if (!in_safe && summary_.t_safe) left_safe_after_entry_ = true;
+  if ((r_a - model_->protected_area.center).norm() <= model_->protected_area.radius &&
+      !summary_.breached) {
+    summary_.breached = true;
+    summary_.t_breach = state.time;
+  }
+  summary_.steps = state.step;
+  summary_.duration = state.time;
+}
+
+void RunMonitor::observeDefenderCommand(const Vec2& commanded_velocity) {
+  summary_.max_defender_speed_ratio =
+      std::max(summary_.max_defender_speed_ratio, commanded_velocity.norm() / defender_max_speed_);
+}
+
+RunSummary RunMonitor::summary() const {
+  RunSummary s = summary_;
+  s.herded = s.t_safe.has_value() && !left_safe_after_entry_;
+  const SafetyRatios& w = s.max_ratio;
+  s.success = s.herded && !s.breached && w.e_ao < 1.0 && w.e_do < 1.0 && w.r_dd < 1.0 &&
+              w.r_ad < 1.0 && s.max_defender_speed_ratio <= 1.0;
+  return s;
+}
+
+}  // namespace herding::core

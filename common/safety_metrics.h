@@ -1,0 +1,63 @@
+#pragma once
+// The success metrics of Sec. VII: the critical relative distances E_rel^ao, E_rel^do, R_rel^dd,
+// R_rel^ad, the defenders' speed ratio, capture (T_s) and breach of P.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/herding_model.h"
+#include "common/world.h"
+
+namespace herding::core {
+
+// xi / E, the ratio of Sec. VII, with E <= 0 (inside the rectangle's corners' contour) taken as
+// touching: a huge finite ratio so every output stays a number.
+double criticalRatio(double minimum, double actual);
+
+struct SafetyRatios {
+  double e_ao = 0.0;  // max_k xi_ok^m / E_ok^a
+  double e_do = 0.0;  // max_k max_j xi_ok^{dj,m} / E_ok^dj
+  double r_dd = 0.0;  // max_{j != l} R_d^{d,m} / R_dl^dj
+  double r_ad = 0.0;  // max_j R_d^{a,m} / R_dj^a
+};
+
+// The ratios of one state (live defenders only).
+SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state);
+
+struct RunSummary {
+  std::string name;
+  bool success = false;
+  bool herded = false;                 // entered S and stayed there to the end
+  std::optional<double> t_safe;        // T_s: first entry into S
+  bool breached = false;               // the attacker entered P
+  std::optional<double> t_breach;
+  SafetyRatios max_ratio;
+  double max_defender_speed_ratio = 0.0;  // commanded speed / v_max_d
+  std::int64_t steps = 0;
+  double duration = 0.0;
+  std::int64_t rejected_commands = 0;
+  std::vector<std::string> lost_defenders;  // ids of defenders that died during the run
+};
+
+// Accumulates the metrics over a run. Feed it every state, from the initial one on, and the
+// commanded defender speeds of each step.
+class RunMonitor {
+ public:
+  RunMonitor(const Scenario& scenario, const HerdingModel& model);
+
+  void observeState(const WorldState& state);
+  void observeDefenderCommand(const Vec2& commanded_velocity);
+  void countRejected(int rejected) { summary_.rejected_commands += rejected; }
+
+  // The summary so far, with success decided on what was seen.
+  RunSummary summary() const;
+
+ private:
+  const HerdingModel* model_;
+  double defender_max_speed_;
+  RunSummary summary_;
+  bool left_safe_after_entry_ = false;
+};
+
+}  // namespace herding::core

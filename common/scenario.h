@@ -1,0 +1,73 @@
+#pragma once
+// A herding scenario as written in scenarios/*.yaml, and its validation.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/blending.h"
+#include "common/types.h"
+
+namespace herding::core {
+
+struct AttackerSpec {
+  Vec2 position{0.0, 0.0};
+  double radius = 0.1;          // rho_a
+  double max_speed = 1.0;       // v_max_a
+  double sensing_radius = 10.0; // rho_a^s
+};
+
+struct DefenderTeamSpec {
+  double radius = 0.1;           // rho_d
+  double max_speed = 3.0;        // v_max_d
+  double sensing_radius = 70.0;  // rho_d^s, round the protected area
+  std::vector<Vec2> positions;   // d1..dN in this order
+};
+
+// Every tunable of the method. Defaults are the values of paper-notes that work for Sec. VII.
+struct HerdingParams {
+  double spread_deg = 100.0;          // Delta
+  double formation_radius = 0.55;     // R_ad
+  double safe_margin = 0.2;           // R_safe
+  double transition_time = 3.0;       // Delta T_t
+  double trap_eps = 0.01;             // epsilon_s
+  double k_d2 = 0.5;                  // exponent of the finite-time law
+  double psi_prime_rate_max = 1.0;    // psi'_dot_max
+  double deadlock_eps = 0.01;         // epsilon_a
+  Triplet attacker_defender{0.3, 0.6, 0.65};  // (R_d^{a,m}, R_bar_d^a, R_d^{a,u}), paper-notes E3
+  Triplet defender_defender{0.2, 0.3, 0.4};   // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
+  double formation_obstacle_bar_extra = 0.3;    // xi_bar at rho_f + R_safe + this
+  double formation_obstacle_upper_extra = 1.5;  // xi^u at rho_f + R_safe + this
+  Triplet defender_obstacle{0.1, 0.15, 0.25};   // margins off the rectangle's edge
+  double attacker_obstacle_bar_extra = 0.5;     // R_bar^a_ok = R^{a,m}_ok + this
+  double attacker_obstacle_upper_extra = 1.5;   // R^{a,u}_ok = R^{a,m}_ok + this (<= rho_a^s)
+};
+
+struct Scenario {
+  std::string name;
+  double dt = 0.01;
+  double duration = 150.0;
+  Circle protected_area;
+  Circle safe_area;
+  std::vector<Rectangle> obstacles;
+  AttackerSpec attacker;
+  DefenderTeamSpec defenders;
+  HerdingParams herding;
+
+  std::int64_t stepCount() const;
+  int defenderCount() const { return static_cast<int>(defenders.positions.size()); }
+};
+
+// "d1".."dN" for index 0..N-1.
+std::string defenderId(int index);
+inline const char* kAttackerId = "attacker";
+
+// A violated rule: the dotted key it is about and what is wrong, with the numbers.
+struct Violation {
+  std::string key;
+  std::string message;
+};
+
+// The paper's conditions and the sanity rules on a structurally complete scenario. Empty when valid.
+std::vector<Violation> validateScenario(const Scenario& scenario);
+
+}  // namespace herding::core
