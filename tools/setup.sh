@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the project needs (only those missing) and builds into build/.
+# Sourced by tools/demo.sh and tools/test.sh; safe to run again: it skips what is done.
+set -euo pipefail
+
+HERDING_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+HERDING_BUILD="${HERDING_BUILD:-$HERDING_ROOT/build}"
+
+HERDING_PACKAGES=(
+  cmake g++ make pkg-config
+  libeigen3-dev libyaml-cpp-dev libgtest-dev libcli11-dev nlohmann-json3-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  python3-matplotlib python3-numpy
+)
+
+herding_install_packages() {
+  local missing=()
+  for p in "${HERDING_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    echo "setup: all Debian packages present"
+    return
+  fi
+  echo "setup: installing ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+herding_build() {
+  if [ ! -f "$HERDING_BUILD/CMakeCache.txt" ]; then
+    cmake -S "$HERDING_ROOT" -B "$HERDING_BUILD" -DCMAKE_BUILD_TYPE=Release
+  fi
+  cmake --build "$HERDING_BUILD" -j2
+}
+
+if [ "${BASH_SOURCE[0]}" = "$0" ]; then
+  herding_install_packages
+  herding_build
+fi

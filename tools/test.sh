@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs every test through CTest.
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+herding_install_packages
+herding_build
+cd "$HERDING_BUILD"
+ctest --output-on-failure -j2 --timeout 600 "$@"
