@@ -1,5 +1,6 @@
 # The scenario of Sec. VII of Chipade & Panagou (ACC 2019): six obstacles, three defenders.
 # The paper's controller succeeds here: T_s ~ 74 s, every critical ratio < 1.
+# expect: success
 name: paper-acc2019
 dt: 0.01                 # s
 duration: 150            # s of simulated time

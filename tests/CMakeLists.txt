@@ -1,2 +1,23 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+# One test binary per core unit; each sees the source tree for scenarios and test data.
+function(herding_core_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE herding_core GTest::gtest_main herding_warnings)
+  target_compile_definitions(${name} PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+herding_core_test(blending_test)
+herding_core_test(super_ellipse_test)
+herding_core_test(formation_field_test)
+herding_core_test(attacker_controller_test)
+herding_core_test(arc_formation_test)
+herding_core_test(finite_time_control_test)
+herding_core_test(scenario_loader_test)
+herding_core_test(scenario_test)
+herding_core_test(world_test)
+
+add_test(NAME cli_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# End-to-end checks of the command-line tools: exit codes, files and messages.
+set -u
+BIN="$1"; SRC="$2"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fails=0; passes=0
+check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
+
+"$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/run" > "$tmp/stdout" 2> "$tmp/stderr"; rc=$?
+check "herd_sim paper exits 0" '[ $rc -eq 0 ]'
+check "summary line says SUCCESS" 'grep -q "SUCCESS, T_s = 74" "$tmp/stdout"'
+check "no progress bar when stderr is not a terminal" '[ ! -s "$tmp/stderr" ]'
+check "summary.json success true" 'grep -q "\"success\": true" "$tmp/run/summary.json"'
+for key in herded t_safe breached max_ratio_E_ao max_ratio_E_do max_ratio_R_dd max_ratio_R_ad max_defender_speed_ratio steps; do
+  check "summary.json has $key" 'grep -q "\"$key\":" "$tmp/run/summary.json"'
+done
+check "trajectory header" '[ "$(head -1 "$tmp/run/trajectory.csv")" = "t,id,x,y,vx,vy" ]'
+check "trajectory rows: 4 agents x 15001 states" '[ "$(wc -l < "$tmp/run/trajectory.csv")" -eq 60005 ]'
+check "trajectory starts at t=0 with the attacker" '[ "$(sed -n 2p "$tmp/run/trajectory.csv")" = "0,attacker,20,48,0,0" ]'
+
+"$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --duration 10 > "$tmp/short" 2>&1; rc=$?
+check "a 10 s run is not a success: exit 1" '[ $rc -eq 1 ]'
+
+"$BIN/herd_sim" "$SRC/tests/data/invalid/slow_defenders.yaml" > "$tmp/bad" 2>&1; rc=$?
+check "invalid scenario exits 2" '[ $rc -eq 2 ]'
+check "invalid scenario message names file, line, key, numbers" 'grep -q "slow_defenders.yaml:17: defenders.max_speed (0.8) must exceed attacker.max_speed (1)" "$tmp/bad"'
+"$BIN/herd_sim" /nonexistent.yaml > /dev/null 2>&1; rc=$?
+check "missing file exits 2" '[ $rc -eq 2 ]'
+"$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --duration nan > /dev/null 2>&1; rc=$?
+check "bad --duration exits 2" '[ $rc -eq 2 ]'
+"$BIN/herd_sim" --bogus > /dev/null 2>&1; rc=$?
+check "unknown option exits 2" '[ $rc -eq 2 ]'
+for tool in herd_sim herd_field bench_core; do
+  "$BIN/$tool" --help > "$tmp/help" 2>&1; rc=$?
+  check "$tool --help exits 0" '[ $rc -eq 0 ] && grep -q -- "--help" "$tmp/help"'
+done
+
+printf '15,37\n15,38.6\nnot,a,point\n' | "$BIN/herd_field" "$SRC/scenarios/paper.yaml" > "$tmp/field" 2> "$tmp/field_err"; rc=$?
+check "herd_field header" '[ "$(head -1 "$tmp/field")" = "x,y,fx,fy,sigma" ]'
+check "herd_field spot value" 'grep -q "^15,38.6,-0.80974" "$tmp/field"'
+check "herd_field rejects a bad line with exit 2" '[ $rc -eq 2 ] && grep -q "stdin:3" "$tmp/field_err"'
+"$BIN/herd_field" "$SRC/scenarios/paper.yaml" --grid 0 1 0 1 0.5 > "$tmp/grid"; rc=$?
+check "herd_field --grid samples 3x3 points" '[ $rc -eq 0 ] && [ "$(wc -l < "$tmp/grid")" -eq 10 ]'
+
+echo "cli: $passes passed, $fails failed"
+[ $fails -eq 0 ]
