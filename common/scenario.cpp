@@ -41,14 +41,8 @@ bool levelSetsIntersect(const ObstacleModel& p, const ObstacleModel& q) {
   constexpr int kSamples = 1440;
   for (const ObstacleModel* a : {&p, &q}) {
     const ObstacleModel& b = (a == &p) ? q : p;
-    const Vec2 reach = a->formation_reach;
-    const double inv = 1.0 / a->shape.n;
     for (int i = 0; i < kSamples; ++i) {
-      const double t = 2.0 * kPi * i / kSamples;
-      const double c = std::cos(t);
-      const double s = std::sin(t);
-      const Vec2 r = a->rect.center + Vec2(reach.x() * std::copysign(std::pow(std::abs(c), inv), c),
-                                           reach.y() * std::copysign(std::pow(std::abs(s), inv), s));
+      const Vec2 r = levelSetBoundaryPoint(a->shape, a->formation_levels.upper, 2.0 * kPi * i / kSamples);
       if (inside(b, r)) return true;
     }
   }

@@ -41,6 +41,15 @@ Vec2 levelSetHalfExtent(const SuperEllipse& s, double level) {
   return {s.a * scale, s.b * scale};
 }
 
+Vec2 levelSetBoundaryPoint(const SuperEllipse& s, double level, double t) {
+  const Vec2 reach = levelSetHalfExtent(s, level);
+  const double c = std::cos(t);
+  const double sn = std::sin(t);
+  const double inv = 1.0 / s.n;
+  return s.center + Vec2(reach.x() * std::copysign(std::pow(std::abs(c), inv), c),
+                         reach.y() * std::copysign(std::pow(std::abs(sn), inv), sn));
+}
+
 // Eq. (contour_tangent_slope) with paper-notes E5 (orientation) and E8 (|C|, |S| powers).
 double tangentAngle(const SuperEllipse& s, double beta) {
   const double c = std::cos(beta);

@@ -31,6 +31,10 @@ double superEllipticDistance(const SuperEllipse& s, const Vec2& r);
 // Half extents of the level set E <= level: |dx| <= a (1+level)^(1/2n), likewise for y.
 Vec2 levelSetHalfExtent(const SuperEllipse& s, double level);
 
+// The point of the contour {E = level} at parameter t in [0, 2 pi):
+// (a' sgn(C)|C|^(1/n), b' sgn(S)|S|^(1/n)) with a', b' the level set's half extents.
+Vec2 levelSetBoundaryPoint(const SuperEllipse& s, double level, double t);
+
 // Eq. (contour_tangent_slope), oriented as paper-notes E5: the outward normal
 // g = (C|C|^(2n-2)/a^(2n), S|S|^(2n-2)/b^(2n)) rotated by +pi/2, so beta_bar = atan2(g_x, -g_y).
 double tangentAngle(const SuperEllipse& s, double beta);

@@ -9,7 +9,7 @@ SCENARIO="$HERDING_ROOT/scenarios/paper.yaml"
 status=0
 "$HERDING_BUILD/bin/herd_sim" "$SCENARIO" --out "$OUT" || status=$?
 /usr/bin/python3 "$HERDING_ROOT/tools/plot.py" "$OUT" --scenario "$SCENARIO" \
-  --field-tool "$HERDING_BUILD/bin/herd_field"
+  --bin "$HERDING_BUILD/bin"
 echo "demo: run folder $OUT (summary.json, trajectory.csv)"
 echo "demo: plots $OUT/trajectories.png $OUT/safety.png $OUT/field.png"
 exit $status

@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
   std::vector<double> grid;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("--grid", grid, "XMIN XMAX YMIN YMAX STEP")->expected(5);
+  bool outlines = false;
+  app.add_flag("--outlines", outlines,
+               "print instead CSV `obstacle,x,y`: the boundary of each inflated obstacle O^m "
+               "(E = xi^m), for plots");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,6 +37,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   const HerdingModel model = buildHerdingModel(scenario);
+  if (outlines) {
+    std::printf("obstacle,x,y\n");
+    for (std::size_t k = 0; k < model.obstacles.size(); ++k) {
+      const ObstacleModel& o = model.obstacles[k];
+      for (int i = 0; i <= 360; ++i) {
+        const Vec2 p = levelSetBoundaryPoint(o.shape, o.formation_levels.lower, 2.0 * kPi * i / 360.0);
+        std::printf("%zu,%.6f,%.6f\n", k, p.x(), p.y());
+      }
+    }
+    return 0;
+  }
   const auto emit = [&](double x, double y) {
     const FieldSample s = formationField(model.obstacles, model.safe_area.center, Vec2(x, y));
     std::printf("%s,%s,%s,%s,%s\n", formatDouble(x).c_str(), formatDouble(y).c_str(),

@@ -10,7 +10,7 @@ HERDING_PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libyaml-cpp-dev libgtest-dev libcli11-dev nlohmann-json3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  python3-matplotlib python3-numpy
+  python3-matplotlib python3-numpy python3-yaml
 )
 
 herding_install_packages() {

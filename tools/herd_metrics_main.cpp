@@ -1,0 +1,77 @@
+// herd_metrics: the critical relative distances of Sec. VII at every state of a trajectory.csv.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "common/herding_model.h"
+#include "common/safety_metrics.h"
+#include "common/scenario_loader.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"herd_metrics: read a run's trajectory.csv and print, per state, CSV "
+               "`t,E_ao,E_do,R_dd,R_ad,speed_ratio` (the ratios of Sec. VII and the fastest "
+               "defender's applied speed over v_max)."};
+  std::string scenario_path, trajectory_path;
+  app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
+  app.add_option("TRAJECTORY", trajectory_path, "trajectory.csv of a run of that scenario")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  using namespace herding::core;
+  Scenario scenario;
+  try {
+    scenario = loadScenarioFile(scenario_path);
+  } catch (const ScenarioError& e) {
+    for (const std::string& m : e.messages()) std::cerr << m << "\n";
+    return 2;
+  }
+  const HerdingModel model = buildHerdingModel(scenario);
+  std::ifstream in(trajectory_path);
+  std::string line;
+  if (!in || !std::getline(in, line) || line != "t,id,x,y,vx,vy") {
+    std::cerr << trajectory_path << ": not a trajectory.csv (header t,id,x,y,vx,vy)\n";
+    return 2;
+  }
+  std::map<std::string, int> index{{"attacker", -1}};
+  for (int j = 0; j < scenario.defenderCount(); ++j) index[defenderId(j)] = j;
+  WorldState state = initialState(scenario);
+  const std::size_t agents = 1 + state.defenders.size();
+  std::size_t seen = 0;
+  long line_number = 1;
+  std::printf("t,E_ao,E_do,R_dd,R_ad,speed_ratio\n");
+  while (std::getline(in, line)) {
+    ++line_number;
+    std::istringstream row(line);
+    std::string t, id, x, y, vx, vy;
+    if (!std::getline(row, t, ',') || !std::getline(row, id, ',') || !std::getline(row, x, ',') ||
+        !std::getline(row, y, ',') || !std::getline(row, vx, ',') || !std::getline(row, vy) ||
+        !index.count(id)) {
+      std::cerr << trajectory_path << ":" << line_number << ": malformed row\n";
+      return 2;
+    }
+    AgentState agent;
+    try {
+      agent.position = {std::stod(x), std::stod(y)};
+      agent.velocity = {std::stod(vx), std::stod(vy)};
+      state.time = std::stod(t);
+    } catch (const std::exception&) {
+      std::cerr << trajectory_path << ":" << line_number << ": malformed number\n";
+      return 2;
+    }
+    const int j = index[id];
+    (j < 0 ? state.attacker : state.defenders[j]) = agent;
+    if (++seen % agents != 0) continue;
+    const SafetyRatios r = safetyRatios(model, state);
+    double fastest = 0.0;
+    for (const AgentState& d : state.defenders) fastest = std::max(fastest, d.velocity.norm());
+    std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g\n", formatDouble(state.time).c_str(), r.e_ao, r.e_do,
+                r.r_dd, r.r_ad, fastest / scenario.defenders.max_speed);
+  }
+  return 0;
+}

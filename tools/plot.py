@@ -1,0 +1,172 @@
+#!/usr/bin/python3
+"""Plots a herding run folder like the paper's figures.
+
+  tools/plot.py RUN_DIR --scenario SCENARIO.yaml [--bin build/bin]
+
+writes RUN_DIR/trajectories.png (like Fig. herdWithObst1), RUN_DIR/safety.png (like Fig.
+crit_rel_dist_and_speeds) and RUN_DIR/field.png (like Fig. vectFieldDef: arrows of F^f).
+Every number plotted comes from the project's own tools (herd_field for F^f and the inflated
+super-ellipses, herd_metrics for the critical ratios): this script computes no equation itself.
+Needs Debian's python3-matplotlib and python3-yaml; run it with /usr/bin/python3.
+"""
+import argparse
+import csv
+import io
+import json
+import os
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+
+def run_tool(args):
+    result = subprocess.run(args, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise SystemExit(f"plot.py: {os.path.basename(args[0])} failed: {result.stderr.strip()}")
+    return list(csv.DictReader(io.StringIO(result.stdout)))
+
+
+def read_trajectory(path):
+    series = {}
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            s = series.setdefault(row["id"], {k: [] for k in ("t", "x", "y", "vx", "vy")})
+            for k in s:
+                s[k].append(float(row[k]))
+    return {agent: {k: np.array(v) for k, v in s.items()} for agent, s in series.items()}
+
+
+def defender_ids(traj):
+    return sorted((k for k in traj if k != "attacker"), key=lambda k: int(k[1:]))
+
+
+def draw_world(ax, scenario, outlines):
+    for o in scenario.get("obstacles") or []:
+        (cx, cy), (w, h) = o["center"], o["size"]
+        ax.add_patch(plt.Rectangle((cx - w / 2, cy - h / 2), w, h, color="0.35", zorder=2))
+    by_obstacle = {}
+    for row in outlines:
+        by_obstacle.setdefault(row["obstacle"], []).append((float(row["x"]), float(row["y"])))
+    for points in by_obstacle.values():
+        xy = np.array(points)
+        ax.plot(xy[:, 0], xy[:, 1], color="0.5", lw=0.8, ls="--", zorder=2)
+    for key, colour, label in (("protected_area", "m", "P"), ("safe_area", "g", "S")):
+        c = scenario[key]
+        ax.add_patch(plt.Circle(c["center"], c["radius"], fill=False, ls=":", lw=1.5, color=colour))
+        ax.annotate(label, c["center"], color=colour, ha="center", va="center", fontsize=12)
+
+
+def plot_trajectories(run_dir, scenario, outlines, traj, out):
+    summary = json.load(open(os.path.join(run_dir, "summary.json")))
+    fig, ax = plt.subplots(figsize=(7, 8))
+    draw_world(ax, scenario, outlines)
+    for agent in ["attacker"] + defender_ids(traj):
+        s = traj[agent]
+        colour = "r" if agent == "attacker" else None
+        line, = ax.plot(s["x"], s["y"], color=colour, lw=1.4 if colour else 1.0, label=agent)
+        ax.plot(s["x"][0], s["y"][0], "o", color=line.get_color(), ms=4)
+        ax.plot(s["x"][-1], s["y"][-1], "s", color=line.get_color(), ms=4)
+    t_safe = summary.get("t_safe")
+    outcome = "success" if summary.get("success") else "not a success"
+    when = f"T_s = {t_safe:.1f} s" if t_safe is not None else "never herded"
+    ax.set_title(f"{summary.get('name')}: {outcome}, {when}")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+
+
+def plot_safety(metrics, scenario, traj, out):
+    t = np.array([float(r["t"]) for r in metrics])
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    worst = 1.0
+    for key, label in (("E_ao", r"$E_{rel}^{ao}$"), ("E_do", r"$E_{rel}^{do}$"),
+                       ("R_dd", r"$R_{rel}^{dd}$"), ("R_ad", r"$R_{rel}^{ad}$")):
+        values = np.array([float(r[key]) for r in metrics])
+        worst = max(worst, float(values.max()))
+        top.plot(t, values, label=label)
+    top.axhline(1.0, color="k", ls="--", lw=1)
+    top.set_ylim(0, min(3.0, worst * 1.1))
+    top.set_ylabel("critical relative distance")
+    top.legend(loc="upper right", ncol=4, fontsize=8)
+    top.grid(alpha=0.3)
+    for agent in defender_ids(traj):
+        s = traj[agent]
+        bottom.plot(s["t"], np.hypot(s["vx"], s["vy"]), lw=0.8, label=f"|v_{agent}|")
+    a = traj["attacker"]
+    bottom.plot(a["t"], np.hypot(a["vx"], a["vy"]), color="r", lw=0.8, label="|v_a|")
+    bottom.axhline(scenario["defenders"]["max_speed"], color="k", ls="--", lw=1, label="v_max,d")
+    bottom.set_xlabel("t [s]")
+    bottom.set_ylabel("speed [m/s]")
+    bottom.legend(loc="upper right", ncol=3, fontsize=8)
+    bottom.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+
+
+def plot_field(scenario_path, scenario, outlines, herd_field, out, step):
+    xs = [scenario["protected_area"]["center"][0], scenario["safe_area"]["center"][0]]
+    ys = [scenario["protected_area"]["center"][1], scenario["safe_area"]["center"][1]]
+    for o in scenario.get("obstacles") or []:
+        xs.append(o["center"][0])
+        ys.append(o["center"][1])
+    pad = 8.0
+    grid = [min(xs) - pad, max(xs) + pad, min(ys) - pad, max(ys) + pad, step]
+    rows = run_tool([herd_field, scenario_path, "--grid", *map(str, grid)])
+    col = lambda k: np.array([float(r[k]) for r in rows])
+    x, y, fx, fy, sigma = col("x"), col("y"), col("fx"), col("fy"), col("sigma")
+    norm = np.maximum(np.hypot(fx, fy), 1e-12)
+    fig, ax = plt.subplots(figsize=(7, 8))
+    draw_world(ax, scenario, outlines)
+    arrows = ax.quiver(x, y, fx / norm, fy / norm, sigma, cmap="viridis", scale=1.0 / (0.8 * step),
+                       scale_units="x", width=0.0022)
+    fig.colorbar(arrows, ax=ax, label="largest sigma over obstacles", shrink=0.7)
+    ax.set_aspect("equal")
+    ax.set_title("formation field F^f (Eq. combVectField1), unit arrows")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run_dir", help="folder with trajectory.csv and summary.json")
+    p.add_argument("--scenario", required=True, help="the scenario YAML of the run")
+    p.add_argument("--bin", default=os.path.join(here, "..", "build", "bin"),
+                   help="folder with herd_field and herd_metrics (default: build/bin)")
+    p.add_argument("--field-step", type=float, default=1.5, help="arrow spacing of field.png [m]")
+    args = p.parse_args()
+    herd_field = os.path.join(args.bin, "herd_field")
+    herd_metrics = os.path.join(args.bin, "herd_metrics")
+    trajectory = os.path.join(args.run_dir, "trajectory.csv")
+    for path in (args.scenario, trajectory, os.path.join(args.run_dir, "summary.json"), herd_field, herd_metrics):
+        if not os.path.exists(path):
+            print(f"plot.py: {path}: no such file", file=sys.stderr)
+            return 2
+    with open(args.scenario) as f:
+        scenario = yaml.safe_load(f)
+    outlines = run_tool([herd_field, args.scenario, "--outlines"])
+    traj = read_trajectory(trajectory)
+    plot_trajectories(args.run_dir, scenario, outlines, traj, os.path.join(args.run_dir, "trajectories.png"))
+    metrics = run_tool([herd_metrics, args.scenario, trajectory])
+    plot_safety(metrics, scenario, traj, os.path.join(args.run_dir, "safety.png"))
+    plot_field(args.scenario, scenario, outlines, herd_field, os.path.join(args.run_dir, "field.png"), args.field_step)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
