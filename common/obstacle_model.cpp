@@ -27,6 +27,8 @@ ObstacleModel makeObstacleModel(const Rectangle& rect, const ObstacleMargins& m,
   o.formation_reach = levelSetHalfExtent(o.shape, o.formation_levels.upper);
   o.defender_reach = levelSetHalfExtent(o.shape, o.defender_levels.upper);
   o.safe_bearing = targetBearing(o.shape, safe_center);
+  o.attacker_metric_reach = levelSetHalfExtent(o.shape, o.formation_levels.lower / kFarRatio);
+  o.defender_metric_reach = levelSetHalfExtent(o.shape, o.defender_levels.lower / kFarRatio);
   return o;
 }
 

@@ -22,7 +22,13 @@ struct ObstacleModel {
   Vec2 formation_reach;         // half extent of O^u = {E <= xi^u}: outside it sigma^f = 0
   Vec2 defender_reach;          // half extent of {E <= xi^{d,u}}: outside it sigma^dj = 0
   TargetBearing safe_bearing;   // the bearing of r_s, fixed for the whole run
+  // Outside these boxes the metric ratios xi^m/E (attacker) and xi^{d,m}/E (defenders) are below
+  // kFarRatio, so the metrics may skip the pow() calls there.
+  Vec2 attacker_metric_reach;
+  Vec2 defender_metric_reach;
 };
+
+inline constexpr double kFarRatio = 0.01;
 
 // Margins of the rectangle edge used to build the E-unit triplets (paper-notes G3).
 struct ObstacleMargins {

@@ -12,14 +12,20 @@ double criticalRatio(double minimum, double actual) {
 }
 
 // Sec. VII, the definitions of E_rel^ao, E_rel^do, R_rel^dd, R_rel^ad.
-SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state) {
+SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
+                          const SafetyRatios& known) {
   SafetyRatios r;
   const Vec2& r_a = state.attacker.position;
+  const bool skip_far_attacker = known.e_ao >= kFarRatio;
+  const bool skip_far_defender = known.e_do >= kFarRatio;
   for (const ObstacleModel& o : model.obstacles) {
-    r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower,
-                                            superEllipticDistance(o.shape, r_a)));
+    if (!skip_far_attacker || withinReach(o, o.attacker_metric_reach, r_a)) {
+      r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower,
+                                              superEllipticDistance(o.shape, r_a)));
+    }
     for (const AgentState& d : state.defenders) {
       if (!d.alive) continue;
+      if (skip_far_defender && !withinReach(o, o.defender_metric_reach, d.position)) continue;
       r.e_do = std::max(r.e_do, criticalRatio(o.defender_levels.lower,
                                               superEllipticDistance(o.shape, d.position)));
     }
@@ -45,8 +51,8 @@ RunMonitor::RunMonitor(const Scenario& scenario, const HerdingModel& model)
 }
 
 void RunMonitor::observeState(const WorldState& state) {
-  const SafetyRatios now = safetyRatios(*model_, state);
   SafetyRatios& worst = summary_.max_ratio;
+  const SafetyRatios now = safetyRatios(*model_, state, worst);
   worst.e_ao = std::max(worst.e_ao, now.e_ao);
   worst.e_do = std::max(worst.e_do, now.e_do);
   worst.r_dd = std::max(worst.r_dd, now.r_dd);

@@ -22,8 +22,11 @@ struct SafetyRatios {
   double r_ad = 0.0;  // max_j R_d^{a,m} / R_dj^a
 };
 
-// The ratios of one state (live defenders only).
-SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state);
+// The ratios of one state (live defenders only). An obstacle ratio that is certainly below both
+// kFarRatio and the matching entry of `known` is not computed (it cannot raise a running maximum
+// of at least kFarRatio); with the default `known` every ratio is exact.
+SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
+                          const SafetyRatios& known = {});
 
 struct RunSummary {
   std::string name;

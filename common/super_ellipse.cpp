@@ -7,7 +7,14 @@ namespace herding::core {
 
 SuperEllipse makeSuperEllipse(const Rectangle& rect, double n) {
   const double scale = std::pow(2.0, 1.0 / (2.0 * n));
-  return {rect.center, 0.5 * rect.width * scale, 0.5 * rect.height * scale, n};
+  SuperEllipse s;
+  s.center = rect.center;
+  s.a = 0.5 * rect.width * scale;
+  s.b = 0.5 * rect.height * scale;
+  s.n = n;
+  s.a_2n = std::pow(s.a, 2.0 * n);
+  s.b_2n = std::pow(s.b, 2.0 * n);
+  return s;
 }
 
 // paper-notes G3 (the xi^m expression of Eq. (superQuadCont2) for any margin).
@@ -55,8 +62,8 @@ double tangentAngle(const SuperEllipse& s, double beta) {
   const double c = std::cos(beta);
   const double sn = std::sin(beta);
   const double power = 2.0 * s.n - 2.0;
-  const double gx = c * std::pow(std::abs(c), power) / std::pow(s.a, 2.0 * s.n);
-  const double gy = sn * std::pow(std::abs(sn), power) / std::pow(s.b, 2.0 * s.n);
+  const double gx = c * std::pow(std::abs(c), power) / s.a_2n;
+  const double gy = sn * std::pow(std::abs(sn), power) / s.b_2n;
   return std::atan2(gx, -gy);
 }
 

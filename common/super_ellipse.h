@@ -11,6 +11,8 @@ struct SuperEllipse {
   double a = 1.0;  // a_ok = (w/2) 2^(1/2n)
   double b = 1.0;  // b_ok = (h/2) 2^(1/2n)
   double n = 1.0;  // n_ok
+  double a_2n = 1.0;  // a^(2n), b^(2n): constants of Eq. (contour_tangent_slope)
+  double b_2n = 1.0;
 };
 
 // Eq. (superEllDist1) with a, b from the rectangle: E = 0 at the rectangle's corners.

@@ -6,6 +6,7 @@ function(herding_core_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE herding_core GTest::gtest_main herding_warnings)
   target_compile_definitions(${name} PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -18,6 +19,8 @@ herding_core_test(finite_time_control_test)
 herding_core_test(scenario_loader_test)
 herding_core_test(scenario_test)
 herding_core_test(world_test)
+herding_core_test(safety_metrics_test)
+herding_core_test(defender_controller_test)
 
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,124 @@
+#include "common/defender_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/angles.h"
+#include "common/arc_formation.h"
+#include "test_support.h"
+
+namespace herding::core {
+namespace {
+
+DefenderObservation observe(const Vec2& r_a, const Vec2& v_a, std::vector<Vec2> defenders,
+                            double time = 0.0) {
+  DefenderObservation o;
+  o.time = time;
+  o.attacker_position = r_a;
+  o.attacker_velocity = v_a;
+  o.defender_positions = std::move(defenders);
+  o.defender_alive.assign(o.defender_positions.size(), true);
+  return o;
+}
+
+// Eq. (formationHeadAngle2) with paper-notes E6.
+TEST(DefenderController, TrapRotationRampsToNinetyDegreesMinusEps) {
+  EXPECT_EQ(trapRotation(10.0, std::nullopt, 3.0, 0.01), 0.0);
+  EXPECT_EQ(trapRotation(9.0, 10.0, 3.0, 0.01), 0.0);
+  EXPECT_NEAR(trapRotation(11.5, 10.0, 3.0, 0.01), 0.5 * (0.5 * kPi - 0.01), 1e-15);
+  EXPECT_NEAR(trapRotation(13.0, 10.0, 3.0, 0.01), 0.5 * kPi - 0.01, 1e-15);
+  EXPECT_NEAR(trapRotation(100.0, 10.0, 3.0, 0.01), 0.5 * kPi - 0.01, 1e-15);
+}
+
+TEST(DefenderController, HoldsUntilTheAttackerIsSensedThenLatches) {
+  const HerdingModel& m = testing::paperModel();
+  DefenderController d(m, 0);
+  const std::vector<Vec2> team = {Vec2(-10, 16), Vec2(6, 2), Vec2(-5, -1)};
+  const DefenderCommand far = d.command(observe(Vec2(0, 80), Vec2::Zero(), team));  // 80 > 70
+  EXPECT_EQ(far.mode, DefenderMode::kHold);
+  EXPECT_EQ(far.velocity, Vec2::Zero());
+  EXPECT_NE(d.command(observe(Vec2(0, 60), Vec2::Zero(), team)).mode, DefenderMode::kHold);
+  // Latched (paper-notes G2): it keeps tracking after the attacker leaves the sensing zone.
+  EXPECT_NE(d.command(observe(Vec2(0, 80), Vec2::Zero(), team)).mode, DefenderMode::kHold);
+}
+
+TEST(DefenderController, GoalsLieOnTheArcAtTheirOffsets) {
+  const HerdingModel& m = testing::paperModel();
+  const Vec2 r_a(30, 30);
+  const std::vector<Vec2> team = {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)};
+  std::vector<DefenderCommand> out;
+  for (int j = 0; j < 3; ++j) {
+    DefenderController d(m, j);
+    out.push_back(d.command(observe(r_a, Vec2(-0.6, -0.8), team)));
+    EXPECT_NEAR((out[j].goal - r_a).norm(), m.defender.formation_radius, 1e-12);
+    const Vec2 bearing = out[j].goal - r_a;
+    EXPECT_NEAR(wrapPi(std::atan2(bearing.y(), bearing.x()) -
+                       arcAngle(out[j].psi_prime, arcOffset(j + 1, 3, m.defender.spread))),
+                0.0, 1e-12);
+  }
+  EXPECT_EQ(out[0].psi_prime, out[2].psi_prime);  // every defender computes the same formation
+}
+
+// Without obstacles nearby F^f points at r_s, and psi' = psi.
+TEST(DefenderController, HeadingFollowsTheFormationField) {
+  const HerdingModel& m = testing::paperModel();
+  const Vec2 r_a(30, 30);
+  const Vec2 to_safe = m.safe_area.center - r_a;
+  EXPECT_NEAR(formationHeading(m, r_a, 0.0, std::nullopt), std::atan2(to_safe.y(), to_safe.x()), 1e-12);
+  EXPECT_NEAR(formationPsiPrime(m, r_a, 0.0, std::nullopt, 3), std::atan2(to_safe.y(), to_safe.x()), 1e-12);
+}
+
+// The psi' rate is the derivative of psi' along the attacker's motion (paper-notes E2).
+TEST(DefenderController, PsiPrimeRateMatchesTheMotionOfTheAttacker) {
+  const HerdingModel& m = testing::paperModel();
+  const Vec2 r_a(15, 38.6);  // in the blending zone of the obstacle at (15, 43)
+  const Vec2 v_a(-0.8, 0.6);
+  const std::vector<Vec2> team = {Vec2(10, 30), Vec2(12, 30), Vec2(14, 30)};
+  DefenderController d(m, 1);
+  const DefenderCommand c = d.command(observe(r_a, v_a, team));
+  const double h = 1e-4;
+  const double numeric = wrapPi(formationPsiPrime(m, r_a + h * v_a, 0.0, std::nullopt, 3) -
+                                formationPsiPrime(m, r_a - h * v_a, 0.0, std::nullopt, 3)) / (2 * h);
+  EXPECT_NEAR(c.psi_prime_rate, numeric, 0.01 * std::abs(numeric));  // O(h^2) of h = 1e-3 s
+  EXPECT_GT(std::abs(c.psi_prime_rate), 1e-3);  // the obstacle really turns the formation here
+}
+
+// Eq. (defendCont1): far from conflicts the command is r_g_dot + v^0; in a conflict v^0 alone.
+TEST(DefenderController, FeedForwardOnlyWithoutConflicts) {
+  const HerdingModel& m = testing::paperModel();
+  const Vec2 r_a(30, 30);
+  const Vec2 v_a(-0.6, 0.8);
+  DefenderController free_defender(m, 0);
+  const std::vector<Vec2> spread_team = {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)};
+  const DefenderCommand c = free_defender.command(observe(r_a, v_a, spread_team));
+  EXPECT_EQ(c.mode, DefenderMode::kTrack);
+  const Vec2 goal_velocity = goalVelocity(v_a, m.defender.formation_radius,
+                                          arcAngle(c.psi_prime, arcOffset(1, 3, m.defender.spread)),
+                                          c.psi_prime_rate);
+  const Vec2 v0 = finiteTimeVelocity(spread_team[0] - c.goal, c.goal - spread_team[0], m.defender.gains);
+  EXPECT_NEAR((c.velocity - (goal_velocity + v0)).norm(), 0.0, 1e-12);
+
+  DefenderController crowded(m, 0);
+  const std::vector<Vec2> close_team = {Vec2(20, 20), Vec2(20.25, 20), Vec2(28, 15)};  // 0.25 < R^{d,u}
+  const DefenderCommand k = crowded.command(observe(r_a, v_a, close_team));
+  EXPECT_EQ(k.mode, DefenderMode::kAvoid);
+  EXPECT_LE(k.velocity.norm(), m.defender.gains.k_d0 + 1e-12);
+  EXPECT_LT(k.velocity.x(), 0.0) << "pushed away from d2 on its right";
+}
+
+TEST(DefenderController, TheArcReformsAmongTheLiveDefenders) {
+  const HerdingModel& m = testing::paperModel();
+  const Vec2 r_a(30, 30);
+  DefenderObservation o = observe(r_a, Vec2::Zero(), {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)});
+  o.defender_alive[1] = false;
+  DefenderController last(m, 2);
+  const DefenderCommand c = last.command(o);
+  const Vec2 bearing = c.goal - r_a;
+  // d3 is now the second of two: offset +Delta/2, with Delta_S of an arc of two.
+  EXPECT_NEAR(wrapPi(std::atan2(bearing.y(), bearing.x()) - arcAngle(c.psi_prime, 0.5 * m.defender.spread)),
+              0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace herding::core

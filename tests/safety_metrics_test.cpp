@@ -1,0 +1,91 @@
+#include "common/safety_metrics.h"
+
+#include <gtest/gtest.h>
+
+#include "common/embedded_simulator.h"
+#include "test_support.h"
+
+namespace herding::core {
+namespace {
+
+TEST(SafetyMetrics, RatiosAreOneExactlyAtTheMinimumDistances) {
+  const Scenario& s = testing::paperScenario();
+  const HerdingModel& m = testing::paperModel();
+  WorldState state = initialState(s);
+  state.attacker.position = Vec2(30, 30);
+  state.defenders[0].position = Vec2(30.3, 30);  // R_d^{a,m} = 0.3 from the attacker
+  state.defenders[1].position = Vec2(30.3, 30.2);  // R_d^{d,m} = 0.2 from d1
+  state.defenders[2].position = Vec2(-20, -20);
+  const SafetyRatios r = safetyRatios(m, state);
+  EXPECT_NEAR(r.r_ad, 1.0, 1e-12);
+  EXPECT_NEAR(r.r_dd, 1.0, 1e-9);
+  // On the inflated corner of an obstacle E = xi^m, so E_rel^ao = 1 there.
+  const ObstacleModel& o = m.obstacles[3];
+  state.attacker.position = o.rect.center + Vec2(0.5 * o.rect.width + 0.85, 0.5 * o.rect.height + 0.85);
+  EXPECT_NEAR(safetyRatios(m, state).e_ao, 1.0, 1e-9);
+  // Inside the rectangle the ratio is huge but finite.
+  state.attacker.position = o.rect.center;
+  EXPECT_GT(safetyRatios(m, state).e_ao, 1e6);
+  EXPECT_TRUE(std::isfinite(safetyRatios(m, state).e_ao));
+}
+
+// Skipping far obstacles never changes a running maximum.
+TEST(SafetyMetrics, SkippingFarObstaclesKeepsTheMaximaExact) {
+  const Scenario& s = testing::paperScenario();
+  const HerdingModel& m = testing::paperModel();
+  EmbeddedSimulator sim(s);
+  SafetyRatios exact, fast;
+  sim.run(s.stepCount(), [&](const WorldState& state) {
+    const SafetyRatios a = safetyRatios(m, state);
+    const SafetyRatios b = safetyRatios(m, state, fast);
+    exact.e_ao = std::max(exact.e_ao, a.e_ao);
+    exact.e_do = std::max(exact.e_do, a.e_do);
+    fast.e_ao = std::max(fast.e_ao, b.e_ao);
+    fast.e_do = std::max(fast.e_do, b.e_do);
+  });
+  EXPECT_EQ(exact.e_ao, fast.e_ao);
+  EXPECT_EQ(exact.e_do, fast.e_do);
+  EXPECT_EQ(sim.summary().max_ratio.e_ao, exact.e_ao);
+}
+
+TEST(SafetyMetrics, SuccessNeedsEveryCondition) {
+  const Scenario& s = testing::paperScenario();
+  const HerdingModel& m = testing::paperModel();
+  RunMonitor monitor(s, m);
+  WorldState state = initialState(s);
+  monitor.observeState(state);
+  EXPECT_FALSE(monitor.summary().herded);
+  state.attacker.position = s.safe_area.center;
+  state.time = 1.0;
+  monitor.observeState(state);
+  EXPECT_TRUE(monitor.summary().success);
+  EXPECT_EQ(monitor.summary().t_safe, 1.0);
+  monitor.observeDefenderCommand(Vec2(3.5, 0));  // faster than v_max_d = 3
+  EXPECT_FALSE(monitor.summary().success);
+}
+
+TEST(SafetyMetrics, LeavingTheSafeAreaAfterEntryIsNotHerded) {
+  const Scenario& s = testing::paperScenario();
+  RunMonitor monitor(s, testing::paperModel());
+  WorldState state = initialState(s);
+  state.attacker.position = s.safe_area.center;
+  monitor.observeState(state);
+  state.attacker.position = s.safe_area.center + Vec2(10, 0);
+  monitor.observeState(state);
+  EXPECT_TRUE(monitor.summary().t_safe.has_value());
+  EXPECT_FALSE(monitor.summary().herded);
+}
+
+TEST(SafetyMetrics, EnteringTheProtectedAreaIsABreach) {
+  const Scenario& s = testing::paperScenario();
+  RunMonitor monitor(s, testing::paperModel());
+  WorldState state = initialState(s);
+  state.attacker.position = Vec2(0.5, 0.5);
+  state.time = 12.0;
+  monitor.observeState(state);
+  EXPECT_TRUE(monitor.summary().breached);
+  EXPECT_EQ(monitor.summary().t_breach, 12.0);
+}
+
+}  // namespace
+}  // namespace herding::core
