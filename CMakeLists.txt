@@ -12,6 +12,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
 
 # Warnings are a property of our own targets, never of the whole build.
 add_library(herding_warnings INTERFACE)
@@ -19,6 +21,8 @@ target_compile_options(herding_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor)
 
 add_subdirectory(common)
+add_subdirectory(idl)
+add_subdirectory(agents)
 add_subdirectory(tools)
 
 if(HERDING_BUILD_TESTS)

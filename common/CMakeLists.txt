@@ -9,6 +9,7 @@ add_library(herding_core
   arc_formation.cpp
   finite_time_control.cpp
   defender_controller.cpp
+  agent_brains.cpp
   safety_metrics.cpp
   scenario.cpp
   scenario_loader.cpp

@@ -3,18 +3,16 @@
 namespace herding::core {
 
 AgentTeam::AgentTeam(const Scenario& scenario, const HerdingModel& model)
-    : attacker_(model.attacker, model.obstacles) {
+    : attacker_(model) {
   for (int j = 0; j < scenario.defenderCount(); ++j) defenders_.emplace_back(model, j);
   defender_commands_.resize(defenders_.size());
 }
 
 void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands) {
-  defenderPositions(state, live_positions_);
-  commands.attacker = attacker_.command(state.attacker.position, live_positions_);
-  observeForDefender(state, observation_);
+  commands.attacker = attacker_.command(state);
   commands.defenders.resize(defenders_.size());
   for (std::size_t j = 0; j < defenders_.size(); ++j) {
-    defender_commands_[j] = defenders_[j].command(observation_);
+    defender_commands_[j] = defenders_[j].command(state);
     commands.defenders[j] = defender_commands_[j].velocity;
   }
 }

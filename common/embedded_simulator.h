@@ -3,8 +3,7 @@
 #include <functional>
 #include <vector>
 
-#include "common/attacker_controller.h"
-#include "common/defender_controller.h"
+#include "common/agent_brains.h"
 #include "common/herding_model.h"
 #include "common/safety_metrics.h"
 #include "common/scenario.h"
@@ -12,8 +11,8 @@
 
 namespace herding::core {
 
-// The agents' side of one lockstep step: every controller computes its command from the same state.
-// The distributed world does the same, one process per controller.
+// The agents' side of one lockstep step: every agent's brain answers the same state. The
+// distributed run does the same with one brain per process.
 class AgentTeam {
  public:
   AgentTeam(const Scenario& scenario, const HerdingModel& model);
@@ -24,10 +23,8 @@ class AgentTeam {
   const std::vector<DefenderCommand>& defenderCommands() const { return defender_commands_; }
 
  private:
-  AttackerController attacker_;
-  std::vector<DefenderController> defenders_;
-  DefenderObservation observation_;
-  std::vector<Vec2> live_positions_;
+  AttackerBrain attacker_;
+  std::vector<DefenderBrain> defenders_;
   std::vector<DefenderCommand> defender_commands_;
 };
 

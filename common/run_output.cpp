@@ -70,6 +70,8 @@ std::string summaryJson(const RunSummary& s) {
   j["steps"] = s.steps;
   j["duration"] = s.duration;
   j["rejected_commands"] = s.rejected_commands;
+  j["late_commands"] = s.late_commands;
+  j["missing_commands"] = s.missing_commands;
   j["lost_defenders"] = s.lost_defenders;
   return j.dump(2) + "\n";
 }

@@ -39,7 +39,9 @@ struct RunSummary {
   double max_defender_speed_ratio = 0.0;  // commanded speed / v_max_d
   std::int64_t steps = 0;
   double duration = 0.0;
-  std::int64_t rejected_commands = 0;
+  std::int64_t rejected_commands = 0;  // non-finite or malformed commands (agent held still)
+  std::int64_t late_commands = 0;      // real-time runs: a command for an older step was applied
+  std::int64_t missing_commands = 0;   // real-time runs: no command yet, the agent held still
   std::vector<std::string> lost_defenders;  // ids of defenders that died during the run
 };
 
@@ -52,6 +54,9 @@ class RunMonitor {
   void observeState(const WorldState& state);
   void observeDefenderCommand(const Vec2& commanded_velocity);
   void countRejected(int rejected) { summary_.rejected_commands += rejected; }
+  void countLate(int late) { summary_.late_commands += late; }
+  void countMissing(int missing) { summary_.missing_commands += missing; }
+  void loseDefender(const std::string& id) { summary_.lost_defenders.push_back(id); }
 
   // The summary so far, with success decided on what was seen.
   RunSummary summary() const;

@@ -1,0 +1,219 @@
+#include "agents/agent_node.h"
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <random>
+
+#include "agents/dds_entities.h"
+#include "agents/translators.h"
+#include "common/agent_brains.h"
+#include "common/herding_model.h"
+#include "common/scenario_loader.h"
+#include "herding.h"
+
+namespace herding::agents {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Seconds = std::chrono::duration<double>;
+namespace fdds = eprosima::fastdds::dds;
+
+class Agent {
+ public:
+  Agent(const AgentOptions& options, const std::atomic<bool>& stop)
+      : options_(options), stop_(stop), participant_(options.domain, "herd_" + options.id) {
+    std::random_device device;
+    while (owner_ == 0) owner_ = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+    scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
+    state_reader_ = participant_.createReader(dds::TopicKind::kWorldState);
+    command_writer_ = participant_.createWriter(dds::TopicKind::kCommand, options.id);
+    diagnostics_writer_ = participant_.createWriter(dds::TopicKind::kDiagnostics, options.id);
+    scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
+    state_waiter_ = std::make_unique<dds::DataWaiter>(state_reader_);
+  }
+
+  int run() {
+    const int received = receiveScenario();
+    if (received != kAgentExitDone) return received;
+    sendCommand(-1, core::Vec2::Zero());  // join request
+    auto last_hello = Clock::now();
+    bool world_gone = false;
+    Clock::time_point world_gone_since{};
+    msg::WorldState message;
+    fdds::SampleInfo info;
+    while (!stop_) {
+      state_waiter_->wait(std::chrono::milliseconds(100));
+      bool have = false;
+      while (state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && message.run_id() == run_id_) have = true;
+      }
+      const auto now = Clock::now();
+      const bool world_alive = dds::aliveWriters(state_reader_) > 0;
+      world_was_alive_ |= world_alive;
+      if (!world_alive && world_was_alive_) {
+        if (!world_gone) {
+          world_gone = true;
+          world_gone_since = now;
+          log("the world is gone; waiting " + core::formatDouble(options_.world_timeout) + " s for it");
+        } else if (Seconds(now - world_gone_since).count() > options_.world_timeout) {
+          log("the world vanished and did not come back within " +
+              core::formatDouble(options_.world_timeout) + " s");
+          return kAgentExitNoWorld;
+        }
+      } else {
+        world_gone = false;
+      }
+      if (!have) {
+        if (!joined_ && Seconds(now - last_hello).count() > 0.2) {
+          sendCommand(-1, core::Vec2::Zero());
+          last_hello = now;
+        }
+        continue;
+      }
+      const int code = handleState(message);
+      if (code >= 0) return code;
+    }
+    return kAgentExitInterrupted;
+  }
+
+ private:
+  void log(const std::string& text) { std::cerr << "herd_" << options_.id << ": " << text << std::endl; }
+
+  int receiveScenario() {
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(Seconds(options_.join_timeout));
+    msg::ScenarioDescription description;
+    fdds::SampleInfo info;
+    while (!stop_) {
+      if (scenario_reader_->take_next_sample(&description, &info) == ReturnCode_t::RETCODE_OK &&
+          info.valid_data) {
+        try {
+          scenario_ = dds::scenarioFromMessage(description);
+        } catch (const core::ScenarioError& e) {
+          for (const std::string& m : e.messages()) log(m);
+          return kAgentExitBadInput;
+        }
+        run_id_ = description.run_id();
+        return setUp();
+      }
+      if (Clock::now() > until) {
+        log("no world appeared on domain " + std::to_string(options_.domain) + " within " +
+            core::formatDouble(options_.join_timeout) + " s");
+        return kAgentExitNoWorld;
+      }
+      scenario_waiter_->wait(std::chrono::milliseconds(100));
+    }
+    return kAgentExitInterrupted;
+  }
+
+  int setUp() {
+    const int index = dds::agentIndex(options_.id, scenario_.defenderCount());
+    if (index == -2) {
+      log("unknown agent id '" + options_.id + "': scenario '" + scenario_.name + "' has the attacker and d1..d" +
+          std::to_string(scenario_.defenderCount()));
+      return kAgentExitBadInput;
+    }
+    slot_ = static_cast<std::size_t>(index + 1);
+    model_ = std::make_unique<core::HerdingModel>(core::buildHerdingModel(scenario_));
+    if (index == -1) attacker_ = std::make_unique<core::AttackerBrain>(*model_);
+    else defender_ = std::make_unique<core::DefenderBrain>(*model_, index);
+    log("joining scenario '" + scenario_.name + "'");
+    return kAgentExitDone;
+  }
+
+  // -1 to go on, or the exit code.
+  int handleState(const msg::WorldState& message) {
+    if (slot_ < message.agents().size()) {
+      const std::uint64_t holder = message.agents()[slot_].owner();
+      if (holder != 0 && holder != owner_) {
+        log("agent id '" + options_.id + "' is already held by another process; refused");
+        return kAgentExitBadInput;
+      }
+      joined_ = holder == owner_;
+    }
+    if (message.phase() == msg::PHASE_FINISHED) {
+      log("the run ended (world exit code " + std::to_string(message.outcome()) + ")");
+      return kAgentExitDone;
+    }
+    if (message.phase() != msg::PHASE_RUNNING) return -1;
+    if (message.step() == last_step_) {
+      sendCommand(last_step_, last_command_);  // a repeated state: the same answer
+      return -1;
+    }
+    if (message.step() < last_step_) return -1;
+    std::string why;
+    if (!dds::stateFromMessage(message, scenario_.defenderCount(), state_, why)) {
+      if (rejected_states_++ < 5) log("rejected a malformed world state: " + why);
+      return -1;
+    }
+    if (attacker_) {
+      last_command_ = attacker_->command(state_);
+    } else {
+      const core::DefenderCommand c = defender_->command(state_);
+      last_command_ = c.velocity;
+      publishDiagnostics(c);
+    }
+    last_step_ = state_.step;
+    sendCommand(last_step_, last_command_);
+    return -1;
+  }
+
+  void sendCommand(std::int64_t step, const core::Vec2& v) {
+    command_.agent_id(options_.id);
+    command_.run_id(run_id_);
+    command_.owner(owner_);
+    command_.step(step);
+    command_.velocity().x(v.x());
+    command_.velocity().y(v.y());
+    command_writer_->write(&command_);
+  }
+
+  void publishDiagnostics(const core::DefenderCommand& c) {
+    diagnostics_.agent_id(options_.id);
+    diagnostics_.run_id(run_id_);
+    diagnostics_.step(state_.step);
+    diagnostics_.psi(c.psi);
+    diagnostics_.psi_prime(c.psi_prime);
+    diagnostics_.psi_prime_rate(c.psi_prime_rate);
+    diagnostics_.goal().x(c.goal.x());
+    diagnostics_.goal().y(c.goal.y());
+    diagnostics_.mode(core::toString(c.mode));
+    diagnostics_writer_->write(&diagnostics_);
+  }
+
+  AgentOptions options_;
+  const std::atomic<bool>& stop_;
+  dds::Participant participant_;
+  std::uint64_t owner_ = 0;
+  std::uint64_t run_id_ = 0;
+  fdds::DataReader* scenario_reader_ = nullptr;
+  fdds::DataReader* state_reader_ = nullptr;
+  fdds::DataWriter* command_writer_ = nullptr;
+  fdds::DataWriter* diagnostics_writer_ = nullptr;
+  std::unique_ptr<dds::DataWaiter> scenario_waiter_;
+  std::unique_ptr<dds::DataWaiter> state_waiter_;
+  core::Scenario scenario_;
+  std::unique_ptr<core::HerdingModel> model_;
+  std::unique_ptr<core::AttackerBrain> attacker_;
+  std::unique_ptr<core::DefenderBrain> defender_;
+  core::WorldState state_;
+  std::size_t slot_ = 0;
+  std::int64_t last_step_ = -1;
+  core::Vec2 last_command_{0.0, 0.0};
+  bool joined_ = false;
+  bool world_was_alive_ = false;  // liveliness is asserted a little after matching
+  int rejected_states_ = 0;
+  msg::Command command_;
+  msg::Diagnostics diagnostics_;
+};
+
+}  // namespace
+
+int runAgent(const AgentOptions& options, const std::atomic<bool>& stop) {
+  Agent agent(options, stop);
+  return agent.run();
+}
+
+}  // namespace herding::agents

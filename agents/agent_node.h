@@ -1,0 +1,23 @@
+#pragma once
+// An agent process (the attacker or one defender): takes the scenario and the world state from
+// the wire, computes its own command with the core, and publishes it.
+#include <atomic>
+#include <string>
+
+namespace herding::agents {
+
+struct AgentOptions {
+  int domain = 0;
+  std::string id;               // "attacker" or "d1".."dN"
+  double join_timeout = 30.0;   // s to wait for a world to appear
+  double world_timeout = 5.0;   // s a vanished world may take to come back
+};
+
+inline constexpr int kAgentExitDone = 0;        // the run ended
+inline constexpr int kAgentExitBadInput = 2;    // unknown or duplicate id, invalid scenario
+inline constexpr int kAgentExitNoWorld = 3;     // no world appeared, or it vanished
+inline constexpr int kAgentExitInterrupted = 130;
+
+int runAgent(const AgentOptions& options, const std::atomic<bool>& stop);
+
+}  // namespace herding::agents

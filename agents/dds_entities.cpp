@@ -1,0 +1,139 @@
+#include "agents/dds_entities.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "herdingPubSubTypes.h"
+
+namespace herding::dds {
+
+namespace {
+
+eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
+  return eprosima::fastrtps::Duration_t(static_cast<int32_t>(ms.count() / 1000),
+                          static_cast<uint32_t>((ms.count() % 1000) * 1000000));
+}
+
+// Liveliness: a world or agent killed with -9 is noticed within this lease.
+constexpr std::chrono::milliseconds kLease{1000};
+// Reliable repair: a lost sample is asked again within this period, not the default 3 s.
+constexpr std::chrono::milliseconds kHeartbeat{50};
+
+struct TopicSpec {
+  const char* name;
+  fdds::TypeSupport type;
+};
+
+TopicSpec spec(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kScenario: return {kScenarioTopic, fdds::TypeSupport(new msg::ScenarioDescriptionPubSubType())};
+    case TopicKind::kWorldState: return {kWorldStateTopic, fdds::TypeSupport(new msg::WorldStatePubSubType())};
+    case TopicKind::kCommand: return {kCommandTopic, fdds::TypeSupport(new msg::CommandPubSubType())};
+    case TopicKind::kDiagnostics: return {kDiagnosticsTopic, fdds::TypeSupport(new msg::DiagnosticsPubSubType())};
+  }
+  throw DdsError("unknown topic kind");
+}
+
+bool reliable(TopicKind kind) { return kind != TopicKind::kDiagnostics; }
+bool durable(TopicKind kind) { return kind == TopicKind::kScenario || kind == TopicKind::kWorldState; }
+
+}  // namespace
+
+Participant::Participant(int domain, const std::string& name) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // Start from the default QoS so an XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) still applies.
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  qos.name(name);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
+  if (!participant_) throw DdsError("cannot join DDS domain " + std::to_string(domain));
+  for (TopicKind kind : {TopicKind::kScenario, TopicKind::kWorldState, TopicKind::kCommand,
+                         TopicKind::kDiagnostics}) {
+    TopicSpec s = spec(kind);
+    if (s.type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError(std::string("cannot register the type of ") + s.name);
+    }
+    fdds::Topic* t = participant_->create_topic(s.name, s.type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw DdsError(std::string("cannot create topic ") + s.name);
+    topics_.push_back(t);
+  }
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::topic(TopicKind kind) { return topics_.at(static_cast<std::size_t>(kind)); }
+
+fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& partition) {
+  fdds::PublisherQos pqos = fdds::PUBLISHER_QOS_DEFAULT;
+  if (!partition.empty()) pqos.partition().push_back(partition.c_str());
+  fdds::Publisher* publisher = participant_->create_publisher(pqos);
+  if (!publisher) throw DdsError("cannot create a publisher");
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = reliable(kind) ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(kLease);
+  q.liveliness().announcement_period = duration(kLease / 4);
+  q.reliable_writer_qos().times.heartbeatPeriod = duration(kHeartbeat);
+  // Our types are unbounded (strings, sequences): data sharing cannot apply; say so explicitly so
+  // no fast_datasharing_* segment is ever made.
+  q.data_sharing().off();
+  fdds::DataWriter* writer = publisher->create_datawriter(topic(kind), q);
+  if (!writer) throw DdsError(std::string("cannot create a writer on ") + topic(kind)->get_name());
+  return writer;
+}
+
+fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<std::string>& partitions,
+                                            int capacity) {
+  fdds::SubscriberQos sqos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  for (const std::string& p : partitions) sqos.partition().push_back(p.c_str());
+  fdds::Subscriber* subscriber = participant_->create_subscriber(sqos);
+  if (!subscriber) throw DdsError("cannot create a subscriber");
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = reliable(kind) ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  const int instances = std::max(1, capacity);
+  q.resource_limits().max_instances = instances;
+  q.resource_limits().max_samples_per_instance = 1;
+  q.resource_limits().max_samples = instances;
+  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.data_sharing().off();
+  fdds::DataReader* reader = subscriber->create_datareader(topic(kind), q);
+  if (!reader) throw DdsError(std::string("cannot create a reader on ") + topic(kind)->get_name());
+  return reader;
+}
+
+DataWaiter::DataWaiter(fdds::DataReader* reader) : reader_(reader) {
+  reader_->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+  waitset_.attach_condition(reader_->get_statuscondition());
+}
+
+DataWaiter::~DataWaiter() { waitset_.detach_condition(reader_->get_statuscondition()); }
+
+bool DataWaiter::wait(std::chrono::nanoseconds timeout) {
+  fdds::ConditionSeq active;
+  const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - s);
+  return waitset_.wait(active, eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()),
+                                                static_cast<uint32_t>(ns.count()))) ==
+         ReturnCode_t::RETCODE_OK;
+}
+
+int aliveWriters(fdds::DataReader* reader) {
+  fdds::LivelinessChangedStatus status;
+  reader->get_liveliness_changed_status(status);
+  return status.alive_count;
+}
+
+}  // namespace herding::dds

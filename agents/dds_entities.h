@@ -1,0 +1,74 @@
+#pragma once
+// RAII owner of one DDS domain participant and everything created from it, with the project's
+// topics and explicit QoS (docs/architecture.md). One participant per process.
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace herding::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+inline const char* kScenarioTopic = "herding/scenario";
+inline const char* kWorldStateTopic = "herding/world_state";
+inline const char* kCommandTopic = "herding/command";
+inline const char* kDiagnosticsTopic = "herding/diagnostics";
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Who is writing, for the QoS choices that depend on it.
+enum class TopicKind { kScenario, kWorldState, kCommand, kDiagnostics };
+
+class Participant {
+ public:
+  // Joins `domain`. Throws DdsError when the middleware refuses.
+  Participant(int domain, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  // A writer on the topic with the project's QoS for it, in `partition` ("" for the default one).
+  fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "");
+  // A reader on the topic; `partitions` empty means the default partition. `capacity` bounds the
+  // instances of keyed topics (Fast DDS 2.9 defaults to 10, which silently drops an 11th agent).
+  fdds::DataReader* createReader(TopicKind kind, const std::vector<std::string>& partitions = {},
+                                 int capacity = 1);
+
+  fdds::DomainParticipant* get() const { return participant_; }
+
+ private:
+  fdds::Topic* topic(TopicKind kind);
+
+  fdds::DomainParticipant* participant_ = nullptr;
+  std::vector<fdds::Topic*> topics_;  // by TopicKind
+};
+
+// Waits on a reader's data-available status, the WaitSet way (no polling loop).
+class DataWaiter {
+ public:
+  explicit DataWaiter(fdds::DataReader* reader);
+  ~DataWaiter();
+  DataWaiter(const DataWaiter&) = delete;
+  DataWaiter& operator=(const DataWaiter&) = delete;
+  // True when data may be available, false on timeout.
+  bool wait(std::chrono::nanoseconds timeout);
+
+ private:
+  fdds::DataReader* reader_;
+  fdds::WaitSet waitset_;
+};
+
+// The number of live writers matched by a reader (liveliness QoS).
+int aliveWriters(fdds::DataReader* reader);
+
+}  // namespace herding::dds

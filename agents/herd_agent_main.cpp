@@ -1,0 +1,46 @@
+#include "agents/herd_agent_main.h"
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "agents/agent_node.h"
+#include "agents/process_signals.h"
+
+namespace herding::agents {
+
+int agentMain(int argc, char** argv, const std::string& program, const std::string& fixed_id) {
+  CLI::App app{program + ": one agent of a distributed run. Takes the scenario and the world state "
+               "from the world over DDS (no scenario file), computes its own command with the "
+               "herding core and publishes it.\nExit codes: 0 the run ended, 2 unknown or duplicate "
+               "id or invalid scenario, 3 no world appeared or it vanished, 130 interrupted."};
+  AgentOptions options;
+  options.id = fixed_id;
+  if (fixed_id.empty()) {
+    app.add_option("--id", options.id, "this defender's id, d1..dN")->required();
+  }
+  app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--join-timeout", options.join_timeout, "s to wait for a world to appear")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--world-timeout", options.world_timeout,
+                 "s a vanished world may take to come back before this agent exits with 3")
+      ->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kAgentExitBadInput;
+  }
+  if (fixed_id.empty() && (options.id.size() < 2 || options.id[0] != 'd')) {
+    std::cerr << program << ": --id must be a defender id d1..dN, not '" << options.id << "'\n";
+    return kAgentExitBadInput;
+  }
+  installStopHandlers();
+  try {
+    return runAgent(options, stopFlag());
+  } catch (const std::exception& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return kAgentExitBadInput;
+  }
+}
+
+}  // namespace herding::agents

@@ -1,0 +1,265 @@
+// herd_launch: starts the world and one process per agent on this machine, forwards their output
+// with a prefix, and returns the world's exit code. --print shows the commands for other machines.
+#include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "agents/process_signals.h"
+#include "agents/world_node.h"
+#include "common/scenario.h"
+#include "common/scenario_loader.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Child {
+  std::string name;
+  std::vector<std::string> argv;
+  pid_t pid = -1;
+  int output = -1;        // read end of the child's stdout+stderr
+  std::string pending;    // a partial line
+  bool running = false;
+  int exit_code = -1;
+};
+
+Child makeChild(std::string name, std::vector<std::string> argv) {
+  Child c;
+  c.name = std::move(name);
+  c.argv = std::move(argv);
+  return c;
+}
+
+std::string binDir() {
+  char buffer[4096];
+  const ssize_t n = readlink("/proc/self/exe", buffer, sizeof buffer - 1);
+  if (n <= 0) return ".";
+  std::string path(buffer, static_cast<std::size_t>(n));
+  return path.substr(0, path.find_last_of('/'));
+}
+
+std::string shellQuote(const std::string& word) {
+  if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:") == std::string::npos) {
+    return word;
+  }
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+bool spawn(Child& child) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) return false;
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) return false;
+  if (pid == 0) {
+    // Die with the launcher even if it is killed with -9.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);
+    dup2(fds[1], STDOUT_FILENO);
+    dup2(fds[1], STDERR_FILENO);
+    std::vector<char*> args;
+    for (std::string& a : child.argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot run %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  close(fds[1]);
+  fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  child.pid = pid;
+  child.output = fds[0];
+  child.running = true;
+  return true;
+}
+
+void forward(Child& child, bool flush_all) {
+  char buffer[4096];
+  while (child.output >= 0) {
+    const ssize_t n = read(child.output, buffer, sizeof buffer);
+    if (n > 0) {
+      child.pending.append(buffer, static_cast<std::size_t>(n));
+      continue;
+    }
+    if (n == 0) {
+      close(child.output);
+      child.output = -1;
+      flush_all = true;
+    }
+    break;
+  }
+  std::size_t start = 0, end;
+  while ((end = child.pending.find('\n', start)) != std::string::npos) {
+    std::cout << "[" << child.name << "] " << child.pending.substr(start, end - start) << "\n";
+    start = end + 1;
+  }
+  child.pending.erase(0, start);
+  if (flush_all && !child.pending.empty()) {
+    std::cout << "[" << child.name << "] " << child.pending << "\n";
+    child.pending.clear();
+  }
+  std::cout.flush();
+}
+
+void reap(std::vector<Child>& children) {
+  for (Child& c : children) {
+    if (!c.running) continue;
+    int status = 0;
+    if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+      c.running = false;
+      c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+  }
+}
+
+void pump(std::vector<Child>& children, int timeout_ms) {
+  std::vector<pollfd> fds;
+  for (Child& c : children) {
+    if (c.output >= 0) fds.push_back({c.output, POLLIN, 0});
+  }
+  if (!fds.empty()) poll(fds.data(), fds.size(), timeout_ms);
+  else std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+  for (Child& c : children) forward(c, false);
+  reap(children);
+}
+
+bool anyRunning(const std::vector<Child>& children) {
+  for (const Child& c : children) if (c.running) return true;
+  return false;
+}
+
+// SIGTERM to everyone still running, SIGKILL after `grace`.
+bool stopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
+  for (Child& c : children) if (c.running) kill(c.pid, SIGTERM);
+  const auto until = Clock::now() + grace;
+  while (anyRunning(children) && Clock::now() < until) pump(children, 20);
+  bool killed = false;
+  for (Child& c : children) {
+    if (!c.running) continue;
+    kill(c.pid, SIGKILL);
+    killed = true;
+  }
+  while (anyRunning(children)) pump(children, 20);
+  return killed;
+}
+
+// Segments of processes killed with -9 stay in /dev/shm; Fast DDS's own tool removes unused ones.
+void cleanSharedMemory() {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    dup2(null, STDOUT_FILENO);
+    dup2(null, STDERR_FILENO);
+    execlp("fastdds", "fastdds", "shm", "clean", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (pid > 0) waitpid(pid, nullptr, 0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace herding;
+  CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
+               "herd_attacker and one herd_defender per defender, over DDS. Forwards their output "
+               "with a [name] prefix and returns the world's exit code."};
+  std::string scenario_path, mode = "lockstep", out_dir;
+  int domain = 0;
+  double rate = 0.0, join_timeout = 30.0;
+  bool print_only = false;
+  app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--mode", mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate", rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
+  app.add_option("--out", out_dir, "folder for summary.json and trajectory.csv");
+  app.add_option("--join-timeout", join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
+  app.add_flag("--print", print_only, "print the command of each process (to start them on other machines) and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : agents::kExitBadInput;
+  }
+  core::Scenario scenario;
+  try {
+    scenario = core::loadScenarioFile(scenario_path);
+  } catch (const core::ScenarioError& e) {
+    for (const std::string& m : e.messages()) std::cerr << m << "\n";
+    return agents::kExitBadInput;
+  }
+  const std::string bin = binDir();
+  const std::string dom = std::to_string(domain);
+  std::vector<Child> children;
+  Child world = makeChild("world", {bin + "/herd_world", scenario_path, "--domain", dom, "--mode",
+                                    mode, "--join-timeout", core::formatDouble(join_timeout)});
+  if (rate > 0.0) world.argv.insert(world.argv.end(), {"--rate", core::formatDouble(rate)});
+  if (!out_dir.empty()) world.argv.insert(world.argv.end(), {"--out", out_dir});
+  children.push_back(world);
+  children.push_back(makeChild("attacker", {bin + "/herd_attacker", "--domain", dom}));
+  for (int j = 0; j < scenario.defenderCount(); ++j) {
+    children.push_back(makeChild(core::defenderId(j), {bin + "/herd_defender", "--id",
+                                                       core::defenderId(j), "--domain", dom}));
+  }
+  if (print_only) {
+    std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";
+    for (const Child& c : children) {
+      std::string line;
+      for (const std::string& a : c.argv) line += (line.empty() ? "" : " ") + shellQuote(a);
+      std::cout << line << "\n";
+    }
+    return 0;
+  }
+
+  agents::installStopHandlers();
+  signal(SIGPIPE, SIG_IGN);
+  for (Child& c : children) {
+    if (!spawn(c)) {
+      std::cerr << "herd_launch: cannot start " << c.argv[0] << ": " << std::strerror(errno) << "\n";
+      stopAll(children, std::chrono::milliseconds(2000));
+      return agents::kExitBadInput;
+    }
+  }
+  int code = -1;
+  std::string failed;
+  while (true) {
+    pump(children, 50);
+    if (agents::stopFlag()) {
+      std::cerr << "herd_launch: interrupted; stopping every process\n";
+      if (stopAll(children, std::chrono::milliseconds(2000))) cleanSharedMemory();
+      return agents::kExitInterrupted;
+    }
+    if (!children[0].running) {
+      code = children[0].exit_code;
+      break;
+    }
+    for (std::size_t i = 1; i < children.size(); ++i) {
+      if (!children[i].running && children[i].exit_code != 0) {
+        failed = children[i].name + " exited with code " + std::to_string(children[i].exit_code);
+        break;
+      }
+    }
+    if (!failed.empty()) break;
+  }
+  if (!failed.empty()) {
+    std::cerr << "herd_launch: " << failed << "; stopping every process\n";
+    if (stopAll(children, std::chrono::milliseconds(2000))) cleanSharedMemory();
+    return agents::kExitAgentsSilent;
+  }
+  // The world is done; the agents saw the end of the run and are leaving.
+  const auto until = Clock::now() + std::chrono::seconds(3);
+  while (anyRunning(children) && Clock::now() < until) pump(children, 20);
+  if (stopAll(children, std::chrono::milliseconds(2000))) cleanSharedMemory();
+  for (Child& c : children) forward(c, true);
+  return code;
+}

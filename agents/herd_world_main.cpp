@@ -1,0 +1,53 @@
+// herd_world: the world process of a distributed run.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "agents/dds_entities.h"
+#include "agents/process_signals.h"
+#include "agents/world_node.h"
+#include "common/scenario_loader.h"
+
+int main(int argc, char** argv) {
+  using namespace herding;
+  CLI::App app{"herd_world: owns time in a distributed run. Publishes the scenario and the world "
+               "state over DDS, applies each agent's command clamped to its max speed, and writes "
+               "DIR/summary.json and DIR/trajectory.csv like herd_sim.\nExit codes: 0 success, 1 "
+               "not a success, 2 bad input or agents that never joined, 3 agents stopped "
+               "answering, 130 interrupted."};
+  std::string scenario_path;
+  agents::WorldOptions options;
+  std::string mode = "lockstep";
+  app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
+  app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--mode", mode, "lockstep (default; timing-independent) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate", options.rate_hz, "realtime: steps per second (default 1/dt)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--out", options.out_dir, "folder for summary.json and trajectory.csv");
+  app.add_option("--join-timeout", options.join_timeout, "s to wait for every agent to join")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--command-timeout", options.command_timeout,
+                 "lockstep: s without a live agent's command before giving up")
+      ->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : agents::kExitBadInput;
+  }
+  options.mode = mode == "realtime" ? agents::ClockMode::kRealtime : agents::ClockMode::kLockstep;
+  core::Scenario scenario;
+  try {
+    scenario = core::loadScenarioFile(scenario_path);
+  } catch (const core::ScenarioError& e) {
+    for (const std::string& m : e.messages()) std::cerr << m << "\n";
+    return agents::kExitBadInput;
+  }
+  agents::installStopHandlers();
+  try {
+    return agents::runWorld(scenario, options, agents::stopFlag());
+  } catch (const std::exception& e) {
+    std::cerr << "herd_world: " << e.what() << "\n";
+    return agents::kExitBadInput;
+  }
+}

@@ -1,0 +1,310 @@
+#include "agents/world_node.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "agents/dds_entities.h"
+#include "agents/translators.h"
+#include "common/herding_model.h"
+#include "common/run_output.h"
+#include "common/safety_metrics.h"
+#include "common/scenario_loader.h"
+#include "common/world.h"
+#include "herding.h"
+
+namespace herding::agents {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Seconds = std::chrono::duration<double>;
+
+std::uint64_t randomNonce() {
+  std::random_device device;
+  std::uint64_t value = 0;
+  while (value == 0) value = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  return value;
+}
+
+class World {
+ public:
+  World(const core::Scenario& scenario, const WorldOptions& options, const std::atomic<bool>& stop)
+      : scenario_(scenario),
+        options_(options),
+        stop_(stop),
+        model_(core::buildHerdingModel(scenario_)),
+        state_(core::initialState(scenario_)),
+        monitor_(scenario_, model_),
+        participant_(options.domain, "herd_world"),
+        run_id_(randomNonce()) {
+    const int n = scenario_.defenderCount();
+    ids_.push_back(core::kAttackerId);
+    for (int j = 0; j < n; ++j) ids_.push_back(core::defenderId(j));
+    owners_.assign(ids_.size(), 0);
+    latest_step_.assign(ids_.size(), kNone);
+    latest_command_.assign(ids_.size(), core::Vec2::Zero());
+    commands_.defenders.assign(static_cast<std::size_t>(n), core::Vec2::Zero());
+    scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario);
+    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState);
+    // Each agent writes in the partition named after it; the world listens to all of them.
+    command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
+                                                static_cast<int>(ids_.size()));
+    waiter_ = std::make_unique<dds::DataWaiter>(command_reader_);
+  }
+
+  int run() {
+    dds::describeScenario(scenario_, run_id_, scenario_msg_);
+    scenario_writer_->write(&scenario_msg_);
+    log("scenario '" + scenario_.name + "' published on domain " + std::to_string(options_.domain) +
+        ", waiting for " + std::to_string(ids_.size()) + " agents");
+    const int joined = join();
+    if (joined != kExitSuccess) return joined;
+
+    std::unique_ptr<core::TrajectoryWriter> trajectory;
+    if (!options_.out_dir.empty()) {
+      core::makeDirectories(options_.out_dir);
+      trajectory = std::make_unique<core::TrajectoryWriter>(options_.out_dir + "/trajectory.csv");
+      trajectory->write(state_);
+    }
+    monitor_.observeState(state_);
+    const std::int64_t steps = scenario_.stepCount();
+    const auto started = Clock::now();
+    int code = kExitSuccess;
+    const double rate = options_.rate_hz > 0.0 ? options_.rate_hz : 1.0 / scenario_.dt;
+    const auto period = std::chrono::duration_cast<Clock::duration>(Seconds(1.0 / rate));
+    auto deadline = Clock::now();
+    for (std::int64_t k = 0; k < steps; ++k) {
+      publishState(msg::PHASE_RUNNING);
+      if (options_.mode == ClockMode::kLockstep) {
+        code = awaitCommands();
+      } else {
+        deadline += period;
+        code = collectUntil(deadline);
+      }
+      if (code != kExitSuccess) break;
+      applyCommands();
+      if (trajectory) trajectory->write(state_);
+    }
+    const double wall = Seconds(Clock::now() - started).count();
+    core::RunSummary summary = monitor_.summary();
+    const int outcome = code != kExitSuccess ? code : (summary.success ? kExitSuccess : kExitNotSuccess);
+    publishState(msg::PHASE_FINISHED, outcome);
+    if (trajectory) trajectory->close();
+    if (!options_.out_dir.empty()) core::writeSummaryFile(options_.out_dir + "/summary.json", summary);
+    std::ostringstream line;
+    line << core::summaryLine(summary) << "; " << state_.step << " steps in " << wall << " s ("
+         << (wall > 0 ? static_cast<double>(state_.step) / wall : 0.0) << " steps/s)";
+    if (summary.rejected_commands) line << ", " << summary.rejected_commands << " commands rejected";
+    if (options_.mode == ClockMode::kRealtime) {
+      line << ", late " << summary.late_commands << ", missing " << summary.missing_commands;
+    }
+    std::cout << line.str() << std::endl;
+    // Let every agent see the end of the run before the writer goes away.
+    state_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    return outcome;
+  }
+
+ private:
+  static constexpr std::int64_t kNone = -2;  // no command yet; -1 is the join request
+
+  void log(const std::string& text) { std::cerr << "herd_world: " << text << std::endl; }
+
+  void publishState(msg::RunPhase phase, int outcome = -1) {
+    dds::StateExtras extras;
+    extras.run_id = run_id_;
+    extras.phase = phase;
+    extras.outcome = outcome;
+    extras.owners = &owners_;
+    dds::fillStateMessage(state_, extras, state_msg_);
+    state_writer_->write(&state_msg_);
+    last_publish_ = Clock::now();
+  }
+
+  // Takes every pending command sample and records what it says.
+  void drainCommands() {
+    msg::Command command;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (command_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (command.run_id() != run_id_) continue;  // an agent still answering an older world
+      const int index = dds::agentIndex(command.agent_id(), scenario_.defenderCount());
+      if (index == -2) {
+        if (refused_ids_.insert(command.agent_id()).second) {
+          log("refused commands from unknown agent id '" + command.agent_id() + "'");
+        }
+        monitor_.countRejected(1);
+        continue;
+      }
+      const std::size_t slot = static_cast<std::size_t>(index + 1);
+      if (owners_[slot] == 0) {
+        owners_[slot] = command.owner();
+        log(ids_[slot] + " joined");
+      } else if (owners_[slot] != command.owner()) {
+        if (refused_ids_.insert(command.agent_id() + "#" + std::to_string(command.owner())).second) {
+          log("refused a second process claiming agent id '" + command.agent_id() +
+              "' (the first one holds it)");
+        }
+        continue;
+      }
+      if (command.step() == -1) continue;  // a repeated join request
+      if (command.step() > state_.step || command.step() < -1) {
+        monitor_.countRejected(1);  // an answer to a state never published: malformed
+        continue;
+      }
+      if (command.step() < latest_step_[slot]) continue;  // stale
+      latest_step_[slot] = command.step();
+      // Non-finite velocities are kept: advanceWorld rejects and counts them, and holds the agent.
+      latest_command_[slot] = {command.velocity().x(), command.velocity().y()};
+    }
+  }
+
+  std::string missingJoins() const {
+    std::string names;
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
+      if (owners_[i] == 0) names += (names.empty() ? "" : ", ") + ids_[i];
+    }
+    return names;
+  }
+
+  int join() {
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(Seconds(options_.join_timeout));
+    std::size_t joined = 0;
+    publishState(msg::PHASE_JOINING);
+    while (true) {
+      drainCommands();
+      std::size_t now_joined = 0;
+      for (std::uint64_t owner : owners_) now_joined += owner != 0;
+      if (now_joined != joined) {
+        joined = now_joined;
+        publishState(msg::PHASE_JOINING);  // owners are part of the state
+      }
+      if (joined == ids_.size()) return kExitSuccess;
+      if (stop_) {
+        publishState(msg::PHASE_FINISHED, kExitInterrupted);
+        return kExitInterrupted;
+      }
+      if (Clock::now() > until) {
+        log("join timeout after " + core::formatDouble(options_.join_timeout) +
+            " s: no agent joined as " + missingJoins());
+        publishState(msg::PHASE_FINISHED, kExitBadInput);
+        return kExitBadInput;
+      }
+      waiter_->wait(std::chrono::milliseconds(100));
+    }
+  }
+
+  bool allAnswered() const {
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
+      if (alive(i) && latest_step_[i] != state_.step) return false;
+    }
+    return true;
+  }
+
+  bool alive(std::size_t slot) const {
+    return slot == 0 ? state_.attacker.alive : state_.defenders[slot - 1].alive;
+  }
+
+  // Lockstep: step k+1 only after every live agent answered step k.
+  int awaitCommands() {
+    const auto started = Clock::now();
+    const auto resend = std::chrono::duration_cast<Clock::duration>(Seconds(options_.resend_interval));
+    const auto give_up = std::chrono::duration_cast<Clock::duration>(Seconds(options_.command_timeout));
+    while (true) {
+      drainCommands();
+      if (allAnswered()) return kExitSuccess;
+      if (stop_) return kExitInterrupted;
+      const auto now = Clock::now();
+      if (now - started > give_up) {
+        std::string silent;
+        for (std::size_t i = 0; i < ids_.size(); ++i) {
+          if (alive(i) && latest_step_[i] != state_.step) silent += (silent.empty() ? "" : ", ") + ids_[i];
+        }
+        log("no command for step " + std::to_string(state_.step) + " within " +
+            core::formatDouble(options_.command_timeout) + " s from " + silent + "; stopping");
+        return kExitAgentsSilent;
+      }
+      // A sample lost before a reader matched is not waited for: publish the state again; agents
+      // answer a repeated state with the same command.
+      if (now - last_publish_ > resend) publishState(msg::PHASE_RUNNING);
+      waiter_->wait(std::chrono::milliseconds(20));
+    }
+  }
+
+  // Real time: collect until the tick's deadline, then go on with what arrived.
+  int collectUntil(Clock::time_point deadline) {
+    while (true) {
+      drainCommands();
+      if (stop_) return kExitInterrupted;
+      const auto now = Clock::now();
+      if (now >= deadline || allAnswered()) break;
+      waiter_->wait(deadline - now);
+    }
+    // Hold the rest of the period even if every answer is in: the rate is the world's.
+    std::this_thread::sleep_until(deadline);
+    drainCommands();
+    int late = 0, missing = 0;
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
+      if (!alive(i) || latest_step_[i] == state_.step) continue;
+      if (latest_step_[i] >= 0) ++late;
+      else ++missing;
+    }
+    monitor_.countLate(late);
+    monitor_.countMissing(missing);
+    return kExitSuccess;
+  }
+
+  void applyCommands() {
+    const auto command = [&](std::size_t slot) {
+      return latest_step_[slot] >= 0 ? latest_command_[slot] : core::Vec2::Zero();
+    };
+    commands_.attacker = command(0);
+    for (std::size_t j = 0; j < commands_.defenders.size(); ++j) {
+      commands_.defenders[j] = command(j + 1);
+      if (state_.defenders[j].alive && core::isFinite(commands_.defenders[j])) {
+        monitor_.observeDefenderCommand(commands_.defenders[j]);
+      }
+    }
+    monitor_.countRejected(core::advanceWorld(state_, commands_, scenario_));
+    monitor_.observeState(state_);
+  }
+
+  core::Scenario scenario_;
+  WorldOptions options_;
+  const std::atomic<bool>& stop_;
+  core::HerdingModel model_;
+  core::WorldState state_;
+  core::RunMonitor monitor_;
+  core::StepCommands commands_;
+  dds::Participant participant_;
+  std::uint64_t run_id_;
+  eprosima::fastdds::dds::DataWriter* scenario_writer_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* state_writer_ = nullptr;
+  eprosima::fastdds::dds::DataReader* command_reader_ = nullptr;
+  std::unique_ptr<dds::DataWaiter> waiter_;
+  std::vector<std::string> ids_;
+  std::vector<std::uint64_t> owners_;
+  std::vector<std::int64_t> latest_step_;
+  std::vector<core::Vec2> latest_command_;
+  std::set<std::string> refused_ids_;
+  msg::ScenarioDescription scenario_msg_;
+  msg::WorldState state_msg_;
+  Clock::time_point last_publish_;
+};
+
+}  // namespace
+
+int runWorld(const core::Scenario& scenario, const WorldOptions& options,
+             const std::atomic<bool>& stop) {
+  World world(scenario, options, stop);
+  return world.run();
+}
+
+}  // namespace herding::agents
