@@ -24,3 +24,15 @@ herding_core_test(defender_controller_test)
 
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+
+# Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).
+add_executable(hostile_agent hostile_agent_main.cpp)
+target_link_libraries(hostile_agent PRIVATE herding_dds herding_warnings)
+set_target_properties(hostile_agent PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+foreach(case launch_matches_sim by_hand_matches_sim ids join_timeout no_world silent_agent
+             realtime interrupt hostile_commands print)
+  add_test(NAME distributed_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(distributed_${case} PROPERTIES TIMEOUT 180 LABELS dds)
+endforeach()

@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# Distributed runs on this machine over DDS (loopback and shared memory). Usage:
+#   distributed_test.sh CASE BUILD_DIR SOURCE_DIR
+# Each case has its own DDS domain id, so cases may run in parallel beside leftovers of others;
+# every process a case starts is killed when it ends, also on failure.
+set -u
+case_name="$1"; BUILD="$2"; SRC="$3"
+BIN="$BUILD/bin"
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  sleep 0.3
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fails=0; passes=0
+check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
+finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
+start() { "$@" & pids+=($!); }   # a background process that cleanup() will kill
+short_scenario() {  # $1 duration, $2 output file
+  sed "s/^duration: .*/duration: $1/" "$SRC/scenarios/paper.yaml" > "$2"
+}
+
+case "$case_name" in
+launch_matches_sim)
+  "$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/sim" > /dev/null
+  timeout 120 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 41 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?
+  check "herd_launch exits 0" '[ $rc -eq 0 ]'
+  check "summary success" 'grep -q "\"success\": true" "$tmp/dist/summary.json"'
+  check "trajectory.csv identical to herd_sim, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+  check "summary.json identical to herd_sim" 'cmp -s "$tmp/sim/summary.json" "$tmp/dist/summary.json"'
+  check "output is prefixed" 'grep -q "^\[world\] " "$tmp/log" && grep -q "^\[d3\] " "$tmp/log"'
+  check "no child left" '! pgrep -f "herd_.*--domain 41( |$)" > /dev/null'
+  grep "steps/s" "$tmp/log"
+  ;;
+by_hand_matches_sim)
+  # Every process started by hand, as on separate machines: world last, agents first.
+  scenario="$SRC/scenarios/four_defenders.yaml"
+  "$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
+  for j in 4 2 3 1; do start "$BIN/herd_defender" --id d$j --domain 42; done
+  start "$BIN/herd_attacker" --domain 42
+  sleep 0.5
+  timeout 120 "$BIN/herd_world" "$scenario" --domain 42 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?
+  check "herd_world exits 0" '[ $rc -eq 0 ]'
+  check "trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+  ok=1; for p in "${pids[@]}"; do wait "$p" || ok=0; done
+  check "every agent exits 0 at the end of the run" '[ $ok -eq 1 ]'
+  ;;
+ids)
+  start "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 43 --join-timeout 20
+  timeout 30 "$BIN/herd_defender" --id d9 --domain 43 > "$tmp/unknown" 2>&1; rc=$?
+  check "unknown id exits 2" '[ $rc -eq 2 ]'
+  check "unknown id message" 'grep -q "unknown agent id .d9.: scenario .paper-acc2019. has the attacker and d1..d3" "$tmp/unknown"'
+  start "$BIN/herd_defender" --id d1 --domain 43
+  sleep 1.5
+  timeout 30 "$BIN/herd_defender" --id d1 --domain 43 > "$tmp/duplicate" 2>&1; rc=$?
+  check "duplicate id exits 2" '[ $rc -eq 2 ]'
+  check "duplicate id message" 'grep -q "agent id .d1. is already held by another process" "$tmp/duplicate"'
+  timeout 10 "$BIN/herd_defender" --id attacker --domain 43 > "$tmp/role" 2>&1; rc=$?
+  check "herd_defender refuses the attacker id" '[ $rc -eq 2 ] && grep -q "must be a defender id" "$tmp/role"'
+  ;;
+join_timeout)
+  start "$BIN/herd_attacker" --domain 45
+  timeout 30 "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 45 --join-timeout 2 > "$tmp/log" 2>&1; rc=$?
+  check "world exits 2 when agents never join" '[ $rc -eq 2 ]'
+  check "message names the missing ids" 'grep -q "no agent joined as d1, d2, d3" "$tmp/log"'
+  wait "${pids[0]}"; arc=$?
+  check "the attacker leaves when the world gives up" '[ $arc -eq 0 ]'
+  ;;
+no_world)
+  start_time=$(date +%s.%N)
+  timeout 30 "$BIN/herd_attacker" --domain 46 --join-timeout 1 > "$tmp/log" 2>&1; rc=$?
+  check "agent exits 3 when no world appears" '[ $rc -eq 3 ]'
+  check "message says so" 'grep -q "no world appeared on domain 46 within 1 s" "$tmp/log"'
+  ;;
+silent_agent)
+  cp "$SRC/scenarios/paper.yaml" "$tmp/s.yaml"   # 15000 steps: about 4 s here
+  start "$BIN/herd_attacker" --domain 47
+  start "$BIN/herd_defender" --id d1 --domain 47
+  start "$BIN/herd_defender" --id d2 --domain 47
+  start "$BIN/herd_defender" --id d3 --domain 47
+  d3=${pids[3]}
+  ( sleep 2; kill -STOP "$d3" ) &
+  timeout 60 "$BIN/herd_world" "$tmp/s.yaml" --domain 47 --command-timeout 2 > "$tmp/log" 2>&1; rc=$?
+  kill -CONT "$d3" 2>/dev/null
+  check "world exits 3 when an agent stops answering" '[ $rc -eq 3 ]'
+  check "message names the silent agent" 'grep -q "within 2 s from d3; stopping" "$tmp/log"'
+  ;;
+realtime)
+  short_scenario 3 "$tmp/s.yaml"
+  timeout 60 "$BIN/herd_launch" "$tmp/s.yaml" --domain 48 --mode realtime --rate 100 --out "$tmp/rt" > "$tmp/log" 2>&1; rc=$?
+  check "a 3 s real-time run is not a success: exit 1" '[ $rc -eq 1 ]'
+  check "300 steps" 'grep -q "\"steps\": 300" "$tmp/rt/summary.json"'
+  check "late and missing counted" 'grep -q "\"late_commands\":" "$tmp/rt/summary.json" && grep -q "late [0-9]*, missing [0-9]*" "$tmp/log"'
+  secs=$(grep -o "300 steps in [0-9.]* s" "$tmp/log" | awk '{print $4}')
+  check "the world keeps the wall-clock rate (3 s for 300 steps at 100 Hz, got $secs)" 'awk -v s="$secs" "BEGIN{exit !(s>2.9 && s<3.6)}"'
+  ;;
+interrupt)
+  "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime > "$tmp/log" 2>&1 &
+  launcher=$!; pids+=($launcher)
+  sleep 3
+  kill -INT "$launcher"
+  t0=$(date +%s%N)
+  wait "$launcher"; rc=$?
+  t1=$(date +%s%N)
+  ms=$(( (t1 - t0) / 1000000 ))
+  check "herd_launch exits 130 on SIGINT" '[ $rc -eq 130 ]'
+  check "every child stopped within 2 s (took ${ms} ms)" '[ $ms -lt 2500 ]'
+  check "nothing stays running" '! pgrep -f "herd_.*--domain 49( |$)" > /dev/null'
+  ;;
+hostile_commands)
+  short_scenario 20 "$tmp/s.yaml"
+  start "$BIN/herd_attacker" --domain 50
+  start "$BIN/herd_defender" --id d1 --domain 50
+  start "$BUILD/tests/hostile_agent" 50 d2
+  start "$BIN/herd_defender" --id d3 --domain 50
+  timeout 60 "$BIN/herd_world" "$tmp/s.yaml" --domain 50 --out "$tmp/h" > "$tmp/log" 2>&1; rc=$?
+  check "the run goes to its end despite hostile commands (exit 1: 20 s is too short to herd)" '[ $rc -eq 1 ]'
+  check "2000 steps" 'grep -q "\"steps\": 2000" "$tmp/h/summary.json"'
+  rejected=$(grep -o '"rejected_commands": [0-9]*' "$tmp/h/summary.json" | awk '{print $2}')
+  check "NaN commands (one step in three) and the future step are rejected and counted (got $rejected)" '[ "$rejected" -ge 667 ] && [ "$rejected" -le 669 ]'
+  check "the agent held still on a rejected step" 'awk -F, "\$2==\"d2\" && \$1==\"0.01\" {exit !(\$5==0 && \$6==0)}" "$tmp/h/trajectory.csv"'
+  ;;
+print)
+  "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 7 --print > "$tmp/out"; rc=$?
+  check "--print exits 0" '[ $rc -eq 0 ]'
+  check "--print gives one command per process" '[ "$(grep -c "^/" "$tmp/out")" -eq 5 ]'
+  check "--print shows the defender command" 'grep -q "herd_defender --id d2 --domain 7$" "$tmp/out"'
+  check "--print starts nothing" '! pgrep -f "herd_.*--domain 7( |$)" > /dev/null'
+  ;;
+*) echo "unknown case $case_name"; exit 2 ;;
+esac
+finish
