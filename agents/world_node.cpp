@@ -1,5 +1,6 @@
 #include "agents/world_node.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -81,10 +82,13 @@ class World {
     const double rate = options_.rate_hz > 0.0 ? options_.rate_hz : 1.0 / scenario_.dt;
     const auto period = std::chrono::duration_cast<Clock::duration>(Seconds(1.0 / rate));
     auto deadline = Clock::now();
+    step_seconds_.reserve(static_cast<std::size_t>(steps));
     for (std::int64_t k = 0; k < steps; ++k) {
+      const auto step_start = Clock::now();
       publishState(msg::PHASE_RUNNING);
       if (options_.mode == ClockMode::kLockstep) {
         code = awaitCommands();
+        step_seconds_.push_back(Seconds(Clock::now() - step_start).count());
       } else {
         deadline += period;
         code = collectUntil(deadline);
@@ -105,6 +109,9 @@ class World {
     if (summary.rejected_commands) line << ", " << summary.rejected_commands << " commands rejected";
     if (options_.mode == ClockMode::kRealtime) {
       line << ", late " << summary.late_commands << ", missing " << summary.missing_commands;
+    } else if (!step_seconds_.empty()) {
+      line << ", step latency median " << percentile(0.5) * 1e6 << " us, p99 "
+           << percentile(0.99) * 1e6 << " us";
     }
     std::cout << line.str() << std::endl;
     // Let every agent see the end of the run before the writer goes away.
@@ -116,6 +123,14 @@ class World {
   static constexpr std::int64_t kNone = -2;  // no command yet; -1 is the join request
 
   void log(const std::string& text) { std::cerr << "herd_world: " << text << std::endl; }
+
+  // Of the lockstep steps' wall time: publish the state, get every answer.
+  double percentile(double q) {
+    std::vector<double> sorted = step_seconds_;
+    const std::size_t i = std::min(sorted.size() - 1, static_cast<std::size_t>(q * static_cast<double>(sorted.size())));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(i), sorted.end());
+    return sorted[i];
+  }
 
   void publishState(msg::RunPhase phase, int outcome = -1) {
     dds::StateExtras extras;
@@ -297,6 +312,7 @@ class World {
   msg::ScenarioDescription scenario_msg_;
   msg::WorldState state_msg_;
   Clock::time_point last_publish_;
+  std::vector<double> step_seconds_;
 };
 
 }  // namespace

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, runs the paper's scenario and plots it.
+# The main job: installs what is missing, builds, runs the paper's scenario as separate processes
+# over DDS on this machine (herd_launch: world, attacker, one process per defender) and plots it.
+#   tools/demo.sh [OUT_DIR]        (HERDING_DOMAIN picks the DDS domain, default 0)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 herding_install_packages
@@ -7,9 +9,10 @@ herding_build
 OUT="${1:-$HERDING_ROOT/out/paper}"
 SCENARIO="$HERDING_ROOT/scenarios/paper.yaml"
 status=0
-"$HERDING_BUILD/bin/herd_sim" "$SCENARIO" --out "$OUT" || status=$?
-/usr/bin/python3 "$HERDING_ROOT/tools/plot.py" "$OUT" --scenario "$SCENARIO" \
-  --bin "$HERDING_BUILD/bin"
-echo "demo: run folder $OUT (summary.json, trajectory.csv)"
-echo "demo: plots $OUT/trajectories.png $OUT/safety.png $OUT/field.png"
+"$HERDING_BUILD/bin/herd_launch" "$SCENARIO" --domain "${HERDING_DOMAIN:-0}" --out "$OUT" || status=$?
+if [ -f "$OUT/trajectory.csv" ]; then
+  /usr/bin/python3 "$HERDING_ROOT/tools/plot.py" "$OUT" --scenario "$SCENARIO" --bin "$HERDING_BUILD/bin"
+  echo "demo: run folder $OUT (summary.json, trajectory.csv)"
+  echo "demo: plots $OUT/trajectories.png $OUT/safety.png $OUT/field.png"
+fi
 exit $status
