@@ -1,6 +1,10 @@
 #include "agents/agent_node.h"
 
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -21,7 +25,8 @@ using Clock = std::chrono::steady_clock;
 using Seconds = std::chrono::duration<double>;
 namespace fdds = eprosima::fastdds::dds;
 
-class Agent {
+// States are answered on the middleware's receive thread (a listener): one wake-up per step.
+class Agent : public fdds::DataReaderListener {
  public:
   Agent(const AgentOptions& options, const std::atomic<bool>& stop)
       : options_(options), stop_(stop), participant_(options.domain, "herd_" + options.id) {
@@ -32,7 +37,13 @@ class Agent {
     command_writer_ = participant_.createWriter(dds::TopicKind::kCommand, options.id);
     diagnostics_writer_ = participant_.createWriter(dds::TopicKind::kDiagnostics, options.id);
     scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
-    state_waiter_ = std::make_unique<dds::DataWaiter>(state_reader_);
+  }
+
+  ~Agent() override { state_reader_->set_listener(nullptr); }
+
+  void on_data_available(fdds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    takeStates();
   }
 
   int run() {
@@ -42,13 +53,24 @@ class Agent {
     auto last_hello = Clock::now();
     bool world_gone = false;
     Clock::time_point world_gone_since{};
-    msg::WorldState message;
-    fdds::SampleInfo info;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ready_ = true;
+    }
+    state_reader_->set_listener(this);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      takeStates();  // whatever arrived before the listener
+    }
+    // The main loop never holds mutex_ while it calls into the middleware: the listener runs with
+    // the reader's own lock held, and the two locks must not be taken in both orders.
     while (!stop_) {
-      state_waiter_->wait(std::chrono::milliseconds(100));
-      bool have = false;
-      while (state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data && message.run_id() == run_id_) have = true;
+      bool joined = false;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        if (exit_code_ < 0) wake_.wait_for(lock, std::chrono::milliseconds(100));
+        if (exit_code_ >= 0) return exit_code_;
+        joined = joined_;
       }
       const auto now = Clock::now();
       const bool world_alive = dds::aliveWriters(state_reader_) > 0;
@@ -66,15 +88,11 @@ class Agent {
       } else {
         world_gone = false;
       }
-      if (!have) {
-        if (!joined_ && Seconds(now - last_hello).count() > 0.2) {
-          sendCommand(-1, core::Vec2::Zero());
-          last_hello = now;
-        }
-        continue;
+      if (!joined && Seconds(now - last_hello).count() > 0.2) {
+        std::lock_guard<std::mutex> lock(mutex_);  // command_ is shared with the listener
+        if (!joined_) sendCommand(-1, core::Vec2::Zero());
+        last_hello = now;
       }
-      const int code = handleState(message);
-      if (code >= 0) return code;
     }
     return kAgentExitInterrupted;
   }
@@ -121,6 +139,24 @@ class Agent {
     else defender_ = std::make_unique<core::DefenderBrain>(*model_, index);
     log("joining scenario '" + scenario_.name + "'");
     return kAgentExitDone;
+  }
+
+  // Takes every pending state and answers the newest of this run. Holds mutex_.
+  void takeStates() {
+    if (!ready_ || exit_code_ >= 0) return;
+    bool have = false;
+    while (state_reader_->take_next_sample(&message_, &info_) == ReturnCode_t::RETCODE_OK) {
+      if (info_.valid_data && message_.run_id() == run_id_) {
+        have = true;
+        latest_ = message_;
+      }
+    }
+    if (!have) return;
+    const int code = handleState(latest_);
+    if (code >= 0) {
+      exit_code_ = code;
+      wake_.notify_one();
+    }
   }
 
   // -1 to go on, or the exit code.
@@ -193,7 +229,12 @@ class Agent {
   fdds::DataWriter* command_writer_ = nullptr;
   fdds::DataWriter* diagnostics_writer_ = nullptr;
   std::unique_ptr<dds::DataWaiter> scenario_waiter_;
-  std::unique_ptr<dds::DataWaiter> state_waiter_;
+  std::mutex mutex_;  // the listener and the main loop share the agent's state
+  std::condition_variable wake_;
+  bool ready_ = false;
+  int exit_code_ = -1;
+  msg::WorldState message_, latest_;
+  fdds::SampleInfo info_;
   core::Scenario scenario_;
   std::unique_ptr<core::HerdingModel> model_;
   std::unique_ptr<core::AttackerBrain> attacker_;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -11,6 +13,8 @@
 #include <sstream>
 #include <thread>
 #include <vector>
+
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include "agents/dds_entities.h"
 #include "agents/translators.h"
@@ -35,7 +39,9 @@ std::uint64_t randomNonce() {
   return value;
 }
 
-class World {
+// Commands are taken on the middleware's receive thread (a listener) so that a lockstep step wakes
+// the world once, when the last answer is in, instead of once per agent.
+class World : public eprosima::fastdds::dds::DataReaderListener {
  public:
   World(const core::Scenario& scenario, const WorldOptions& options, const std::atomic<bool>& stop)
       : scenario_(scenario),
@@ -58,10 +64,19 @@ class World {
     // Each agent writes in the partition named after it; the world listens to all of them.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
                                                 static_cast<int>(ids_.size()));
-    waiter_ = std::make_unique<dds::DataWaiter>(command_reader_);
+  }
+
+  ~World() override { command_reader_->set_listener(nullptr); }
+
+  void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t before = joinedCount();
+    drainCommands();
+    if (allAnswered() || joinedCount() != before) wake_.notify_one();
   }
 
   int run() {
+    command_reader_->set_listener(this);
     dds::describeScenario(scenario_, run_id_, scenario_msg_);
     scenario_writer_->write(&scenario_msg_);
     log("scenario '" + scenario_.name + "' published on domain " + std::to_string(options_.domain) +
@@ -75,7 +90,10 @@ class World {
       trajectory = std::make_unique<core::TrajectoryWriter>(options_.out_dir + "/trajectory.csv");
       trajectory->write(state_);
     }
-    monitor_.observeState(state_);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      monitor_.observeState(state_);
+    }
     const std::int64_t steps = scenario_.stepCount();
     const auto started = Clock::now();
     int code = kExitSuccess;
@@ -98,7 +116,11 @@ class World {
       if (trajectory) trajectory->write(state_);
     }
     const double wall = Seconds(Clock::now() - started).count();
-    core::RunSummary summary = monitor_.summary();
+    core::RunSummary summary;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      summary = monitor_.summary();
+    }
     const int outcome = code != kExitSuccess ? code : (summary.success ? kExitSuccess : kExitNotSuccess);
     publishState(msg::PHASE_FINISHED, outcome);
     if (trajectory) trajectory->close();
@@ -143,7 +165,13 @@ class World {
     last_publish_ = Clock::now();
   }
 
-  // Takes every pending command sample and records what it says.
+  std::size_t joinedCount() const {
+    std::size_t joined = 0;
+    for (std::uint64_t owner : owners_) joined += owner != 0;
+    return joined;
+  }
+
+  // Takes every pending command sample and records what it says. Holds mutex_.
   void drainCommands() {
     msg::Command command;
     eprosima::fastdds::dds::SampleInfo info;
@@ -191,28 +219,33 @@ class World {
 
   int join() {
     const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(Seconds(options_.join_timeout));
-    std::size_t joined = 0;
+    std::size_t published = 0;
     publishState(msg::PHASE_JOINING);
+    // The listener was set before the scenario went out, so nothing came before it. The main
+    // thread never calls into the middleware while it holds mutex_ (the listener takes the
+    // reader's lock, then mutex_).
+    std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
-      drainCommands();
-      std::size_t now_joined = 0;
-      for (std::uint64_t owner : owners_) now_joined += owner != 0;
-      if (now_joined != joined) {
-        joined = now_joined;
+      const std::size_t joined = joinedCount();
+      if (joined != published) {
+        published = joined;
+        lock.unlock();
         publishState(msg::PHASE_JOINING);  // owners are part of the state
+        lock.lock();
       }
       if (joined == ids_.size()) return kExitSuccess;
-      if (stop_) {
-        publishState(msg::PHASE_FINISHED, kExitInterrupted);
-        return kExitInterrupted;
+      if (stop_ || Clock::now() > until) {
+        const bool interrupted = stop_;
+        const std::string missing = missingJoins();
+        lock.unlock();
+        if (!interrupted) {
+          log("join timeout after " + core::formatDouble(options_.join_timeout) +
+              " s: no agent joined as " + missing);
+        }
+        publishState(msg::PHASE_FINISHED, interrupted ? kExitInterrupted : kExitBadInput);
+        return interrupted ? kExitInterrupted : kExitBadInput;
       }
-      if (Clock::now() > until) {
-        log("join timeout after " + core::formatDouble(options_.join_timeout) +
-            " s: no agent joined as " + missingJoins());
-        publishState(msg::PHASE_FINISHED, kExitBadInput);
-        return kExitBadInput;
-      }
-      waiter_->wait(std::chrono::milliseconds(100));
+      wake_.wait_for(lock, std::chrono::milliseconds(100));
     }
   }
 
@@ -232,8 +265,8 @@ class World {
     const auto started = Clock::now();
     const auto resend = std::chrono::duration_cast<Clock::duration>(Seconds(options_.resend_interval));
     const auto give_up = std::chrono::duration_cast<Clock::duration>(Seconds(options_.command_timeout));
+    std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
-      drainCommands();
       if (allAnswered()) return kExitSuccess;
       if (stop_) return kExitInterrupted;
       const auto now = Clock::now();
@@ -248,23 +281,26 @@ class World {
       }
       // A sample lost before a reader matched is not waited for: publish the state again; agents
       // answer a repeated state with the same command.
-      if (now - last_publish_ > resend) publishState(msg::PHASE_RUNNING);
-      waiter_->wait(std::chrono::milliseconds(20));
+      if (now - last_publish_ > resend) {
+        lock.unlock();
+        publishState(msg::PHASE_RUNNING);
+        lock.lock();
+        continue;
+      }
+      wake_.wait_for(lock, std::chrono::milliseconds(20));
     }
   }
 
   // Real time: collect until the tick's deadline, then go on with what arrived.
   int collectUntil(Clock::time_point deadline) {
-    while (true) {
-      drainCommands();
-      if (stop_) return kExitInterrupted;
-      const auto now = Clock::now();
-      if (now >= deadline || allAnswered()) break;
-      waiter_->wait(deadline - now);
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait_until(lock, deadline, [&] { return allAnswered() || stop_; });
     }
+    if (stop_) return kExitInterrupted;
     // Hold the rest of the period even if every answer is in: the rate is the world's.
     std::this_thread::sleep_until(deadline);
-    drainCommands();
+    std::lock_guard<std::mutex> lock(mutex_);
     int late = 0, missing = 0;
     for (std::size_t i = 0; i < ids_.size(); ++i) {
       if (!alive(i) || latest_step_[i] == state_.step) continue;
@@ -277,6 +313,7 @@ class World {
   }
 
   void applyCommands() {
+    std::lock_guard<std::mutex> lock(mutex_);
     const auto command = [&](std::size_t slot) {
       return latest_step_[slot] >= 0 ? latest_command_[slot] : core::Vec2::Zero();
     };
@@ -303,7 +340,8 @@ class World {
   eprosima::fastdds::dds::DataWriter* scenario_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* state_writer_ = nullptr;
   eprosima::fastdds::dds::DataReader* command_reader_ = nullptr;
-  std::unique_ptr<dds::DataWaiter> waiter_;
+  std::mutex mutex_;  // guards what the listener touches: owners, latest commands, monitor, state
+  std::condition_variable wake_;
   std::vector<std::string> ids_;
   std::vector<std::uint64_t> owners_;
   std::vector<std::int64_t> latest_step_;
