@@ -34,17 +34,14 @@ class Agent : public fdds::DataReaderListener {
     while (owner_ == 0) owner_ = (static_cast<std::uint64_t>(device()) << 32) ^ device();
     scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
     state_reader_ = participant_.createReader(dds::TopicKind::kWorldState);
-    command_writer_ = participant_.createWriter(dds::TopicKind::kCommand, options.id);
+    command_writer_ = participant_.createWriter(dds::TopicKind::kCommand, options.id, 16);
     diagnostics_writer_ = participant_.createWriter(dds::TopicKind::kDiagnostics, options.id);
     scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
   }
 
   ~Agent() override { state_reader_->set_listener(nullptr); }
 
-  void on_data_available(fdds::DataReader*) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    takeStates();
-  }
+  void on_data_available(fdds::DataReader*) override { pollStates(); }
 
   int run() {
     const int received = receiveScenario();
@@ -58,10 +55,7 @@ class Agent : public fdds::DataReaderListener {
       ready_ = true;
     }
     state_reader_->set_listener(this);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      takeStates();  // whatever arrived before the listener
-    }
+    pollStates();  // whatever arrived before the listener
     // The main loop never holds mutex_ while it calls into the middleware: the listener runs with
     // the reader's own lock held, and the two locks must not be taken in both orders.
     while (!stop_) {
@@ -72,6 +66,7 @@ class Agent : public fdds::DataReaderListener {
         if (exit_code_ >= 0) return exit_code_;
         joined = joined_;
       }
+      pollStates();  // a fallback, should a listener notification ever be missed
       const auto now = Clock::now();
       const bool world_alive = dds::aliveWriters(state_reader_) > 0;
       world_was_alive_ |= world_alive;
@@ -141,18 +136,22 @@ class Agent : public fdds::DataReaderListener {
     return kAgentExitDone;
   }
 
-  // Takes every pending state and answers the newest of this run. Holds mutex_.
-  void takeStates() {
-    if (!ready_ || exit_code_ >= 0) return;
+  // Takes what has arrived (without our lock: the middleware locks the reader itself) and answers
+  // the newest state of this run under mutex_. Called by the listener and by the main loop.
+  void pollStates() {
+    thread_local msg::WorldState message, newest;
+    fdds::SampleInfo info;
     bool have = false;
-    while (state_reader_->take_next_sample(&message_, &info_) == ReturnCode_t::RETCODE_OK) {
-      if (info_.valid_data && message_.run_id() == run_id_) {
+    while (state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data && message.run_id() == run_id_) {
         have = true;
-        latest_ = message_;
+        std::swap(newest, message);
       }
     }
     if (!have) return;
-    const int code = handleState(latest_);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!ready_ || exit_code_ >= 0) return;
+    const int code = handleState(newest);
     if (code >= 0) {
       exit_code_ = code;
       wake_.notify_one();
@@ -233,8 +232,6 @@ class Agent : public fdds::DataReaderListener {
   std::condition_variable wake_;
   bool ready_ = false;
   int exit_code_ = -1;
-  msg::WorldState message_, latest_;
-  fdds::SampleInfo info_;
   core::Scenario scenario_;
   std::unique_ptr<core::HerdingModel> model_;
   std::unique_ptr<core::AttackerBrain> attacker_;

@@ -70,7 +70,7 @@ Participant::~Participant() {
 
 fdds::Topic* Participant::topic(TopicKind kind) { return topics_.at(static_cast<std::size_t>(kind)); }
 
-fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& partition) {
+fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& partition, int depth) {
   fdds::PublisherQos pqos = fdds::PUBLISHER_QOS_DEFAULT;
   if (!partition.empty()) pqos.partition().push_back(partition.c_str());
   fdds::Publisher* publisher = participant_->create_publisher(pqos);
@@ -79,7 +79,7 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
   q.reliability().kind = reliable(kind) ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
+  q.history().depth = std::max(1, depth);
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = duration(kLease);
   q.liveliness().announcement_period = duration(kLease / 4);
@@ -93,7 +93,7 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
 }
 
 fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<std::string>& partitions,
-                                            int capacity) {
+                                            int capacity, bool keep_all) {
   fdds::SubscriberQos sqos = fdds::SUBSCRIBER_QOS_DEFAULT;
   for (const std::string& p : partitions) sqos.partition().push_back(p.c_str());
   fdds::Subscriber* subscriber = participant_->create_subscriber(sqos);
@@ -107,6 +107,12 @@ fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<st
   q.resource_limits().max_instances = instances;
   q.resource_limits().max_samples_per_instance = 1;
   q.resource_limits().max_samples = instances;
+  if (keep_all) {
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = 100000;
+    q.resource_limits().max_samples_per_instance = 100000 / instances;
+    q.resource_limits().allocated_samples = 64;
+  }
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.data_sharing().off();
   fdds::DataReader* reader = subscriber->create_datareader(topic(kind), q);

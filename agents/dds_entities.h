@@ -21,6 +21,9 @@ inline const char* kWorldStateTopic = "herding/world_state";
 inline const char* kCommandTopic = "herding/command";
 inline const char* kDiagnosticsTopic = "herding/diagnostics";
 
+// The partition wildcard: every agent's partition (commands, diagnostics).
+inline const char* kAnyAgentPartition = "*";
+
 class DdsError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -38,11 +41,13 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   // A writer on the topic with the project's QoS for it, in `partition` ("" for the default one).
-  fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "");
+  // `depth` > 1 keeps more samples for repair (a recorder or player under load).
+  fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "", int depth = 1);
   // A reader on the topic; `partitions` empty means the default partition. `capacity` bounds the
   // instances of keyed topics (Fast DDS 2.9 defaults to 10, which silently drops an 11th agent).
+  // `keep_all` is for recorders: every sample is kept until taken (bounded by 100,000).
   fdds::DataReader* createReader(TopicKind kind, const std::vector<std::string>& partitions = {},
-                                 int capacity = 1);
+                                 int capacity = 1, bool keep_all = false);
 
   fdds::DomainParticipant* get() const { return participant_; }
 

@@ -179,12 +179,14 @@ int main(int argc, char** argv) {
   int domain = 0;
   double rate = 0.0, join_timeout = 30.0;
   bool print_only = false;
+  std::string record_path;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate", rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
   app.add_option("--out", out_dir, "folder for summary.json and trajectory.csv");
   app.add_option("--join-timeout", join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
+  app.add_option("--record", record_path, "also record every topic to this MCAP file (herd_logger record)");
   app.add_flag("--print", print_only, "print the command of each process (to start them on other machines) and exit");
   try {
     app.parse(argc, argv);
@@ -205,11 +207,18 @@ int main(int argc, char** argv) {
                                     mode, "--join-timeout", core::formatDouble(join_timeout)});
   if (rate > 0.0) world.argv.insert(world.argv.end(), {"--rate", core::formatDouble(rate)});
   if (!out_dir.empty()) world.argv.insert(world.argv.end(), {"--out", out_dir});
+  if (!record_path.empty()) {
+    // The world starts only once the recorder reads the world state too: it sees the whole run.
+    world.argv.insert(world.argv.end(), {"--wait-readers", std::to_string(scenario.defenderCount() + 2)});
+  }
   children.push_back(world);
   children.push_back(makeChild("attacker", {bin + "/herd_attacker", "--domain", dom}));
   for (int j = 0; j < scenario.defenderCount(); ++j) {
     children.push_back(makeChild(core::defenderId(j), {bin + "/herd_defender", "--id",
                                                        core::defenderId(j), "--domain", dom}));
+  }
+  if (!record_path.empty()) {
+    children.push_back(makeChild("recorder", {bin + "/herd_logger", "record", "-o", record_path, "--domain", dom}));
   }
   if (print_only) {
     std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";

@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
   app.add_option("--command-timeout", options.command_timeout,
                  "lockstep: s without a live agent's command before giving up")
       ->check(CLI::PositiveNumber);
+  app.add_option("--wait-readers", options.wait_readers,
+                 "start only once this many readers matched the world state (agents + recorders)")
+      ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

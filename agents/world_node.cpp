@@ -60,7 +60,9 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     latest_command_.assign(ids_.size(), core::Vec2::Zero());
     commands_.defenders.assign(static_cast<std::size_t>(n), core::Vec2::Zero());
     scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario);
-    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState);
+    // A deeper history than the agents need: a recorder that falls behind under load can still
+    // have a dropped state repaired (agents only ever answer the newest).
+    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", 64);
     // Each agent writes in the partition named after it; the world listens to all of them.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
                                                 static_cast<int>(ids_.size()));
@@ -68,10 +70,23 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
 
   ~World() override { command_reader_->set_listener(nullptr); }
 
-  void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+  void on_data_available(eprosima::fastdds::dds::DataReader*) override { pollCommands(); }
+
+  // Takes what has arrived (without our lock: the middleware locks the reader itself), then
+  // records it under mutex_. Called by the listener and, as a fallback should a notification
+  // ever be missed, by the main thread whenever a wait times out.
+  void pollCommands() {
+    thread_local std::vector<msg::Command> taken;
+    taken.clear();
+    msg::Command command;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (command_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) taken.push_back(command);
+    }
+    if (taken.empty()) return;
     std::lock_guard<std::mutex> lock(mutex_);
     const std::size_t before = joinedCount();
-    drainCommands();
+    for (const msg::Command& c : taken) recordCommand(c);
     if (allAnswered() || joinedCount() != before) wake_.notify_one();
   }
 
@@ -171,42 +186,37 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     return joined;
   }
 
-  // Takes every pending command sample and records what it says. Holds mutex_.
-  void drainCommands() {
-    msg::Command command;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (command_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      if (command.run_id() != run_id_) continue;  // an agent still answering an older world
-      const int index = dds::agentIndex(command.agent_id(), scenario_.defenderCount());
-      if (index == -2) {
-        if (refused_ids_.insert(command.agent_id()).second) {
-          log("refused commands from unknown agent id '" + command.agent_id() + "'");
-        }
-        monitor_.countRejected(1);
-        continue;
+  // Records what one command says. Holds mutex_.
+  void recordCommand(const msg::Command& command) {
+    if (command.run_id() != run_id_) return;  // an agent still answering an older world
+    const int index = dds::agentIndex(command.agent_id(), scenario_.defenderCount());
+    if (index == -2) {
+      if (refused_ids_.insert(command.agent_id()).second) {
+        log("refused commands from unknown agent id '" + command.agent_id() + "'");
       }
-      const std::size_t slot = static_cast<std::size_t>(index + 1);
-      if (owners_[slot] == 0) {
-        owners_[slot] = command.owner();
-        log(ids_[slot] + " joined");
-      } else if (owners_[slot] != command.owner()) {
-        if (refused_ids_.insert(command.agent_id() + "#" + std::to_string(command.owner())).second) {
-          log("refused a second process claiming agent id '" + command.agent_id() +
-              "' (the first one holds it)");
-        }
-        continue;
-      }
-      if (command.step() == -1) continue;  // a repeated join request
-      if (command.step() > state_.step || command.step() < -1) {
-        monitor_.countRejected(1);  // an answer to a state never published: malformed
-        continue;
-      }
-      if (command.step() < latest_step_[slot]) continue;  // stale
-      latest_step_[slot] = command.step();
-      // Non-finite velocities are kept: advanceWorld rejects and counts them, and holds the agent.
-      latest_command_[slot] = {command.velocity().x(), command.velocity().y()};
+      monitor_.countRejected(1);
+      return;
     }
+    const std::size_t slot = static_cast<std::size_t>(index + 1);
+    if (owners_[slot] == 0) {
+      owners_[slot] = command.owner();
+      log(ids_[slot] + " joined");
+    } else if (owners_[slot] != command.owner()) {
+      if (refused_ids_.insert(command.agent_id() + "#" + std::to_string(command.owner())).second) {
+        log("refused a second process claiming agent id '" + command.agent_id() +
+            "' (the first one holds it)");
+      }
+      return;
+    }
+    if (command.step() == -1) return;  // a repeated join request
+    if (command.step() > state_.step || command.step() < -1) {
+      monitor_.countRejected(1);  // an answer to a state never published: malformed
+      return;
+    }
+    if (command.step() < latest_step_[slot]) return;  // stale
+    latest_step_[slot] = command.step();
+    // Non-finite velocities are kept: advanceWorld rejects and counts them, and holds the agent.
+    latest_command_[slot] = {command.velocity().x(), command.velocity().y()};
   }
 
   std::string missingJoins() const {
@@ -233,19 +243,31 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         publishState(msg::PHASE_JOINING);  // owners are part of the state
         lock.lock();
       }
-      if (joined == ids_.size()) return kExitSuccess;
+      if (joined == ids_.size()) {
+        lock.unlock();
+        eprosima::fastdds::dds::PublicationMatchedStatus matched;
+        state_writer_->get_publication_matched_status(matched);
+        lock.lock();
+        if (matched.current_count >= options_.wait_readers) return kExitSuccess;
+      }
       if (stop_ || Clock::now() > until) {
         const bool interrupted = stop_;
         const std::string missing = missingJoins();
         lock.unlock();
         if (!interrupted) {
-          log("join timeout after " + core::formatDouble(options_.join_timeout) +
-              " s: no agent joined as " + missing);
+          log("join timeout after " + core::formatDouble(options_.join_timeout) + " s: " +
+              (missing.empty() ? "fewer than " + std::to_string(options_.wait_readers) +
+                                     " readers of the world state (--wait-readers)"
+                               : "no agent joined as " + missing));
         }
         publishState(msg::PHASE_FINISHED, interrupted ? kExitInterrupted : kExitBadInput);
         return interrupted ? kExitInterrupted : kExitBadInput;
       }
-      wake_.wait_for(lock, std::chrono::milliseconds(100));
+      if (wake_.wait_for(lock, std::chrono::milliseconds(100)) == std::cv_status::timeout) {
+        lock.unlock();
+        pollCommands();
+        lock.lock();
+      }
     }
   }
 
@@ -287,7 +309,11 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         lock.lock();
         continue;
       }
-      wake_.wait_for(lock, std::chrono::milliseconds(20));
+      if (wake_.wait_for(lock, std::chrono::milliseconds(20)) == std::cv_status::timeout) {
+        lock.unlock();
+        pollCommands();
+        lock.lock();
+      }
     }
   }
 
@@ -300,6 +326,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     if (stop_) return kExitInterrupted;
     // Hold the rest of the period even if every answer is in: the rate is the world's.
     std::this_thread::sleep_until(deadline);
+    pollCommands();
     std::lock_guard<std::mutex> lock(mutex_);
     int late = 0, missing = 0;
     for (std::size_t i = 0; i < ids_.size(); ++i) {

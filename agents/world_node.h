@@ -18,6 +18,8 @@ struct WorldOptions {
   double join_timeout = 30.0;    // s to wait for every agent to join
   double command_timeout = 10.0; // s of silence from a live agent in lockstep before giving up
   double resend_interval = 0.2;  // s without progress before the state is published again
+  int wait_readers = 0;          // start only once this many readers matched the world state
+                                 // (agents plus recorders that must see the whole run)
 };
 
 // Exit codes shared with herd_sim, plus the world's own.

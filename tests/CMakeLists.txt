@@ -36,3 +36,14 @@ foreach(case launch_matches_sim by_hand_matches_sim ids join_timeout no_world si
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(distributed_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
+
+add_executable(mcap_file_test mcap_file_test.cpp)
+target_link_libraries(mcap_file_test PRIVATE herding_mcap GTest::gtest_main herding_warnings)
+set_target_properties(mcap_file_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(mcap_file_test DISCOVERY_TIMEOUT 60)
+
+foreach(case record_export independent_reader play_rerecord kill9 bad_input live_tools)
+  add_test(NAME logger_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logger_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(logger_${case} PROPERTIES TIMEOUT 180 LABELS dds)
+endforeach()

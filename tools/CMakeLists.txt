@@ -12,3 +12,16 @@ target_link_libraries(herd_metrics PRIVATE herding_core CLI11::CLI11 herding_war
 
 add_executable(bench_dds bench_dds_main.cpp)
 target_link_libraries(bench_dds PRIVATE herding_dds CLI11::CLI11 herding_warnings)
+
+# herd_logger: MCAP files (pure, unit-tested) and the DDS side.
+add_library(herding_mcap STATIC logger/mcap_file.cpp)
+target_include_directories(herding_mcap PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_features(herding_mcap PUBLIC cxx_std_17)
+target_link_libraries(herding_mcap PRIVATE herding_warnings)
+
+file(READ ${PROJECT_SOURCE_DIR}/idl/herding.idl HERDING_IDL_TEXT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/herding.idl)
+configure_file(logger/idl_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp @ONLY)
+
+add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp)
+target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)

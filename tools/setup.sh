@@ -29,6 +29,22 @@ herding_install_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# The independent MCAP reader of the logger tests, from the npm registry (no lock file is kept).
+herding_install_node_packages() {
+  local dir="$HERDING_ROOT/tests/mcap_reader"
+  if [ -d "$dir/node_modules/@mcap/core" ]; then
+    echo "setup: npm packages present"
+    return
+  fi
+  if ! command -v npm > /dev/null; then
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
+  fi
+  (cd "$dir" && npm install --no-audit --no-fund --no-package-lock --loglevel=error)
+}
+
 herding_build() {
   if [ ! -f "$HERDING_BUILD/CMakeCache.txt" ]; then
     cmake -S "$HERDING_ROOT" -B "$HERDING_BUILD" -DCMAKE_BUILD_TYPE=Release

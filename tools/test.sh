@@ -3,6 +3,7 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 herding_install_packages
+herding_install_node_packages
 herding_build
 cd "$HERDING_BUILD"
 ctest --output-on-failure -j2 --timeout 600 "$@"

@@ -1,0 +1,131 @@
+#!/usr/bin/env bash
+# herd_logger end to end: record, export, an independent MCAP reader, play, kill -9, bad input,
+# and the live tools. Usage: logger_test.sh CASE BUILD_DIR SOURCE_DIR. Each case has its own DDS
+# domain ids; every process a case starts is killed when it ends.
+set -u
+case_name="$1"; BUILD="$2"; SRC="$3"
+BIN="$BUILD/bin"
+READER="$SRC/tests/mcap_reader/read_mcap.mjs"
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  sleep 0.3
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fails=0; passes=0
+check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
+finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
+start() { "$@" & pids+=($!); }
+json() { node -e "const j=JSON.parse(require('fs').readFileSync(0,'utf8')); console.log($1)"; }
+need_reader() {
+  if [ ! -d "$SRC/tests/mcap_reader/node_modules/@mcap/core" ]; then
+    echo "FAIL: @mcap/core is not installed (tools/test.sh installs it)"; exit 1
+  fi
+}
+recorded_run() {  # $1 domain, $2 mcap, $3 run dir
+  timeout 120 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain "$1" --out "$3" --record "$2" > "$tmp/launch_$1.log" 2>&1
+}
+
+case "$case_name" in
+record_export)
+  "$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/sim" > /dev/null
+  recorded_run 61 "$tmp/run.mcap" "$tmp/dist"; rc=$?
+  check "herd_launch --record exits 0" '[ $rc -eq 0 ]'
+  check "the recorder reports received = written" 'grep -Eq "\[recorder\] herd_logger: ([0-9]+) samples received, \1 written" "$tmp/launch_61.log"'
+  "$BIN/herd_logger" export "$tmp/run.mcap" --out "$tmp/exported" > /dev/null 2> "$tmp/export.err"; rc=$?
+  cat "$tmp/export.err"
+  check "export exits 0" '[ $rc -eq 0 ]'
+  check "exported trajectory.csv equals herd_sim's byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/exported/trajectory.csv"'
+  check "exported summary.json equals herd_sim's" 'cmp -s "$tmp/sim/summary.json" "$tmp/exported/summary.json"'
+  grep "steps/s" "$tmp/launch_61.log" | sed 's/^/  /'
+  ;;
+independent_reader)
+  need_reader
+  recorded_run 62 "$tmp/run.mcap" "$tmp/dist"
+  written=$(grep -Eo "[0-9]+ written" "$tmp/launch_62.log" | awk '{print $1}')
+  node "$READER" indexed "$tmp/run.mcap" > "$tmp/indexed.json"; rc=$?
+  check "@mcap/core opens the file through its summary and indexes" '[ $rc -eq 0 ]'
+  check "it lists the four schemas (omgidl)" '[ "$(json "j.schemas.filter(s=>s.endsWith(\"(omgidl)\")).length" < "$tmp/indexed.json")" = 4 ]'
+  check "it lists the four channels (cdr)" '[ "$(json "j.channels.filter(c=>c.endsWith(\"(cdr)\")).length" < "$tmp/indexed.json")" = 4 ]'
+  count=$(json "j.messages" < "$tmp/indexed.json")
+  check "its message count ($count) equals what the recorder wrote ($written)" '[ -n "$written" ] && [ "$count" = "$written" ]'
+  check "the statistics record agrees" '[ "$(json "j.statistics_messages" < "$tmp/indexed.json")" = "$written" ]'
+  check "15001 world states at least (one per step)" '[ "$(json "j.per_channel[\"herding/world_state\"]" < "$tmp/indexed.json")" -ge 15001 ]'
+  node "$READER" stream "$tmp/run.mcap" > "$tmp/stream.json"
+  check "the streaming reader agrees and sees the end" '[ "$(json "j.messages+\" \"+j.complete" < "$tmp/stream.json")" = "$written true" ]'
+  ;;
+play_rerecord)
+  recorded_run 63 "$tmp/a.mcap" "$tmp/dist"
+  start "$BIN/herd_logger" record -o "$tmp/b.mcap" --domain 64
+  recorder=${pids[0]}
+  sleep 0.5
+  timeout 120 "$BIN/herd_logger" play "$tmp/a.mcap" --domain 64 > "$tmp/play.log" 2>&1; rc=$?
+  check "play exits 0" '[ $rc -eq 0 ]'
+  wait "$recorder"
+  "$BIN/herd_logger" info "$tmp/a.mcap" | grep "^  channel" | sed 's/^ *//' > "$tmp/a.info"
+  "$BIN/herd_logger" info "$tmp/b.mcap" | grep "^  channel" | sed 's/^ *//' > "$tmp/b.info"
+  check "the second recording has the same channels and counts" 'diff "$tmp/a.info" "$tmp/b.info"'
+  "$BIN/herd_logger" export "$tmp/a.mcap" --out "$tmp/ea" > /dev/null
+  "$BIN/herd_logger" export "$tmp/b.mcap" --out "$tmp/eb" > /dev/null
+  grep -h "steps/s" "$tmp"/launch_*.log | sed 's/^/  /'
+  check "and the same run" 'cmp -s "$tmp/ea/trajectory.csv" "$tmp/eb/trajectory.csv" && cmp -s "$tmp/ea/summary.json" "$tmp/eb/summary.json"'
+  ;;
+kill9)
+  need_reader
+  start "$BIN/herd_logger" record -o "$tmp/cut.mcap" --domain 65
+  recorder=${pids[0]}
+  start "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 65
+  sleep 3.5
+  kill -9 "$recorder"
+  node "$READER" stream "$tmp/cut.mcap" > "$tmp/stream.json"; rc=$?
+  check "a recorder killed with -9 leaves a file the streaming reader opens" '[ $rc -eq 0 ]'
+  messages=$(json "j.messages" < "$tmp/stream.json")
+  check "with the messages up to its last chunk ($messages)" '[ "$messages" -gt 1000 ]'
+  check "and no summary (the stream did not end)" '[ "$(json "j.complete" < "$tmp/stream.json")" = false ]'
+  "$BIN/herd_logger" info "$tmp/cut.mcap" > /dev/null 2> "$tmp/info.err"; rc=$?
+  check "herd_logger says it is truncated, exit 2" '[ $rc -eq 2 ] && grep -q "truncated" "$tmp/info.err"'
+  ;;
+bad_input)
+  echo "not: mcap" > "$tmp/text.mcap"
+  "$BIN/herd_logger" export "$tmp/text.mcap" --out "$tmp/x" > /dev/null 2> "$tmp/err"; rc=$?
+  check "a file that is not MCAP: exit 2 with a clear error" '[ $rc -eq 2 ] && grep -q "text.mcap: not an MCAP file" "$tmp/err"'
+  "$BIN/herd_logger" play "$tmp/text.mcap" --domain 66 > /dev/null 2> "$tmp/err"; rc=$?
+  check "play refuses it too" '[ $rc -eq 2 ] && grep -q "not an MCAP file" "$tmp/err"'
+  printf '\x89MCAP0\r\n\x01\x10\x00\x00' > "$tmp/short.mcap"
+  "$BIN/herd_logger" info "$tmp/short.mcap" > /dev/null 2> "$tmp/err"; rc=$?
+  check "a truncated file: exit 2" '[ $rc -eq 2 ] && grep -q "truncated" "$tmp/err"'
+  head -c 100000 /dev/urandom > "$tmp/random.mcap"
+  "$BIN/herd_logger" export "$tmp/random.mcap" --out "$tmp/y" > /dev/null 2>&1; rc=$?
+  check "random bytes: exit 2, no crash" '[ $rc -eq 2 ]'
+  "$BIN/herd_logger" echo no_such_topic --domain 66 > /dev/null 2> "$tmp/err"; rc=$?
+  check "an unknown topic: exit 2 naming the topics" '[ $rc -eq 2 ] && grep -q "unknown topic .no_such_topic.; the topics are scenario, world_state, command, diagnostics" "$tmp/err"'
+  "$BIN/herd_logger" record -o "$tmp/z.mcap" --topics bogus --domain 66 > /dev/null 2>&1; rc=$?
+  check "record with an unknown topic: exit 2" '[ $rc -eq 2 ]'
+  "$BIN/herd_logger" export /nonexistent.mcap --out "$tmp/w" > /dev/null 2>&1; rc=$?
+  check "a missing file: exit 2" '[ $rc -eq 2 ]'
+  ;;
+live_tools)
+  sed "s/^duration: .*/duration: 30/" "$SRC/scenarios/paper.yaml" > "$tmp/s.yaml"
+  "$BIN/herd_launch" "$tmp/s.yaml" --domain 67 --mode realtime --rate 100 > "$tmp/launch.log" 2>&1 &
+  pids+=($!)
+  sleep 2
+  timeout 20 "$BIN/herd_logger" echo world_state --domain 67 --count 3 > "$tmp/echo"
+  check "echo prints one line per sample" '[ "$(grep -c "^step [0-9]* t " "$tmp/echo")" = 3 ]'
+  timeout 20 "$BIN/herd_logger" echo command --domain 67 --id d2 --count 5 --json > "$tmp/echo.json"
+  check "echo --json --id gives JSON lines of that agent only" '[ "$(node -e "const l=require(\"fs\").readFileSync(0,\"utf8\").trim().split(\"\\n\").map(JSON.parse); console.log(l.length===5 && l.every(x=>x.agent_id===\"d2\"))" < "$tmp/echo.json")" = true ]'
+  timeout 20 "$BIN/herd_logger" echo diagnostics --domain 67 --every 10 --count 2 > "$tmp/diag"
+  check "echo --every on diagnostics" '[ "$(grep -c " psi " "$tmp/diag")" = 2 ]'
+  timeout 20 "$BIN/herd_logger" hz --domain 67 --duration 3.5 > "$tmp/hz"
+  rate=$(tail -1 "$tmp/hz" | grep -o "herding/world_state [0-9.]* Hz" | awk '{print $2}')
+  check "hz reports the world state near 100 Hz (got $rate)" 'awk -v r="$rate" "BEGIN{exit !(r>80 && r<120)}"'
+  timeout 20 "$BIN/herd_logger" list --domain 67 > "$tmp/list"
+  check "list shows the world and the agents, alive" 'grep -q "herd_world" "$tmp/list" && grep -q "d3  defender  alive" "$tmp/list" && grep -q "attacker  attacker  alive" "$tmp/list"'
+  check "list shows the topics" 'grep -q "herding/command \[herding::msg::Command\]" "$tmp/list"'
+  [ $fails -eq 0 ] || { cat "$tmp/echo.json"; cat "$tmp/list"; }
+  ;;
+*) echo "unknown case $case_name"; exit 2 ;;
+esac
+finish

@@ -1,0 +1,56 @@
+// Reads an MCAP file with @mcap/core, an implementation independent of the project's writer.
+//   node read_mcap.mjs indexed FILE   # seeks through the summary and message indexes
+//   node read_mcap.mjs stream FILE    # reads records in order; tolerates a missing summary
+// Prints one JSON object: schemas, channels, message count (and whether the stream ended).
+import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { open, readFile } from "node:fs/promises";
+
+const [mode, path] = process.argv.slice(2);
+if (!mode || !path) {
+  console.error("usage: node read_mcap.mjs indexed|stream FILE");
+  process.exit(2);
+}
+try {
+  if (mode === "indexed") {
+    const handle = await open(path, "r");
+    const { size } = await handle.stat();
+    const readable = {
+      size: async () => BigInt(size),
+      read: async (offset, length) => {
+        const buffer = new Uint8Array(Number(length));
+        await handle.read(buffer, 0, Number(length), Number(offset));
+        return buffer;
+      },
+    };
+    const reader = await McapIndexedReader.Initialize({ readable });
+    const perChannel = {};
+    let messages = 0;
+    for await (const message of reader.readMessages()) {
+      messages++;
+      const topic = reader.channelsById.get(message.channelId).topic;
+      perChannel[topic] = (perChannel[topic] ?? 0) + 1;
+    }
+    console.log(JSON.stringify({
+      schemas: [...reader.schemasById.values()].map((s) => `${s.name} (${s.encoding})`),
+      channels: [...reader.channelsById.values()].map((c) => `${c.topic} (${c.messageEncoding})`),
+      chunks: reader.chunkIndexes.length,
+      messages,
+      statistics_messages: Number(reader.statistics?.messageCount ?? -1),
+      per_channel: perChannel,
+    }));
+    await handle.close();
+  } else {
+    const reader = new McapStreamReader({ validateCrcs: true });
+    reader.append(await readFile(path));
+    let messages = 0, schemas = 0, channels = 0;
+    for (let record; (record = reader.nextRecord()) !== undefined;) {
+      if (record.type === "Message") messages++;
+      else if (record.type === "Schema") schemas++;
+      else if (record.type === "Channel") channels++;
+    }
+    console.log(JSON.stringify({ schemas, channels, messages, complete: reader.done() }));
+  }
+} catch (error) {
+  console.error(`read_mcap: ${path}: ${error.message}`);
+  process.exit(1);
+}
