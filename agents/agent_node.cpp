@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -44,55 +45,68 @@ class Agent : public fdds::DataReaderListener {
   void on_data_available(fdds::DataReader*) override { pollStates(); }
 
   int run() {
-    const int received = receiveScenario();
-    if (received != kAgentExitDone) return received;
-    sendCommand(-1, core::Vec2::Zero());  // join request
-    auto last_hello = Clock::now();
-    bool world_gone = false;
-    Clock::time_point world_gone_since{};
+    state_reader_->set_listener(this);
+    while (true) {
+      const int received = receiveScenario();
+      if (received != kAgentExitDone) return received;
+      const int code = session();
+      if (code != kWorldLost) return code;
+      if (!options_.wait_for_world) return kAgentExitNoWorld;
+      log("waiting for a new world (--wait-for-world)");
+    }
+  }
+
+ private:
+  static constexpr int kWorldLost = -100;
+
+  // One run with one world: join, answer every state, until the end of the run or the world is lost.
+  int session() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      sendCommand(-1, core::Vec2::Zero());  // join request
+      last_world_heard_ = Clock::now();
       ready_ = true;
     }
-    state_reader_->set_listener(this);
-    pollStates();  // whatever arrived before the listener
+    bool world_gone = false;
+    pollStates();  // whatever arrived before
     // The main loop never holds mutex_ while it calls into the middleware: the listener runs with
     // the reader's own lock held, and the two locks must not be taken in both orders.
     while (!stop_) {
-      bool joined = false;
+      Clock::time_point heard;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        if (exit_code_ < 0) wake_.wait_for(lock, std::chrono::milliseconds(100));
+        if (exit_code_ < 0) wake_.wait_for(lock, std::chrono::milliseconds(50));
         if (exit_code_ >= 0) return exit_code_;
-        joined = joined_;
+        heard = last_world_heard_;
       }
       pollStates();  // a fallback, should a listener notification ever be missed
       const auto now = Clock::now();
-      const bool world_alive = dds::aliveWriters(state_reader_) > 0;
-      world_was_alive_ |= world_alive;
-      if (!world_alive && world_was_alive_) {
+      // The world publishes at least every 150 ms while it runs (its heartbeat).
+      const auto silent = now - heard;
+      if (silent > dds::kSilenceLimit) {
         if (!world_gone) {
           world_gone = true;
-          world_gone_since = now;
-          log("the world is gone; waiting " + core::formatDouble(options_.world_timeout) + " s for it");
-        } else if (Seconds(now - world_gone_since).count() > options_.world_timeout) {
-          log("the world vanished and did not come back within " +
+          log("the world is gone (silent for " + core::formatDouble(Seconds(silent).count()) + " s); waiting " +
+              core::formatDouble(options_.world_timeout) + " s for it");
+        }
+        if (Seconds(silent).count() > Seconds(dds::kSilenceLimit).count() + options_.world_timeout) {
+          log("the world vanished at step " + std::to_string(last_step_) + " and did not come back within " +
               core::formatDouble(options_.world_timeout) + " s");
-          return kAgentExitNoWorld;
+          std::lock_guard<std::mutex> lock(mutex_);
+          ready_ = false;
+          return kWorldLost;
         }
       } else {
         world_gone = false;
       }
-      if (!joined && Seconds(now - last_hello).count() > 0.2) {
-        std::lock_guard<std::mutex> lock(mutex_);  // command_ is shared with the listener
-        if (!joined_) sendCommand(-1, core::Vec2::Zero());
-        last_hello = now;
-      }
+      // Our heartbeat: the join request until the world took it, then the last command again
+      // (the world ignores answers to old steps, and knows we are alive).
+      std::lock_guard<std::mutex> lock(mutex_);  // command_ is shared with the listener
+      if (now - last_sent_ > dds::kHeartbeatPeriod) sendCommand(joined_ ? last_step_ : -1, last_command_);
     }
     return kAgentExitInterrupted;
   }
 
- private:
   void log(const std::string& text) { std::cerr << "herd_" << options_.id << ": " << text << std::endl; }
 
   int receiveScenario() {
@@ -101,14 +115,21 @@ class Agent : public fdds::DataReaderListener {
     fdds::SampleInfo info;
     while (!stop_) {
       if (scenario_reader_->take_next_sample(&description, &info) == ReturnCode_t::RETCODE_OK &&
-          info.valid_data) {
+          info.valid_data && description.run_id() != run_id_) {
         try {
           scenario_ = dds::scenarioFromMessage(description);
         } catch (const core::ScenarioError& e) {
           for (const std::string& m : e.messages()) log(m);
           return kAgentExitBadInput;
         }
-        run_id_ = description.run_id();
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          run_id_ = description.run_id();
+          exit_code_ = -1;
+          joined_ = false;
+          last_step_ = -1;
+          last_command_ = core::Vec2::Zero();
+        }
         return setUp();
       }
       if (Clock::now() > until) {
@@ -128,7 +149,10 @@ class Agent : public fdds::DataReaderListener {
           std::to_string(scenario_.defenderCount()));
       return kAgentExitBadInput;
     }
+    std::lock_guard<std::mutex> lock(mutex_);
     slot_ = static_cast<std::size_t>(index + 1);
+    attacker_.reset();
+    defender_.reset();
     model_ = std::make_unique<core::HerdingModel>(core::buildHerdingModel(scenario_));
     if (index == -1) attacker_ = std::make_unique<core::AttackerBrain>(*model_);
     else defender_ = std::make_unique<core::DefenderBrain>(*model_, index);
@@ -142,15 +166,17 @@ class Agent : public fdds::DataReaderListener {
     thread_local msg::WorldState message, newest;
     fdds::SampleInfo info;
     bool have = false;
+    const std::uint64_t run = run_id_.load();
     while (state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data && message.run_id() == run_id_) {
+      if (info.valid_data && message.run_id() == run) {
         have = true;
         std::swap(newest, message);
       }
     }
     if (!have) return;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!ready_ || exit_code_ >= 0) return;
+    if (!ready_ || exit_code_ >= 0 || run != run_id_.load()) return;
+    last_world_heard_ = Clock::now();
     const int code = handleState(newest);
     if (code >= 0) {
       exit_code_ = code;
@@ -161,12 +187,15 @@ class Agent : public fdds::DataReaderListener {
   // -1 to go on, or the exit code.
   int handleState(const msg::WorldState& message) {
     if (slot_ < message.agents().size()) {
-      const std::uint64_t holder = message.agents()[slot_].owner();
-      if (holder != 0 && holder != owner_) {
+      const msg::AgentStatus& me = message.agents()[slot_];
+      joined_ = me.owner() == owner_;
+      if (!joined_ && me.owner() != 0 && me.alive()) {
         log("agent id '" + options_.id + "' is already held by another process; refused");
         return kAgentExitBadInput;
       }
-      joined_ = holder == owner_;
+      // Not ours yet (the world has not taken our join, or a dead predecessor still holds the
+      // slot): keep asking, answer nothing.
+      if (!joined_ && message.phase() != msg::PHASE_FINISHED) return -1;
     }
     if (message.phase() == msg::PHASE_FINISHED) {
       log("the run ended (world exit code " + std::to_string(message.outcome()) + ")");
@@ -196,6 +225,7 @@ class Agent : public fdds::DataReaderListener {
   }
 
   void sendCommand(std::int64_t step, const core::Vec2& v) {
+    last_sent_ = Clock::now();
     command_.agent_id(options_.id);
     command_.run_id(run_id_);
     command_.owner(owner_);
@@ -222,7 +252,7 @@ class Agent : public fdds::DataReaderListener {
   const std::atomic<bool>& stop_;
   dds::Participant participant_;
   std::uint64_t owner_ = 0;
-  std::uint64_t run_id_ = 0;
+  std::atomic<std::uint64_t> run_id_{0};
   fdds::DataReader* scenario_reader_ = nullptr;
   fdds::DataReader* state_reader_ = nullptr;
   fdds::DataWriter* command_writer_ = nullptr;
@@ -241,7 +271,8 @@ class Agent : public fdds::DataReaderListener {
   std::int64_t last_step_ = -1;
   core::Vec2 last_command_{0.0, 0.0};
   bool joined_ = false;
-  bool world_was_alive_ = false;  // liveliness is asserted a little after matching
+  Clock::time_point last_world_heard_{};
+  Clock::time_point last_sent_{};
   int rejected_states_ = 0;
   msg::Command command_;
   msg::Diagnostics diagnostics_;

@@ -10,7 +10,8 @@ struct AgentOptions {
   int domain = 0;
   std::string id;               // "attacker" or "d1".."dN"
   double join_timeout = 30.0;   // s to wait for a world to appear
-  double world_timeout = 5.0;   // s a vanished world may take to come back
+  double world_timeout = 0.75;  // s a vanished world may take to come back (after 0.75 s of silence)
+  bool wait_for_world = false;  // after losing the world, wait for a new one and join it
 };
 
 inline constexpr int kAgentExitDone = 0;        // the run ended

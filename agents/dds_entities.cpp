@@ -18,8 +18,7 @@ eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
                           static_cast<uint32_t>((ms.count() % 1000) * 1000000));
 }
 
-// Liveliness: a world or agent killed with -9 is noticed within this lease.
-constexpr std::chrono::milliseconds kLease{1000};
+constexpr std::chrono::milliseconds kLease{750};
 // Reliable repair: a lost sample is asked again within this period, not the default 3 s.
 constexpr std::chrono::milliseconds kHeartbeat{50};
 
@@ -48,6 +47,10 @@ Participant::Participant(int domain, const std::string& name) {
   // Start from the default QoS so an XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) still applies.
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(name);
+  // Announce a new participant quickly and often: a restarted agent is found (and rejoins) sooner.
+  auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
+  announcements.count = 10;
+  announcements.period = eprosima::fastrtps::Duration_t(0, 50000000);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
   if (!participant_) throw DdsError("cannot join DDS domain " + std::to_string(domain));
   for (TopicKind kind : {TopicKind::kScenario, TopicKind::kWorldState, TopicKind::kCommand,
@@ -80,9 +83,12 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
   q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = std::max(1, depth);
+  // Liveliness QoS is declared for tools, but the nodes judge each other by their own traffic
+  // (docs/architecture.md): in Fast DDS 2.9 a reader never reported a writer killed with -9 as
+  // not alive within 3 s, with AUTOMATIC or MANUAL_BY_TOPIC liveliness (measured here).
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = duration(kLease);
-  q.liveliness().announcement_period = duration(kLease / 4);
+  q.liveliness().announcement_period = duration(kLease / 5);
   q.reliable_writer_qos().times.heartbeatPeriod = duration(kHeartbeat);
   // Our types are unbounded (strings, sequences): data sharing cannot apply; say so explicitly so
   // no fast_datasharing_* segment is ever made.
@@ -114,6 +120,7 @@ fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<st
     q.resource_limits().allocated_samples = 64;
   }
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(kLease);
   q.data_sharing().off();
   fdds::DataReader* reader = subscriber->create_datareader(topic(kind), q);
   if (!reader) throw DdsError(std::string("cannot create a reader on ") + topic(kind)->get_name());
@@ -136,10 +143,5 @@ bool DataWaiter::wait(std::chrono::nanoseconds timeout) {
          ReturnCode_t::RETCODE_OK;
 }
 
-int aliveWriters(fdds::DataReader* reader) {
-  fdds::LivelinessChangedStatus status;
-  reader->get_liveliness_changed_status(status);
-  return status.alive_count;
-}
 
 }  // namespace herding::dds

@@ -73,7 +73,10 @@ class DataWaiter {
   fdds::WaitSet waitset_;
 };
 
-// The number of live writers matched by a reader (liveliness QoS).
-int aliveWriters(fdds::DataReader* reader);
+// How long a node may stay silent before its peers call it lost. Every node sends at least every
+// kHeartbeatPeriod while it runs (the world re-publishes its state, agents repeat their last
+// command), so a process killed with -9 is noticed within kSilenceLimit.
+inline constexpr std::chrono::milliseconds kHeartbeatPeriod{150};
+inline constexpr std::chrono::milliseconds kSilenceLimit{750};
 
 }  // namespace herding::dds

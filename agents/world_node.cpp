@@ -1,6 +1,7 @@
 #include "agents/world_node.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -9,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <random>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -58,6 +60,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     owners_.assign(ids_.size(), 0);
     latest_step_.assign(ids_.size(), kNone);
     latest_command_.assign(ids_.size(), core::Vec2::Zero());
+    last_heard_.assign(ids_.size(), Clock::now());
     commands_.defenders.assign(static_cast<std::size_t>(n), core::Vec2::Zero());
     scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario);
     // A deeper history than the agents need: a recorder that falls behind under load can still
@@ -86,8 +89,9 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     if (taken.empty()) return;
     std::lock_guard<std::mutex> lock(mutex_);
     const std::size_t before = joinedCount();
-    for (const msg::Command& c : taken) recordCommand(c);
-    if (allAnswered() || joinedCount() != before) wake_.notify_one();
+    const auto now = Clock::now();
+    for (const msg::Command& c : taken) recordCommand(c, now);
+    if (allAnswered() || joinedCount() != before || rejoined_) wake_.notify_one();
   }
 
   int run() {
@@ -137,6 +141,10 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
       summary = monitor_.summary();
     }
     const int outcome = code != kExitSuccess ? code : (summary.success ? kExitSuccess : kExitNotSuccess);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished_ = true;  // agents leaving now are not lost
+    }
     publishState(msg::PHASE_FINISHED, outcome);
     if (trajectory) trajectory->close();
     if (!options_.out_dir.empty()) core::writeSummaryFile(options_.out_dir + "/summary.json", summary);
@@ -148,7 +156,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
       line << ", late " << summary.late_commands << ", missing " << summary.missing_commands;
     } else if (!step_seconds_.empty()) {
       line << ", step latency median " << percentile(0.5) * 1e6 << " us, p99 "
-           << percentile(0.99) * 1e6 << " us";
+           << percentile(0.99) * 1e6 << " us, max " << percentile(1.0) * 1e6 << " us";
     }
     std::cout << line.str() << std::endl;
     // Let every agent see the end of the run before the writer goes away.
@@ -187,7 +195,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
   }
 
   // Records what one command says. Holds mutex_.
-  void recordCommand(const msg::Command& command) {
+  void recordCommand(const msg::Command& command, Clock::time_point now) {
     if (command.run_id() != run_id_) return;  // an agent still answering an older world
     const int index = dds::agentIndex(command.agent_id(), scenario_.defenderCount());
     if (index == -2) {
@@ -201,6 +209,21 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     if (owners_[slot] == 0) {
       owners_[slot] = command.owner();
       log(ids_[slot] + " joined");
+    } else if (owners_[slot] != command.owner() && !alive(slot) && command.step() == -1) {
+      // A dead agent restarted with the same id: it takes its place again.
+      owners_[slot] = command.owner();
+      latest_step_[slot] = kNone;
+      setAlive(slot, true);
+      monitor_.rejoinAgent(ids_[slot], state_.time);
+      log(ids_[slot] + " rejoined at step " + std::to_string(state_.step));
+      rejoined_ = true;
+    } else if (owners_[slot] == command.owner() && !alive(slot)) {
+      // Declared dead but still there (its liveliness came back): it takes its place again.
+      setAlive(slot, true);
+      latest_step_[slot] = kNone;
+      monitor_.rejoinAgent(ids_[slot], state_.time);
+      log(ids_[slot] + " is back (liveliness regained) at step " + std::to_string(state_.step));
+      rejoined_ = true;
     } else if (owners_[slot] != command.owner()) {
       if (refused_ids_.insert(command.agent_id() + "#" + std::to_string(command.owner())).second) {
         log("refused a second process claiming agent id '" + command.agent_id() +
@@ -208,6 +231,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
       }
       return;
     }
+    last_heard_[slot] = now;
     if (command.step() == -1) return;  // a repeated join request
     if (command.step() > state_.step || command.step() < -1) {
       monitor_.countRejected(1);  // an answer to a state never published: malformed
@@ -237,7 +261,11 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
       const std::size_t joined = joinedCount();
-      if (joined != published) {
+      if (joined == ids_.size() && !joined_at_) {
+        joined_at_ = true;
+        last_heard_.assign(ids_.size(), Clock::now());  // silence counts from the start of the run
+      }
+      if (joined != published || Clock::now() - last_publish_ > dds::kHeartbeatPeriod) {
         published = joined;
         lock.unlock();
         publishState(msg::PHASE_JOINING);  // owners are part of the state
@@ -263,11 +291,27 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         publishState(msg::PHASE_FINISHED, interrupted ? kExitInterrupted : kExitBadInput);
         return interrupted ? kExitInterrupted : kExitBadInput;
       }
-      if (wake_.wait_for(lock, std::chrono::milliseconds(100)) == std::cv_status::timeout) {
+      if (wake_.wait_for(lock, std::chrono::milliseconds(50)) == std::cv_status::timeout) {
         lock.unlock();
         pollCommands();
         lock.lock();
       }
+    }
+  }
+
+  // An agent that sent nothing (not even its heartbeat) for kSilenceLimit is lost: its process
+  // died or hangs. From the next step on it holds still and lockstep stops waiting for it.
+  // Holds mutex_.
+  void declareSilentAgentsLost() {
+    const auto now = Clock::now();
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
+      if (!alive(i) || now - last_heard_[i] < dds::kSilenceLimit) continue;
+      setAlive(i, false);
+      monitor_.loseAgent(ids_[i], state_.time);
+      log(ids_[i] + " lost (silent for " +
+          std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now - last_heard_[i]).count()) +
+          " ms) at step " + std::to_string(state_.step) + ", t = " + core::formatDouble(state_.time) +
+          " s; going on without it");
     }
   }
 
@@ -281,6 +325,9 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
   bool alive(std::size_t slot) const {
     return slot == 0 ? state_.attacker.alive : state_.defenders[slot - 1].alive;
   }
+  void setAlive(std::size_t slot, bool value) {
+    (slot == 0 ? state_.attacker : state_.defenders[slot - 1]).alive = value;
+  }
 
   // Lockstep: step k+1 only after every live agent answered step k.
   int awaitCommands() {
@@ -289,6 +336,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     const auto give_up = std::chrono::duration_cast<Clock::duration>(Seconds(options_.command_timeout));
     std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
+      declareSilentAgentsLost();
       if (allAnswered()) return kExitSuccess;
       if (stop_) return kExitInterrupted;
       const auto now = Clock::now();
@@ -302,8 +350,9 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         return kExitAgentsSilent;
       }
       // A sample lost before a reader matched is not waited for: publish the state again; agents
-      // answer a repeated state with the same command.
-      if (now - last_publish_ > resend) {
+      // answer a repeated state with the same command. A rejoined agent needs it at once.
+      if (now - last_publish_ > resend || rejoined_) {
+        rejoined_ = false;
         lock.unlock();
         publishState(msg::PHASE_RUNNING);
         lock.lock();
@@ -328,6 +377,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     std::this_thread::sleep_until(deadline);
     pollCommands();
     std::lock_guard<std::mutex> lock(mutex_);
+    declareSilentAgentsLost();
     int late = 0, missing = 0;
     for (std::size_t i = 0; i < ids_.size(); ++i) {
       if (!alive(i) || latest_step_[i] == state_.step) continue;
@@ -378,6 +428,10 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
   msg::WorldState state_msg_;
   Clock::time_point last_publish_;
   std::vector<double> step_seconds_;
+  std::vector<Clock::time_point> last_heard_;  // per agent: its last sample of any kind
+  bool finished_ = false;
+  bool rejoined_ = false;
+  bool joined_at_ = false;
 };
 
 }  // namespace

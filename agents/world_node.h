@@ -17,7 +17,9 @@ struct WorldOptions {
   std::string out_dir;           // empty: no files
   double join_timeout = 30.0;    // s to wait for every agent to join
   double command_timeout = 10.0; // s of silence from a live agent in lockstep before giving up
-  double resend_interval = 0.2;  // s without progress before the state is published again
+  double resend_interval = 0.15; // s without progress before the state is published again (it
+                                 // is also the world's heartbeat: agents call a world lost after
+                                 // 0.75 s without a sample)
   int wait_readers = 0;          // start only once this many readers matched the world state
                                  // (agents plus recorders that must see the whole run)
 };

@@ -72,7 +72,13 @@ std::string summaryJson(const RunSummary& s) {
   j["rejected_commands"] = s.rejected_commands;
   j["late_commands"] = s.late_commands;
   j["missing_commands"] = s.missing_commands;
-  j["lost_defenders"] = s.lost_defenders;
+  const auto events = [](const std::vector<AgentEvent>& list) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (const AgentEvent& e : list) a.push_back({{"id", e.id}, {"t", e.time}});
+    return a;
+  };
+  j["lost_agents"] = events(s.lost_agents);
+  j["rejoined_agents"] = events(s.rejoined_agents);
   return j.dump(2) + "\n";
 }
 

@@ -28,6 +28,12 @@ struct SafetyRatios {
 SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
                           const SafetyRatios& known = {});
 
+// An agent the world lost (its liveliness expired) or took back (restarted with the same id).
+struct AgentEvent {
+  std::string id;
+  double time = 0.0;  // simulated time of the state in which it changed
+};
+
 struct RunSummary {
   std::string name;
   bool success = false;
@@ -42,7 +48,8 @@ struct RunSummary {
   std::int64_t rejected_commands = 0;  // non-finite or malformed commands (agent held still)
   std::int64_t late_commands = 0;      // real-time runs: a command for an older step was applied
   std::int64_t missing_commands = 0;   // real-time runs: no command yet, the agent held still
-  std::vector<std::string> lost_defenders;  // ids of defenders that died during the run
+  std::vector<AgentEvent> lost_agents;      // agents that died during the run, in order
+  std::vector<AgentEvent> rejoined_agents;  // agents that came back with the same id
 };
 
 // Accumulates the metrics over a run. Feed it every state, from the initial one on, and the
@@ -56,7 +63,8 @@ class RunMonitor {
   void countRejected(int rejected) { summary_.rejected_commands += rejected; }
   void countLate(int late) { summary_.late_commands += late; }
   void countMissing(int missing) { summary_.missing_commands += missing; }
-  void loseDefender(const std::string& id) { summary_.lost_defenders.push_back(id); }
+  void loseAgent(const std::string& id, double time) { summary_.lost_agents.push_back({id, time}); }
+  void rejoinAgent(const std::string& id, double time) { summary_.rejoined_agents.push_back({id, time}); }
 
   // The summary so far, with success decided on what was seen.
   RunSummary summary() const;

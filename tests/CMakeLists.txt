@@ -47,3 +47,14 @@ foreach(case record_export independent_reader play_rerecord kill9 bad_input live
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logger_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(logger_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
+
+foreach(case agent_loss detection rejoin world_loss wait_for_world shutdown)
+  add_test(NAME fault_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fault_${case} PROPERTIES TIMEOUT 180 LABELS dds)
+endforeach()
+
+# Timing-sensitive cases (detection, rejoin and shutdown deadlines, wall-clock rate) run alone, so a
+# neighbouring test's load does not decide them.
+set_tests_properties(fault_detection fault_rejoin fault_world_loss fault_shutdown
+                     distributed_interrupt distributed_realtime logger_live_tools PROPERTIES RUN_SERIAL TRUE)

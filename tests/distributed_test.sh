@@ -9,16 +9,20 @@ BIN="$BUILD/bin"
 tmp=$(mktemp -d)
 pids=()
 cleanup() {
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.3
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  # Each started process leads its own process group: stop the whole group, children included.
+  for p in "${pids[@]}"; do kill -TERM -- "-$p" 2>/dev/null; kill -TERM "$p" 2>/dev/null; done
+  for _ in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20; do
+    alive=0; for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ $alive -eq 0 ] && break; sleep 0.15
+  done
+  for p in "${pids[@]}"; do kill -KILL -- "-$p" 2>/dev/null; kill -KILL "$p" 2>/dev/null; done
   rm -rf "$tmp"
 }
 trap cleanup EXIT
 fails=0; passes=0
 check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
 finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
-start() { "$@" & pids+=($!); }   # a background process that cleanup() will kill
+start() { setsid "$@" & pids+=($!); }   # a background process (group) that cleanup() will kill
 short_scenario() {  # $1 duration, $2 output file
   sed "s/^duration: .*/duration: $1/" "$SRC/scenarios/paper.yaml" > "$2"
 }
@@ -76,16 +80,15 @@ no_world)
   check "message says so" 'grep -q "no world appeared on domain 46 within 1 s" "$tmp/log"'
   ;;
 silent_agent)
-  cp "$SRC/scenarios/paper.yaml" "$tmp/s.yaml"   # 15000 steps: about 4 s here
+  # A live agent that never answers (it joined and keeps its heartbeat): the world gives up after
+  # --command-timeout with exit 3 naming it, instead of hanging.
+  short_scenario 60 "$tmp/s.yaml"
   start "$BIN/herd_attacker" --domain 47
   start "$BIN/herd_defender" --id d1 --domain 47
   start "$BIN/herd_defender" --id d2 --domain 47
-  start "$BIN/herd_defender" --id d3 --domain 47
-  d3=${pids[3]}
-  ( sleep 2; kill -STOP "$d3" ) &
+  start "$BUILD/tests/hostile_agent" 47 d3 mute
   timeout 60 "$BIN/herd_world" "$tmp/s.yaml" --domain 47 --command-timeout 2 > "$tmp/log" 2>&1; rc=$?
-  kill -CONT "$d3" 2>/dev/null
-  check "world exits 3 when an agent stops answering" '[ $rc -eq 3 ]'
+  check "world exits 3 when a live agent never answers" '[ $rc -eq 3 ]'
   check "message names the silent agent" 'grep -q "within 2 s from d3; stopping" "$tmp/log"'
   ;;
 realtime)
@@ -98,7 +101,7 @@ realtime)
   check "the world keeps the wall-clock rate (3 s for 300 steps at 100 Hz, got $secs)" 'awk -v s="$secs" "BEGIN{exit !(s>2.9 && s<3.6)}"'
   ;;
 interrupt)
-  "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime > "$tmp/log" 2>&1 &
+  setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
   sleep 3
   kill -INT "$launcher"

@@ -1,5 +1,6 @@
 // A misbehaving agent for the tests: takes a defender's id and answers every state, but sends a
 // non-finite velocity on every third step and, once, an answer to a step that was never published.
+// With `mute` it only ever repeats its join request.
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -13,10 +14,12 @@
 int main(int argc, char** argv) {
   namespace dds = herding::dds;
   namespace msg = herding::msg;
-  if (argc != 3) {
-    std::cerr << "usage: hostile_agent DOMAIN ID\n";
+  if (argc != 3 && argc != 4) {
+    std::cerr << "usage: hostile_agent DOMAIN ID [mute]\n";
     return 2;
   }
+  // mute: joins and keeps saying it is there, but never answers a state.
+  const bool mute = argc == 4 && std::string(argv[3]) == "mute";
   const int domain = std::atoi(argv[1]);
   const std::string id = argv[2];
   dds::Participant participant(domain, "hostile_" + id);
@@ -51,6 +54,10 @@ int main(int argc, char** argv) {
       continue;
     }
     if (state.phase() == msg::PHASE_FINISHED) return 0;
+    if (mute) {
+      writer->write(&command);  // the join request, as a heartbeat
+      continue;
+    }
     if (state.phase() != msg::PHASE_RUNNING || state.step() == answered) continue;
     answered = state.step();
     if (!sent_future && answered == 10) {
