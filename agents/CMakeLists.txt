@@ -5,6 +5,7 @@ add_library(herding_dds STATIC
   world_node.cpp
   agent_node.cpp
   process_signals.cpp
+  shared_memory.cpp
   herd_agent_main.cpp
 )
 target_include_directories(herding_dds PUBLIC ${PROJECT_SOURCE_DIR})

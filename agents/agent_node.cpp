@@ -29,35 +29,54 @@ namespace fdds = eprosima::fastdds::dds;
 // States are answered on the middleware's receive thread (a listener): one wake-up per step.
 class Agent : public fdds::DataReaderListener {
  public:
-  Agent(const AgentOptions& options, const std::atomic<bool>& stop)
-      : options_(options), stop_(stop), participant_(options.domain, "herd_" + options.id) {
+  Agent(const AgentOptions& options, const std::atomic<bool>& stop) : options_(options), stop_(stop) {
     std::random_device device;
     while (owner_ == 0) owner_ = (static_cast<std::uint64_t>(device()) << 32) ^ device();
-    scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
-    state_reader_ = participant_.createReader(dds::TopicKind::kWorldState);
-    command_writer_ = participant_.createWriter(dds::TopicKind::kCommand, options.id, 16);
-    diagnostics_writer_ = participant_.createWriter(dds::TopicKind::kDiagnostics, options.id);
-    scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
+    connect();
   }
 
-  ~Agent() override { state_reader_->set_listener(nullptr); }
+  ~Agent() override { disconnect(); }
 
   void on_data_available(fdds::DataReader*) override { pollStates(); }
 
   int run() {
-    state_reader_->set_listener(this);
     while (true) {
       const int received = receiveScenario();
       if (received != kAgentExitDone) return received;
       const int code = session();
       if (code != kWorldLost) return code;
       if (!options_.wait_for_world) return kAgentExitNoWorld;
+      // A fresh participant: the old one would keep sending to the dead world's locators (its
+      // shared-memory port among them) and may not reach a new world that reuses them.
+      disconnect();
+      connect();
       log("waiting for a new world (--wait-for-world)");
     }
   }
 
  private:
   static constexpr int kWorldLost = -100;
+
+  void connect() {
+    participant_ = std::make_unique<dds::Participant>(options_.domain, "herd_" + options_.id);
+    scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
+    state_reader_ = participant_->createReader(dds::TopicKind::kWorldState);
+    command_writer_ = participant_->createWriter(dds::TopicKind::kCommand, options_.id, 16);
+    diagnostics_writer_ = participant_->createWriter(dds::TopicKind::kDiagnostics, options_.id);
+    scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
+    state_reader_->set_listener(this);
+  }
+
+  void disconnect() {
+    if (!participant_) return;
+    state_reader_->set_listener(nullptr);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ready_ = false;
+    }
+    scenario_waiter_.reset();
+    participant_.reset();
+  }
 
   // One run with one world: join, answer every state, until the end of the run or the world is lost.
   int session() {
@@ -250,7 +269,7 @@ class Agent : public fdds::DataReaderListener {
 
   AgentOptions options_;
   const std::atomic<bool>& stop_;
-  dds::Participant participant_;
+  std::unique_ptr<dds::Participant> participant_;
   std::uint64_t owner_ = 0;
   std::atomic<std::uint64_t> run_id_{0};
   fdds::DataReader* scenario_reader_ = nullptr;

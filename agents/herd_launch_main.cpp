@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "agents/process_signals.h"
+#include "agents/shared_memory.h"
 #include "agents/world_node.h"
 #include "common/scenario.h"
 #include "common/scenario_loader.h"
@@ -155,19 +156,6 @@ bool stopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
   return killed;
 }
 
-// Segments of processes killed with -9 stay in /dev/shm; Fast DDS's own tool removes unused ones.
-void cleanSharedMemory() {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int null = open("/dev/null", O_WRONLY);
-    dup2(null, STDOUT_FILENO);
-    dup2(null, STDERR_FILENO);
-    execlp("fastdds", "fastdds", "shm", "clean", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  if (pid > 0) waitpid(pid, nullptr, 0);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -245,7 +233,7 @@ int main(int argc, char** argv) {
     pump(children, 50);
     if (agents::stopFlag()) {
       std::cerr << "herd_launch: interrupted; stopping every process\n";
-      if (stopAll(children, std::chrono::milliseconds(2000))) cleanSharedMemory();
+      if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
       return agents::kExitInterrupted;
     }
     if (!children[0].running) {
@@ -262,13 +250,13 @@ int main(int argc, char** argv) {
   }
   if (!failed.empty()) {
     std::cerr << "herd_launch: " << failed << "; stopping every process\n";
-    if (stopAll(children, std::chrono::milliseconds(2000))) cleanSharedMemory();
+    if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
     return agents::kExitAgentsSilent;
   }
   // The world is done; the agents saw the end of the run and are leaving.
   const auto until = Clock::now() + std::chrono::seconds(3);
   while (anyRunning(children) && Clock::now() < until) pump(children, 20);
-  if (stopAll(children, std::chrono::milliseconds(2000))) cleanSharedMemory();
+  if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
   for (Child& c : children) forward(c, true);
   return code;
 }

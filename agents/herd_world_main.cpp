@@ -5,6 +5,7 @@
 
 #include "agents/dds_entities.h"
 #include "agents/process_signals.h"
+#include "agents/shared_memory.h"
 #include "agents/world_node.h"
 #include "common/scenario_loader.h"
 
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
     return agents::kExitBadInput;
   }
   agents::installStopHandlers();
+  // A world restarted after a kill -9 must not inherit its predecessor's dead shared-memory port.
+  agents::cleanSharedMemory();
   try {
     return agents::runWorld(scenario, options, agents::stopFlag());
   } catch (const std::exception& e) {

@@ -54,7 +54,12 @@ foreach(case agent_loss detection rejoin world_loss wait_for_world shutdown)
   set_tests_properties(fault_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
 
-# Timing-sensitive cases (detection, rejoin and shutdown deadlines, wall-clock rate) run alone, so a
-# neighbouring test's load does not decide them.
-set_tests_properties(fault_detection fault_rejoin fault_world_loss fault_shutdown
-                     distributed_interrupt distributed_realtime logger_live_tools PROPERTIES RUN_SERIAL TRUE)
+# Multi-process DDS cases run one at a time: on two cores a neighbouring run's six processes would
+# decide their deadlines (detection, rejoin, shutdown, wall-clock rate) and starve recorders.
+get_property(herding_all_tests DIRECTORY PROPERTY TESTS)
+foreach(t ${herding_all_tests})
+  get_test_property(${t} LABELS labels)
+  if(labels STREQUAL "dds")
+    set_tests_properties(${t} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endforeach()
