@@ -20,7 +20,7 @@ eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
 
 constexpr std::chrono::milliseconds kLease{750};
 // Reliable repair: a lost sample is asked again within this period, not the default 3 s.
-constexpr std::chrono::milliseconds kHeartbeat{50};
+constexpr std::chrono::milliseconds kHeartbeat{10};
 
 struct TopicSpec {
   const char* name;

@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
   app.add_option("--command-timeout", options.command_timeout,
                  "lockstep: s without a live agent's command before giving up")
       ->check(CLI::PositiveNumber);
+  app.add_option("--agent-timeout", options.agent_timeout,
+                 "s of silence after which an agent is lost and the run goes on without it (raise it "
+                 "on lossy networks)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--wait-readers", options.wait_readers,
                  "start only once this many readers matched the world state (agents + recorders)")
       ->check(CLI::NonNegativeNumber);

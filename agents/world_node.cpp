@@ -299,13 +299,14 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     }
   }
 
-  // An agent that sent nothing (not even its heartbeat) for kSilenceLimit is lost: its process
+  // An agent that sent nothing (not even its heartbeat) for --agent-timeout is lost: its process
   // died or hangs. From the next step on it holds still and lockstep stops waiting for it.
   // Holds mutex_.
   void declareSilentAgentsLost() {
     const auto now = Clock::now();
+    const auto limit = std::chrono::duration_cast<Clock::duration>(Seconds(options_.agent_timeout));
     for (std::size_t i = 0; i < ids_.size(); ++i) {
-      if (!alive(i) || now - last_heard_[i] < dds::kSilenceLimit) continue;
+      if (!alive(i) || now - last_heard_[i] < limit) continue;
       setAlive(i, false);
       monitor_.loseAgent(ids_[i], state_.time);
       log(ids_[i] + " lost (silent for " +

@@ -20,6 +20,7 @@ struct WorldOptions {
   double resend_interval = 0.15; // s without progress before the state is published again (it
                                  // is also the world's heartbeat: agents call a world lost after
                                  // 0.75 s without a sample)
+  double agent_timeout = 0.75;   // s of silence (not even a heartbeat) before an agent is lost
   int wait_readers = 0;          // start only once this many readers matched the world state
                                  // (agents plus recorders that must see the whole run)
 };

@@ -54,6 +54,13 @@ foreach(case agent_loss detection rejoin world_loss wait_for_world shutdown)
   set_tests_properties(fault_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
 
+# Hosts in network namespaces (root; exit 77 means skipped where namespaces cannot be made).
+foreach(case multicast discovery_server loss10 loss30)
+  add_test(NAME netns_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(netns_${case} PROPERTIES TIMEOUT 420 LABELS dds SKIP_RETURN_CODE 77)
+endforeach()
+
 # Multi-process DDS cases run one at a time: on two cores a neighbouring run's six processes would
 # decide their deadlines (detection, rejoin, shutdown, wall-clock rate) and starve recorders.
 get_property(herding_all_tests DIRECTORY PROPERTY TESTS)

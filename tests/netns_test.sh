@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# Several hosts on one machine: one network namespace per process (world, attacker, d1..d3),
+# joined by a bridge in a hub namespace, UDP only (docker/fastdds_udp.xml). Checks that the
+# paper scenario gives the same trajectory as herd_sim, byte for byte:
+#   multicast          multicast discovery
+#   discovery_server   multicast off on every link, a `fastdds discovery` server in its own host
+#   loss10 / loss30    multicast discovery, 10% / 30% of packets dropped on every host (iptables)
+# Usage: netns_test.sh CASE BUILD_DIR SOURCE_DIR. Needs root; namespaces are removed on any exit.
+set -u
+case_name="$1"; BUILD="$2"; SRC="$3"
+BIN="$BUILD/bin"
+tmp=$(mktemp -d)
+if [ "$(id -u)" -ne 0 ] || ! command -v ip > /dev/null; then echo "needs root and iproute2"; exit 77; fi
+tag="hd$$"
+hosts=(world attacker d1 d2 d3 ds)
+declare -A index=([world]=10 [attacker]=11 [d1]=12 [d2]=13 [d3]=14 [ds]=100)
+subnet="10.251.$(( $$ % 200 + 20 ))"
+cleanup() {
+  for h in "${hosts[@]}"; do
+    for p in $(ip netns pids "${tag}_$h" 2>/dev/null); do kill -TERM "$p" 2>/dev/null; done
+  done
+  sleep 0.5
+  for h in "${hosts[@]}" hub; do
+    for p in $(ip netns pids "${tag}_$h" 2>/dev/null); do kill -KILL "$p" 2>/dev/null; done
+    ip netns del "${tag}_$h" 2>/dev/null
+  done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fails=0; passes=0
+check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
+finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
+die() { echo "FAIL: $1"; exit 1; }
+
+ip netns add "${tag}_hub" || die "cannot create a network namespace"
+ip -n "${tag}_hub" link add br0 type bridge
+ip -n "${tag}_hub" link set br0 up
+for h in "${hosts[@]}"; do
+  ns="${tag}_$h"; i=${index[$h]}
+  ip netns add "$ns"
+  ip link add "${tag}h$i" type veth peer name "${tag}b$i"
+  ip link set "${tag}h$i" netns "$ns"
+  ip link set "${tag}b$i" netns "${tag}_hub"
+  ip -n "$ns" link set "${tag}h$i" name eth0
+  ip -n "$ns" addr add "$subnet.$i/24" dev eth0
+  ip -n "$ns" link set lo up
+  ip -n "$ns" link set eth0 up
+  ip -n "$ns" route add 224.0.0.0/4 dev eth0
+  ip -n "${tag}_hub" link set "${tag}b$i" master br0
+  ip -n "${tag}_hub" link set "${tag}b$i" up
+done
+
+scenario="$SRC/scenarios/paper.yaml"
+discovery_env=()
+agent_flags=()
+world_flags=()
+case "$case_name" in
+  multicast) ;;
+  discovery_server)
+    # No multicast on this network: every host drops it both ways.
+    command -v iptables > /dev/null || die "iptables is not installed (tools/setup.sh installs it)"
+    for h in "${hosts[@]}"; do
+      ip netns exec "${tag}_$h" iptables -A OUTPUT -d 224.0.0.0/4 -j DROP || die "iptables cannot filter here"
+      ip netns exec "${tag}_$h" iptables -A INPUT -d 224.0.0.0/4 -j DROP
+    done
+    ip netns exec "${tag}_ds" fastdds discovery -i 0 -l "$subnet.100" -p 11811 > "$tmp/ds.log" 2>&1 &
+    discovery_env=(ROS_DISCOVERY_SERVER="$subnet.100:11811")
+    sleep 0.5
+    ;;
+  loss10|loss30)
+    p=0.1; [ "$case_name" = loss30 ] && p=0.3
+    command -v iptables > /dev/null || die "iptables is not installed (tools/setup.sh installs it)"
+    for h in world attacker d1 d2 d3; do
+      ip netns exec "${tag}_$h" iptables -A INPUT -i eth0 -m statistic --mode random --probability $p -j DROP \
+        || die "iptables cannot drop packets here"
+    done
+    # A short run: every lost packet costs a repair round trip of a lockstep step. Under heavy
+    # loss a live process can stay unheard for longer than the default 0.75 s: allow 5 s.
+    sed "s/^duration: .*/duration: 5/" "$SRC/scenarios/paper.yaml" > "$tmp/short.yaml"
+    scenario="$tmp/short.yaml"
+    agent_flags=(--world-timeout 5)
+    world_flags=(--agent-timeout 5)
+    ;;
+  *) echo "unknown case $case_name"; exit 2 ;;
+esac
+
+run_in() {  # host, command...: runs a project process in its host, UDP only
+  local h="$1"; shift
+  ip netns exec "${tag}_$h" env FASTRTPS_DEFAULT_PROFILES_FILE="$SRC/docker/fastdds_udp.xml" "${discovery_env[@]}" "$@"
+}
+"$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
+run_in attacker "$BIN/herd_attacker" --domain 3 --join-timeout 60 "${agent_flags[@]}" > "$tmp/attacker.log" 2>&1 &
+for j in 1 2 3; do
+  run_in d$j "$BIN/herd_defender" --id d$j --domain 3 --join-timeout 60 "${agent_flags[@]}" > "$tmp/d$j.log" 2>&1 &
+done
+start=$(date +%s%N)
+run_in world timeout 600 "$BIN/herd_world" "$scenario" --domain 3 --out "$tmp/dist" --join-timeout 60 \
+  --command-timeout 60 "${world_flags[@]}" > "$tmp/world.log" 2>&1; rc=$?
+secs=$(awk -v a="$start" -v b="$(date +%s%N)" 'BEGIN{printf "%.1f", (b-a)/1e9}')
+check "the world in its own host exits like herd_sim (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
+check "trajectory.csv across hosts equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+check "no agent was lost" '! grep -q " lost " "$tmp/world.log"'
+echo "  $case_name: $(grep -o '[0-9]* steps in [0-9.]* s ([0-9.]* steps/s)' "$tmp/world.log"); wall ${secs} s with discovery"
+[ $fails -eq 0 ] || { tail -5 "$tmp/world.log"; tail -3 "$tmp/d1.log"; }
+finish
