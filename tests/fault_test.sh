@@ -70,6 +70,7 @@ agent_loss)
   check "d1 and d3 re-formed a two-defender arc: ${angle} deg apart at the attacker (Delta = 100)" 'awk -v a="$angle" "BEGIN{exit !(a>90 && a<110)}"'
   reform=$(reform_report "$tmp/run/trajectory.csv" "$t_lost")
   check "they held it ${reform} s (simulated) after the loss" 'awk -v r="$reform" "BEGIN{exit !(r>=0)}"'
+  echo "  re-form: d1 and d3 ${angle} deg apart at the end; on the 2-defender arc ${reform} s (simulated) after d2 was lost at t = ${t_lost} s"
   ;;
 detection)
   agents 52
@@ -120,6 +121,7 @@ world_loss)
     wait "$p"; rc=$?
     ms=$(( $(now_ms) - t0 ))
     check "$id exits 3 within 2 s of the world's death (code $rc, ${ms} ms)" '[ $rc -eq 3 ] && [ $ms -le 2000 ]'
+    echo "  world loss: $id exited $rc after ${ms} ms"
     check "$id says why" 'grep -q "the world vanished at step [0-9]* and did not come back" "$tmp/$id.log"'
   done
   ;;
@@ -145,6 +147,7 @@ shutdown)
   wait "$launcher"; rc=$?
   ms=$(( $(now_ms) - t0 ))
   check "SIGINT stops herd_launch and every child within 2 s (${ms} ms, exit $rc)" '[ $rc -eq 130 ] && [ $ms -le 2000 ]'
+  echo "  shutdown: ${ms} ms from SIGINT to the launcher's exit"
   check "nothing stays running" '! pgrep -f "herd_.*--domain 56( |$)" > /dev/null'
   sleep 0.2
   leftover=""
