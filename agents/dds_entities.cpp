@@ -19,7 +19,8 @@ eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
 }
 
 constexpr std::chrono::milliseconds kLease{750};
-// Reliable repair: a lost sample is asked again within this period, not the default 3 s.
+// Reliable repair: a lost sample is asked again within this period, not the default 3 s (10 ms:
+// 68 steps/s at 10% packet loss, against 41 with 25 ms and 25 with 50 ms; docs/reliability.md).
 constexpr std::chrono::milliseconds kHeartbeat{10};
 
 struct TopicSpec {
