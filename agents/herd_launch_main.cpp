@@ -182,12 +182,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : agents::kExitBadInput;
   }
   core::Scenario scenario;
-  try {
-    scenario = core::loadScenarioFile(scenario_path);
-  } catch (const core::ScenarioError& e) {
-    for (const std::string& m : e.messages()) std::cerr << m << "\n";
-    return agents::kExitBadInput;
-  }
+  if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return agents::kExitBadInput;
   const std::string bin = binDir();
   const std::string dom = std::to_string(domain);
   std::vector<Child> children;

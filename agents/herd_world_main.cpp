@@ -45,12 +45,7 @@ int main(int argc, char** argv) {
   }
   options.mode = mode == "realtime" ? agents::ClockMode::kRealtime : agents::ClockMode::kLockstep;
   core::Scenario scenario;
-  try {
-    scenario = core::loadScenarioFile(scenario_path);
-  } catch (const core::ScenarioError& e) {
-    for (const std::string& m : e.messages()) std::cerr << m << "\n";
-    return agents::kExitBadInput;
-  }
+  if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return agents::kExitBadInput;
   agents::installStopHandlers();
   // A world restarted after a kill -9 must not inherit its predecessor's dead shared-memory port.
   agents::cleanSharedMemory();

@@ -299,6 +299,16 @@ Scenario loadScenarioFile(const std::string& path) {
   return parseScenario(text.str(), path);
 }
 
+bool loadScenarioOrReport(const std::string& path, Scenario& out, std::ostream& errors) {
+  try {
+    out = loadScenarioFile(path);
+    return true;
+  } catch (const ScenarioError& e) {
+    for (const std::string& m : e.messages()) errors << m << "\n";
+    return false;
+  }
+}
+
 std::string toYaml(const Scenario& s) {
   const auto v2 = [](const Vec2& v) { return "[" + formatDouble(v.x()) + ", " + formatDouble(v.y()) + "]"; };
   const auto t3 = [](const Triplet& t) {

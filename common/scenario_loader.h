@@ -1,5 +1,6 @@
 #pragma once
 // The one place scenarios are read: YAML text to a validated Scenario, or every reason why not.
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +23,10 @@ class ScenarioError : public std::runtime_error {
 // messages (the file's path).
 Scenario parseScenario(const std::string& yaml_text, const std::string& origin);
 Scenario loadScenarioFile(const std::string& path);
+
+// For command-line tools: loads into `out`, or writes every message to `errors`, one per line,
+// and returns false (the tool then exits 2).
+bool loadScenarioOrReport(const std::string& path, Scenario& out, std::ostream& errors);
 
 // The canonical YAML text of a scenario: every key, herding defaults written out. Parsing it gives
 // back the same scenario to the last bit (numbers are written in shortest round-trip form).

@@ -6,23 +6,7 @@
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-  # Each started process leads its own process group: stop the whole group, children included.
-  for p in "${pids[@]}"; do kill -TERM -- "-$p" 2>/dev/null; kill -TERM "$p" 2>/dev/null; done
-  for _ in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20; do
-    alive=0; for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ $alive -eq 0 ] && break; sleep 0.15
-  done
-  for p in "${pids[@]}"; do kill -KILL -- "-$p" 2>/dev/null; kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-fails=0; passes=0
-check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
-finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
-start() { setsid "$@" & pids+=($!); }   # a background process (group) that cleanup() will kill
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 short_scenario() {  # $1 duration, $2 output file
   sed "s/^duration: .*/duration: $1/" "$SRC/scenarios/paper.yaml" > "$2"
 }

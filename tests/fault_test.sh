@@ -5,22 +5,7 @@
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -TERM -- "-$p" 2>/dev/null; kill -TERM "$p" 2>/dev/null; done
-  for _ in $(seq 20); do
-    alive=0; for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ $alive -eq 0 ] && break; sleep 0.15
-  done
-  for p in "${pids[@]}"; do kill -KILL -- "-$p" 2>/dev/null; kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-fails=0; passes=0
-check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
-finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
-start() { setsid "$@" & pids+=($!); }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
 wait_for_line() {  # $1 file, $2 pattern, $3 timeout s: prints ms waited, or fails
   local t0; t0=$(now_ms)

@@ -25,12 +25,7 @@ int main(int argc, char** argv) {
   }
   using namespace herding::core;
   Scenario scenario;
-  try {
-    scenario = loadScenarioFile(scenario_path);
-  } catch (const ScenarioError& e) {
-    for (const std::string& m : e.messages()) std::cerr << m << "\n";
-    return 2;
-  }
+  if (!loadScenarioOrReport(scenario_path, scenario, std::cerr)) return 2;
   const std::int64_t steps = scenario.stepCount();
   std::vector<double> rates;
   for (int r = 0; r < repeats; ++r) {

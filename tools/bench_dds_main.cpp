@@ -140,12 +140,7 @@ int main(int argc, char** argv) {
   }
   if (echo_role) return echo(domain);
   herding::core::Scenario scenario;
-  try {
-    scenario = herding::core::loadScenarioFile(scenario_path);
-  } catch (const herding::core::ScenarioError& e) {
-    for (const std::string& m : e.messages()) std::cerr << m << "\n";
-    return 2;
-  }
+  if (!herding::core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return 2;
   const std::string bin = binDir();
   const Stats floor = floorRoundTrip(domain, scenario, iterations, bin + "/bench_dds");
 

@@ -58,12 +58,7 @@ int main(int argc, char** argv) {
 
   using namespace herding::core;
   Scenario scenario;
-  try {
-    scenario = loadScenarioFile(scenario_path);
-  } catch (const ScenarioError& e) {
-    for (const std::string& m : e.messages()) std::cerr << m << "\n";
-    return kExitBadInput;
-  }
+  if (!loadScenarioOrReport(scenario_path, scenario, std::cerr)) return kExitBadInput;
   if (app.count("--duration")) {
     if (!(std::isfinite(duration) && duration >= scenario.dt)) {
       std::cerr << "--duration (" << duration << ") must be a finite number of seconds >= dt ("
