@@ -25,3 +25,6 @@ configure_file(logger/idl_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp @
 
 add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp)
 target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
+
+add_executable(make_scale_scenario make_scale_scenario_main.cpp)
+target_link_libraries(make_scale_scenario PRIVATE herding_core CLI11::CLI11 herding_warnings)
