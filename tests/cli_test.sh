@@ -30,7 +30,7 @@ check "missing file exits 2" '[ $rc -eq 2 ]'
 check "bad --duration exits 2" '[ $rc -eq 2 ]'
 "$BIN/herd_sim" --bogus > /dev/null 2>&1; rc=$?
 check "unknown option exits 2" '[ $rc -eq 2 ]'
-for tool in herd_sim herd_field bench_core; do
+for tool in herd_sim herd_field herd_metrics bench_core make_scale_scenario herd_world herd_attacker herd_defender herd_launch herd_logger bench_dds; do
   "$BIN/$tool" --help > "$tmp/help" 2>&1; rc=$?
   check "$tool --help exits 0" '[ $rc -eq 0 ] && grep -q -- "--help" "$tmp/help"'
 done
@@ -41,6 +41,14 @@ check "herd_field spot value" 'grep -q "^15,38.6,-0.80974" "$tmp/field"'
 check "herd_field rejects a bad line with exit 2" '[ $rc -eq 2 ] && grep -q "stdin:3" "$tmp/field_err"'
 "$BIN/herd_field" "$SRC/scenarios/paper.yaml" --grid 0 1 0 1 0.5 > "$tmp/grid"; rc=$?
 check "herd_field --grid samples 3x3 points" '[ $rc -eq 0 ] && [ "$(wc -l < "$tmp/grid")" -eq 10 ]'
+
+for n in 2 3 7 10 30 64 100; do
+  "$BIN/make_scale_scenario" $n --out "$tmp/scale$n.yaml"; rc=$?
+  "$BIN/herd_sim" "$tmp/scale$n.yaml" --duration 0.1 > /dev/null 2>&1; sim=$?
+  check "make_scale_scenario $n gives a scenario the loader accepts" '[ $rc -eq 0 ] && [ $sim -ne 2 ]'
+done
+"$BIN/make_scale_scenario" 101 > /dev/null 2>&1; rc=$?
+check "make_scale_scenario refuses N > 100" '[ $rc -eq 2 ]'
 
 echo "cli: $passes passed, $fails failed"
 [ $fails -eq 0 ]
