@@ -16,6 +16,7 @@ add_library(herding_core
   herding_model.cpp
   world.cpp
   embedded_simulator.cpp
+  random_scenario.cpp
   run_output.cpp
 )
 target_include_directories(herding_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -21,6 +21,7 @@ herding_core_test(scenario_test)
 herding_core_test(world_test)
 herding_core_test(safety_metrics_test)
 herding_core_test(defender_controller_test)
+herding_core_test(random_scenario_test)
 
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})

@@ -50,5 +50,20 @@ done
 "$BIN/make_scale_scenario" 101 > /dev/null 2>&1; rc=$?
 check "make_scale_scenario refuses N > 100" '[ $rc -eq 2 ]'
 
+# herd_batch: deterministic for a seed, whatever the thread count; failures replay in herd_sim.
+"$BIN/herd_batch" --count 12 --seed 5 --jobs 2 --out "$tmp/batch_a" > "$tmp/table_a"; rc=$?
+"$BIN/herd_batch" --count 12 --seed 5 --jobs 1 --out "$tmp/batch_b" > "$tmp/table_b"
+check "herd_batch exits 0" '[ $rc -eq 0 ]'
+check "the same seed gives the same table and CSV on 1 or 2 threads" 'cmp -s "$tmp/table_a" "$tmp/table_b" && cmp -s "$tmp/batch_a/batch.csv" "$tmp/batch_b/batch.csv"'
+check "the table has the success rate" 'grep -q "^success (herded, safe, in bounds) *[0-9.]*%" "$tmp/table_a"'
+failed=$(ls "$tmp/batch_a"/failed_*.yaml 2>/dev/null | head -1)
+if [ -n "$failed" ]; then
+  idx=$(basename "$failed" .yaml | cut -d_ -f2)
+  "$BIN/herd_sim" "$failed" --out "$tmp/replay" > /dev/null; rc=$?
+  want=$(awk -F, -v i="$idx" '$1==i {print $11}' "$tmp/batch_a/batch.csv")
+  got=$(grep -o '"max_ratio_R_ad": [0-9.e+-]*' "$tmp/replay/summary.json" | awk '{print $2}')
+  check "a failing scenario replays exactly in herd_sim (R_ad $want vs $got, exit $rc)" '[ $rc -eq 1 ] && awk -v a="$want" -v b="$got" "BEGIN{exit !(a==b)}"'
+fi
+
 echo "cli: $passes passed, $fails failed"
 [ $fails -eq 0 ]

@@ -28,3 +28,7 @@ target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap CLI11::CLI11 
 
 add_executable(make_scale_scenario make_scale_scenario_main.cpp)
 target_link_libraries(make_scale_scenario PRIVATE herding_core CLI11::CLI11 herding_warnings)
+
+add_executable(herd_batch herd_batch_main.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(herd_batch PRIVATE herding_core CLI11::CLI11 Threads::Threads herding_warnings)

@@ -1,0 +1,54 @@
+#include "common/random_scenario.h"
+
+#include <cmath>
+#include <random>
+
+namespace herding::core {
+
+namespace {
+
+// SplitMix64: decorrelates (seed, index) into one generator seed.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+Scenario randomScenario(std::uint64_t seed, int index) {
+  std::mt19937_64 rng(mix(seed ^ mix(static_cast<std::uint64_t>(index))));
+  const auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  Scenario s;
+  s.name = "random-" + std::to_string(seed) + "-" + std::to_string(index);
+  s.dt = 0.01;
+  s.duration = 150;
+  s.protected_area = {{0, 0}, 2};
+  const double safe_angle = uniform(0, 2 * kPi);
+  s.safe_area = {uniform(45, 70) * unitFromAngle(safe_angle), 5};
+  s.attacker.position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
+  const int n = 3 + static_cast<int>(rng() % 3);
+  s.herding.spread_deg = n == 3 ? 100.0 : (n == 4 ? 150.0 : 180.0);
+  while (static_cast<int>(s.defenders.positions.size()) < n) {
+    const Vec2 p = uniform(3, 8) * unitFromAngle(uniform(0, 2 * kPi));
+    bool apart = true;
+    for (const Vec2& q : s.defenders.positions) apart &= (p - q).norm() > 1.0;
+    if (apart) s.defenders.positions.push_back(p);
+  }
+  // Obstacles: candidates in the square that holds P, S and the attacker, each kept only if the
+  // scenario still validates with it.
+  const int wanted = 4 + static_cast<int>(rng() % 4);
+  for (int attempt = 0; attempt < 400 && static_cast<int>(s.obstacles.size()) < wanted; ++attempt) {
+    Rectangle r;
+    r.center = {uniform(-70, 70), uniform(-70, 70)};
+    r.width = uniform(2, 4);
+    r.height = uniform(2, 4);
+    if (r.center.norm() < 8.0) continue;  // not on top of the defenders' start
+    s.obstacles.push_back(r);
+    if (!validateScenario(s).empty()) s.obstacles.pop_back();
+  }
+  return s;
+}
+
+}  // namespace herding::core

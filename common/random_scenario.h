@@ -1,0 +1,15 @@
+#pragma once
+// Random feasible scenarios for batch evaluation: every one passes validateScenario.
+#include <cstdint>
+
+#include "common/scenario.h"
+
+namespace herding::core {
+
+// The scenario number `index` of the batch seeded with `seed`: P at the origin, S 45-70 m away,
+// the attacker on a ring 45-60 m round P, 3-5 defenders near P, 4-7 rectangular obstacles placed
+// where every validation still passes. The same (seed, index) always gives the same scenario,
+// whatever order or thread computes it.
+Scenario randomScenario(std::uint64_t seed, int index);
+
+}  // namespace herding::core

@@ -1,0 +1,125 @@
+// herd_batch: K random feasible scenarios from a seed, run with the embedded simulator on J
+// threads; one table of how often the method works. The same seed gives the same table.
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+#include <vector>
+
+#include "common/embedded_simulator.h"
+#include "common/random_scenario.h"
+#include "common/run_output.h"
+#include "common/scenario_loader.h"
+
+namespace {
+
+using namespace herding::core;
+
+struct Row {
+  int index = 0;
+  int defenders = 0;
+  int obstacles = 0;
+  RunSummary summary;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"herd_batch: run K random feasible scenarios (seeded) with the embedded simulator "
+               "and print success, breach and safety-violation rates. --out keeps one CSV line per "
+               "scenario and the failing scenarios as YAML files that herd_sim replays exactly."};
+  int count = 100;
+  std::uint64_t seed = 1;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::string out_dir;
+  app.add_option("--count", count, "number of scenarios")->check(CLI::Range(1, 1000000));
+  app.add_option("--seed", seed, "seed of the batch");
+  app.add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
+  app.add_option("--out", out_dir, "folder for batch.csv and the failing scenarios");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  std::vector<Row> rows(static_cast<std::size_t>(count));
+  std::atomic<int> next{0}, done{0};
+  const bool progress = isatty(STDERR_FILENO) != 0;
+  std::vector<std::thread> workers;
+  for (int w = 0; w < jobs; ++w) {
+    workers.emplace_back([&] {
+      for (int i = next++; i < count; i = next++) {
+        const Scenario s = randomScenario(seed, i);
+        EmbeddedSimulator sim(s);
+        sim.run(s.stepCount());
+        rows[static_cast<std::size_t>(i)] = {i, s.defenderCount(), static_cast<int>(s.obstacles.size()), sim.summary()};
+        ++done;
+      }
+    });
+  }
+  while (progress && done < count) {
+    const int d = done;
+    std::fprintf(stderr, "\r[%-40.*s] %d/%d", 40 * d / count, "########################################", d, count);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (std::thread& t : workers) t.join();
+  if (progress) std::fprintf(stderr, "\r%60s\r", "");
+
+  int success = 0, breach = 0, herded = 0, e_ao = 0, e_do = 0, r_dd = 0, r_ad = 0, speed = 0;
+  std::vector<double> t_safe;
+  for (const Row& r : rows) {
+    const RunSummary& s = r.summary;
+    success += s.success;
+    breach += s.breached;
+    herded += s.herded;
+    e_ao += s.max_ratio.e_ao >= 1.0;
+    e_do += s.max_ratio.e_do >= 1.0;
+    r_dd += s.max_ratio.r_dd >= 1.0;
+    r_ad += s.max_ratio.r_ad >= 1.0;
+    speed += s.max_defender_speed_ratio > 1.0;
+    if (s.t_safe) t_safe.push_back(*s.t_safe);
+  }
+  const auto pct = [&](int k) { return 100.0 * k / count; };
+  std::printf("herd_batch: %d scenarios, seed %llu\n", count, static_cast<unsigned long long>(seed));
+  std::printf("%-34s %7s\n", "", "rate");
+  std::printf("%-34s %6.1f%%\n", "success (herded, safe, in bounds)", pct(success));
+  std::printf("%-34s %6.1f%%\n", "herded into S and kept there", pct(herded));
+  std::printf("%-34s %6.1f%%\n", "breach of P", pct(breach));
+  std::printf("%-34s %6.1f%%\n", "E_rel^ao >= 1 (attacker-obstacle)", pct(e_ao));
+  std::printf("%-34s %6.1f%%\n", "E_rel^do >= 1 (defender-obstacle)", pct(e_do));
+  std::printf("%-34s %6.1f%%\n", "R_rel^dd >= 1 (defender-defender)", pct(r_dd));
+  std::printf("%-34s %6.1f%%\n", "R_rel^ad >= 1 (attacker-defender)", pct(r_ad));
+  std::printf("%-34s %6.1f%%\n", "defender speed saturated", pct(speed));
+  std::printf("%-34s %7.2f s\n", "T_s median (runs that entered S)", percentile(t_safe, 0.5));
+  std::printf("%-34s %7.2f s\n", "T_s p90", percentile(t_safe, 0.9));
+
+  if (!out_dir.empty()) {
+    makeDirectories(out_dir);
+    std::ofstream csv(out_dir + "/batch.csv");
+    csv << "index,defenders,obstacles,success,herded,breached,t_safe,max_ratio_E_ao,max_ratio_E_do,"
+           "max_ratio_R_dd,max_ratio_R_ad,max_defender_speed_ratio\n";
+    for (const Row& r : rows) {
+      const RunSummary& s = r.summary;
+      csv << r.index << ',' << r.defenders << ',' << r.obstacles << ',' << s.success << ',' << s.herded << ','
+          << s.breached << ',' << (s.t_safe ? formatDouble(*s.t_safe) : "") << ',' << formatDouble(s.max_ratio.e_ao)
+          << ',' << formatDouble(s.max_ratio.e_do) << ',' << formatDouble(s.max_ratio.r_dd) << ','
+          << formatDouble(s.max_ratio.r_ad) << ',' << formatDouble(s.max_defender_speed_ratio) << '\n';
+      if (!s.success) {
+        std::ofstream(out_dir + "/failed_" + std::to_string(r.index) + ".yaml")
+            << "# herd_batch --seed " << seed << ", scenario " << r.index << ": " << summaryLine(s) << "\n"
+            << toYaml(randomScenario(seed, r.index));
+      }
+    }
+  }
+  return 0;
+}
