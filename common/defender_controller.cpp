@@ -29,7 +29,7 @@ double trapRotation(double time, std::optional<double> safe_entry_time, double t
 // Eq. (formationHeadAngle2).
 double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
                         std::optional<double> safe_entry_time) {
-  const Vec2 f = formationField(model.obstacles, model.safe_area.center, r_a).field;
+  const Vec2 f = formationField(model.obstacles, model.safe_area.center, model.protected_zone, r_a).field;
   return std::atan2(f.y(), f.x()) + trapRotation(time, safe_entry_time,
                                                  model.defender.transition_time,
                                                  model.defender.trap_eps);
@@ -77,8 +77,41 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
   return {keep * unitOrZero(r_gj - r_dj) + repulsion, conflict};
 }
 
+// Safe approach (paper-notes G6): close to the attacker a defender flows round it towards its
+// goal (the field angle of Eq. (fieldAngle) for a circle round r_a), tilted outwards so that the
+// attacker, which flees it at full speed, cannot close in. Blended like the other repulsions,
+// never active in formation (the zone ends inside R_ad).
+static DefenderField withAttackerDetour(const HerdingModel& model, DefenderField f, const Vec2& r_dj,
+                                        const Vec2& r_gj, const Vec2& r_a) {
+  const Triplet& t = model.defender.attacker_avoidance;
+  const double distance = (r_dj - r_a).norm();
+  if (distance >= t.upper) return f;
+  const double sigma = blend(distance, t);
+  SuperEllipse circle;
+  circle.center = r_a;
+  const Vec2 round = unitFromAngle(repulsiveFieldAngle(circle, r_dj, targetBearing(circle, r_gj)));
+  const Vec2 detour = unitOrZero(round + 0.5 * unitOrZero(r_dj - r_a));
+  f.field = (1.0 - sigma) * f.field + sigma * detour;
+  f.conflict = true;
+  return f;
+}
+
 DefenderController::DefenderController(const HerdingModel& model, int index)
     : model_(&model), index_(index) {}
+
+bool DefenderController::formationHolds(const DefenderObservation& obs, int count) const {
+  const HerdingModel& m = *model_;
+  const double psi_prime = formationPsiPrime(m, obs.attacker_position, obs.time, std::nullopt, count);
+  int rank = 0;
+  for (std::size_t i = 0; i < obs.defender_alive.size(); ++i) {
+    if (!obs.defender_alive[i]) continue;
+    ++rank;
+    const Vec2 goal = goalPosition(obs.attacker_position, m.defender.formation_radius,
+                                   arcAngle(psi_prime, arcOffset(rank, count, m.defender.spread)));
+    if ((obs.defender_positions[i] - goal).norm() > m.defender.formation_tolerance) return false;
+  }
+  return true;
+}
 
 DefenderCommand DefenderController::command(const DefenderObservation& obs) {
   const HerdingModel& m = *model_;
@@ -94,12 +127,6 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs) {
   }
   if (!attacker_sensed_) return out;
 
-  // T_s: the first time the attacker is in S (paper-notes E6: latched).
-  if (!safe_entry_time_ &&
-      (obs.attacker_position - m.safe_area.center).norm() <= m.safe_area.radius) {
-    safe_entry_time_ = obs.time;
-  }
-
   // The arc is formed by the live defenders; j is this defender's rank among them.
   int count = 0;
   int rank = 0;
@@ -109,6 +136,14 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs) {
     if (i == index_) rank = count;
   }
   if (rank == 0) return out;
+
+  // T_s: the first time the attacker is in S (paper-notes E6: latched); with the safe approach
+  // only once the formation holds (paper-notes G9).
+  if (!safe_entry_time_ &&
+      (obs.attacker_position - m.safe_area.center).norm() <= m.safe_area.radius &&
+      (d.approach == Approach::kPaper || formationHolds(obs, count))) {
+    safe_entry_time_ = obs.time;
+  }
 
   // psi' and its rate: a central difference of psi' along the attacker's motion (paper-notes E2).
   out.psi_prime = formationPsiPrime(m, obs.attacker_position, obs.time, safe_entry_time_, count,
@@ -126,8 +161,8 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs) {
   const Vec2 goal_velocity =
       goalVelocity(obs.attacker_velocity, d.formation_radius, alpha, out.psi_prime_rate);
 
-  const DefenderField field = defenderField(m, self, out.goal, obs.defender_positions,
-                                              obs.defender_alive, index_);
+  DefenderField field = defenderField(m, self, out.goal, obs.defender_positions, obs.defender_alive, index_);
+  if (d.approach == Approach::kSafe) field = withAttackerDetour(m, field, self, out.goal, obs.attacker_position);
   const Vec2 v0 = finiteTimeVelocity(self - out.goal, field.field, d.gains);
   // Eq. (defendCont1).
   if (field.conflict) {

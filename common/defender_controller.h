@@ -71,6 +71,9 @@ class DefenderController {
   std::optional<double> safeEntryTime() const { return safe_entry_time_; }
 
  private:
+  // Every live defender within formation_tolerance of its slot (safe approach, G9).
+  bool formationHolds(const DefenderObservation& obs, int count) const;
+
   const HerdingModel* model_;
   int index_;
   bool attacker_sensed_ = false;           // paper-notes G2: latched

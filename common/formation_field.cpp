@@ -1,5 +1,7 @@
 #include "common/formation_field.h"
 
+#include "common/herding_model.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -24,6 +26,19 @@ FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Ve
     sigma_max = std::max(sigma_max, sigma);
   }
   return {keep * attractiveField(r, safe_center) + repulsion, sigma_max};
+}
+
+// Eq. (combVectField1) with P blended in like an obstacle (its sigma in Euclidean distance).
+FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center,
+                           const ProtectedZone& zone, const Vec2& r) {
+  FieldSample f = formationField(obstacles, safe_center, r);
+  if (!zone.active) return f;
+  const double sigma = blend((r - zone.shape.center).norm(), zone.distances);
+  if (sigma <= 0.0) return f;
+  const Vec2 round_p = unitFromAngle(repulsiveFieldAngle(zone.shape, r, zone.safe_bearing));
+  f.field = (1.0 - sigma) * f.field + sigma * round_p;
+  f.sigma = std::max(f.sigma, sigma);
+  return f;
 }
 
 }  // namespace herding::core

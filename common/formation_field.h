@@ -19,4 +19,10 @@ Vec2 attractiveField(const Vec2& r, const Vec2& safe_center);
 FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center,
                            const Vec2& r);
 
+struct ProtectedZone;
+// The same with the protected area as one more (circular) obstacle when the zone is active (safe
+// approach, paper-notes G8); the paper's field otherwise.
+FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center,
+                           const ProtectedZone& zone, const Vec2& r);
+
 }  // namespace herding::core

@@ -40,6 +40,21 @@ HerdingModel buildHerdingModel(const Scenario& s) {
   d.transition_time = h.transition_time;
   d.trap_eps = h.trap_eps;
   d.defender_triplet = h.defender_defender;
+  d.approach = h.approach;
+  // Inside R_ad, so the detour never touches a defender in formation: (R^m, +40%, +80%) of the gap.
+  // (A detour outside the attacker's repulsion range R_d^{a,u}, active only far from the slot,
+  // was tried: 53% success and 14% breaches on herd_batch --count 100 --seed 1, worse.)
+  const double gap = h.formation_radius - h.attacker_defender.lower;
+  d.attacker_avoidance = {h.attacker_defender.lower, h.attacker_defender.lower + 0.4 * gap,
+                          h.attacker_defender.lower + 0.8 * gap};
+  if (h.approach == Approach::kSafe) {
+    ProtectedZone& z = m.protected_zone;
+    z.active = true;
+    const double clear = s.protected_area.radius + formationInflation(h, s.defenders.radius);
+    z.distances = {clear, clear + 3.0, clear + 10.0};
+    z.shape.center = s.protected_area.center;  // a unit circle: only its tangents are used
+    z.safe_bearing = targetBearing(z.shape, s.safe_area.center);
+  }
   d.gains = finiteTimeGains(s.defenders.max_speed, s.attacker.max_speed, h.formation_radius,
                             h.psi_prime_rate_max, h.k_d2);
   return m;

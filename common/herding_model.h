@@ -20,6 +20,17 @@ struct DefenderModel {
   Triplet defender_triplet;       // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
   FiniteTimeGains gains;
   double rate_step = 1e-3;        // s: half-width of the central difference for psi'_dot
+  Approach approach = Approach::kPaper;
+  Triplet attacker_avoidance;     // safe approach: defenders flow round the attacker inside this
+  double formation_tolerance = 0.05;  // safe approach: T_s counts once every |e_j| is below this
+};
+
+// Safe approach: P as an obstacle of the formation field (paper-notes G8), in distance from r_p.
+struct ProtectedZone {
+  bool active = false;
+  Triplet distances;      // sigma 1 up to bar, 0 from upper
+  SuperEllipse shape;     // a circle round r_p (n = 1), for the field angle of Eq. (fieldAngle)
+  TargetBearing safe_bearing;
 };
 
 struct HerdingModel {
@@ -28,6 +39,7 @@ struct HerdingModel {
   std::vector<ObstacleModel> obstacles;
   AttackerModel attacker;
   DefenderModel defender;
+  ProtectedZone protected_zone;
 };
 
 // rho_f + R_safe: how far the formation keeps its centre from an obstacle's edge (Sec. V).

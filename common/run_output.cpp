@@ -59,6 +59,8 @@ std::string summaryJson(const RunSummary& s) {
   j["success"] = s.success;
   j["herded"] = s.herded;
   j["t_safe"] = s.t_safe ? nlohmann::ordered_json(*s.t_safe) : nlohmann::ordered_json(nullptr);
+  j["t_first_entry"] =
+      s.t_first_entry ? nlohmann::ordered_json(*s.t_first_entry) : nlohmann::ordered_json(nullptr);
   j["breached"] = s.breached;
   j["t_breach"] =
       s.t_breach ? nlohmann::ordered_json(*s.t_breach) : nlohmann::ordered_json(nullptr);

@@ -60,8 +60,11 @@ void RunMonitor::observeState(const WorldState& state) {
 
   const Vec2& r_a = state.attacker.position;
   const bool in_safe = (r_a - model_->safe_area.center).norm() <= model_->safe_area.radius;
-  if (in_safe && !summary_.t_safe) summary_.t_safe = state.time;
-  if (!in_safe && summary_.t_safe) left_safe_after_entry_ = true;
+  if (in_safe && !summary_.t_first_entry) summary_.t_first_entry = state.time;
+  // T_s is the start of the stay in S that lasts to the end: an attacker that crosses S before
+  // the formation holds and is brought back later is herded from its last entry on.
+  if (in_safe && !in_safe_) summary_.t_safe = state.time;
+  in_safe_ = in_safe;
   if ((r_a - model_->protected_area.center).norm() <= model_->protected_area.radius &&
       !summary_.breached) {
     summary_.breached = true;
@@ -78,7 +81,8 @@ void RunMonitor::observeDefenderCommand(const Vec2& commanded_velocity) {
 
 RunSummary RunMonitor::summary() const {
   RunSummary s = summary_;
-  s.herded = s.t_safe.has_value() && !left_safe_after_entry_;
+  s.herded = in_safe_;
+  if (!s.herded) s.t_safe.reset();
   const SafetyRatios& w = s.max_ratio;
   s.success = s.herded && !s.breached && w.e_ao < 1.0 && w.e_do < 1.0 && w.r_dd < 1.0 &&
               w.r_ad < 1.0 && s.max_defender_speed_ratio <= 1.0;

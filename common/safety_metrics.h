@@ -38,7 +38,8 @@ struct RunSummary {
   std::string name;
   bool success = false;
   bool herded = false;                 // entered S and stayed there to the end
-  std::optional<double> t_safe;        // T_s: first entry into S
+  std::optional<double> t_safe;        // T_s: start of the stay in S that lasts to the end
+  std::optional<double> t_first_entry; // first entry into S (equal to T_s if it never left)
   bool breached = false;               // the attacker entered P
   std::optional<double> t_breach;
   SafetyRatios max_ratio;
@@ -73,7 +74,7 @@ class RunMonitor {
   const HerdingModel* model_;
   double defender_max_speed_;
   RunSummary summary_;
-  bool left_safe_after_entry_ = false;
+  bool in_safe_ = false;
 };
 
 }  // namespace herding::core

@@ -24,7 +24,14 @@ struct DefenderTeamSpec {
 };
 
 // Every tunable of the method. Defaults are the values of paper-notes that work for Sec. VII.
+// How defenders approach their slots (paper-notes G6, G8, G9).
+enum class Approach {
+  kPaper,  // the paper's controller, as printed (with the errata)
+  kSafe,   // + a detour round the attacker, P treated as an obstacle of F^f, T_s once formed
+};
+
 struct HerdingParams {
+  Approach approach = Approach::kPaper;
   double spread_deg = 100.0;          // Delta
   double formation_radius = 0.55;     // R_ad
   double safe_margin = 0.2;           // R_safe

@@ -167,12 +167,18 @@ void readHerding(Reader& reader, const YAML::Node& root, HerdingParams& h) {
   const YAML::Node node = reader.child(root, "herding", "", false);
   if (!node.IsDefined()) return;
   const std::string p = "herding";
-  if (!reader.map(node, p, {"spread_deg", "formation_radius", "safe_margin", "transition_time",
+  if (!reader.map(node, p, {"approach", "spread_deg", "formation_radius", "safe_margin", "transition_time",
                             "trap_eps", "k_d2", "psi_prime_rate_max", "deadlock_eps",
                             "attacker_defender_triplet", "defender_defender_triplet",
                             "formation_obstacle_margins", "defender_obstacle_margins",
                             "attacker_obstacle_margins"})) {
     return;
+  }
+  const YAML::Node approach = reader.child(node, "approach", p, false);
+  if (approach.IsDefined()) {
+    if (approach.IsScalar() && approach.Scalar() == "paper") h.approach = Approach::kPaper;
+    else if (approach.IsScalar() && approach.Scalar() == "safe") h.approach = Approach::kSafe;
+    else reader.error(Reader::lineOf(approach), "herding.approach (" + (approach.IsScalar() ? approach.Scalar() : std::string("?")) + ") must be paper or safe");
   }
   reader.number(node, "spread_deg", p, h.spread_deg, false);
   reader.number(node, "formation_radius", p, h.formation_radius, false);
@@ -347,6 +353,7 @@ std::string toYaml(const Scenario& s) {
   o << "]\n";
   const HerdingParams& h = s.herding;
   o << "herding:\n"
+    << "  approach: " << (h.approach == Approach::kSafe ? "safe" : "paper") << "\n"
     << "  spread_deg: " << formatDouble(h.spread_deg) << "\n"
     << "  formation_radius: " << formatDouble(h.formation_radius) << "\n"
     << "  safe_margin: " << formatDouble(h.safe_margin) << "\n"

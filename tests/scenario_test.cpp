@@ -110,3 +110,21 @@ TEST(ShippedScenarios, BehaveAsTheirCommentsSay) {
 
 }  // namespace
 }  // namespace herding::core
+
+namespace herding::core {
+namespace {
+
+// Issue "beyond the paper": the shipped layouts on which the paper's controller fails (G6, G8)
+// succeed with herding.approach: safe, and the paper's own scenario still does.
+TEST(SafeApproach, SucceedsWhereThePapersControllerFails) {
+  for (const char* name : {"from_east.yaml", "behind_protected.yaml", "paper.yaml"}) {
+    Scenario s = loadScenarioFile(testing::sourcePath(std::string("scenarios/") + name));
+    s.herding.approach = Approach::kSafe;
+    const RunSummary r = runToEnd(s);
+    EXPECT_TRUE(r.success) << name << ": " << summaryLine(r);
+    EXPECT_FALSE(r.breached) << name;
+  }
+}
+
+}  // namespace
+}  // namespace herding::core

@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string out_dir;
+  std::string approach = "paper";
+  app.add_option("--approach", approach, "paper (default) or safe: herding.approach of every scenario")
+      ->check(CLI::IsMember({"paper", "safe"}));
   app.add_option("--count", count, "number of scenarios")->check(CLI::Range(1, 1000000));
   app.add_option("--seed", seed, "seed of the batch");
   app.add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
@@ -59,7 +62,8 @@ int main(int argc, char** argv) {
   for (int w = 0; w < jobs; ++w) {
     workers.emplace_back([&] {
       for (int i = next++; i < count; i = next++) {
-        const Scenario s = randomScenario(seed, i);
+        Scenario s = randomScenario(seed, i);
+        s.herding.approach = approach == "safe" ? Approach::kSafe : Approach::kPaper;
         EmbeddedSimulator sim(s);
         sim.run(s.stepCount());
         rows[static_cast<std::size_t>(i)] = {i, s.defenderCount(), static_cast<int>(s.obstacles.size()), sim.summary()};
@@ -90,7 +94,8 @@ int main(int argc, char** argv) {
     if (s.t_safe) t_safe.push_back(*s.t_safe);
   }
   const auto pct = [&](int k) { return 100.0 * k / count; };
-  std::printf("herd_batch: %d scenarios, seed %llu\n", count, static_cast<unsigned long long>(seed));
+  std::printf("herd_batch: %d scenarios, seed %llu, approach %s\n", count, static_cast<unsigned long long>(seed),
+              approach.c_str());
   std::printf("%-34s %7s\n", "", "rate");
   std::printf("%-34s %6.1f%%\n", "success (herded, safe, in bounds)", pct(success));
   std::printf("%-34s %6.1f%%\n", "herded into S and kept there", pct(herded));
@@ -117,7 +122,11 @@ int main(int argc, char** argv) {
       if (!s.success) {
         std::ofstream(out_dir + "/failed_" + std::to_string(r.index) + ".yaml")
             << "# herd_batch --seed " << seed << ", scenario " << r.index << ": " << summaryLine(s) << "\n"
-            << toYaml(randomScenario(seed, r.index));
+            << [&] {
+                 Scenario failed = randomScenario(seed, r.index);
+                 failed.herding.approach = approach == "safe" ? Approach::kSafe : Approach::kPaper;
+                 return toYaml(failed);
+               }();
       }
     }
   }
