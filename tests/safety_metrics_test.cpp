@@ -72,8 +72,15 @@ TEST(SafetyMetrics, LeavingTheSafeAreaAfterEntryIsNotHerded) {
   monitor.observeState(state);
   state.attacker.position = s.safe_area.center + Vec2(10, 0);
   monitor.observeState(state);
-  EXPECT_TRUE(monitor.summary().t_safe.has_value());
+  EXPECT_TRUE(monitor.summary().t_first_entry.has_value());
+  EXPECT_FALSE(monitor.summary().t_safe.has_value());  // T_s is the start of a stay to the end
   EXPECT_FALSE(monitor.summary().herded);
+  // Brought back and kept there: herded from the last entry on.
+  state.time = 5.0;
+  state.attacker.position = s.safe_area.center;
+  monitor.observeState(state);
+  EXPECT_TRUE(monitor.summary().herded);
+  EXPECT_EQ(monitor.summary().t_safe, 5.0);
 }
 
 TEST(SafetyMetrics, EnteringTheProtectedAreaIsABreach) {
