@@ -128,6 +128,9 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         step_seconds_.push_back(Seconds(Clock::now() - step_start).count());
       } else {
         deadline += period;
+        // Fell behind by more than a period (a busy machine): go on from now rather than
+        // publishing a burst of steps to catch up; the rate stays at most the nominal one.
+        if (Clock::now() > deadline + period) deadline = Clock::now() + period;
         code = collectUntil(deadline);
       }
       if (code != kExitSuccess) break;
