@@ -41,6 +41,24 @@ TopicSpec spec(TopicKind kind) {
 bool reliable(TopicKind kind) { return kind != TopicKind::kDiagnostics; }
 bool durable(TopicKind kind) { return kind == TopicKind::kScenario || kind == TopicKind::kWorldState; }
 
+// What writers and readers of a topic share: reliability, durability, KEEP_LAST history,
+// liveliness and no data sharing.
+template <typename Qos>
+void applyTopicQos(TopicKind kind, int depth, Qos& q) {
+  q.reliability().kind = reliable(kind) ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = std::max(1, depth);
+  // Liveliness QoS is declared for tools, but the nodes judge each other by their own traffic
+  // (docs/architecture.md): in Fast DDS 2.9 a reader never reported a writer killed with -9 as
+  // not alive within 3 s, with AUTOMATIC or MANUAL_BY_TOPIC liveliness (measured here).
+  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(kLease);
+  // Our types are unbounded (strings, sequences): data sharing cannot apply; say so explicitly so
+  // no fast_datasharing_* segment is ever made.
+  q.data_sharing().off();
+}
+
 }  // namespace
 
 Participant::Participant(int domain, const std::string& name) {
@@ -80,20 +98,9 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
   fdds::Publisher* publisher = participant_->create_publisher(pqos);
   if (!publisher) throw DdsError("cannot create a publisher");
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = reliable(kind) ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = std::max(1, depth);
-  // Liveliness QoS is declared for tools, but the nodes judge each other by their own traffic
-  // (docs/architecture.md): in Fast DDS 2.9 a reader never reported a writer killed with -9 as
-  // not alive within 3 s, with AUTOMATIC or MANUAL_BY_TOPIC liveliness (measured here).
-  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = duration(kLease);
+  applyTopicQos(kind, depth, q);
   q.liveliness().announcement_period = duration(kLease / 5);
   q.reliable_writer_qos().times.heartbeatPeriod = duration(kHeartbeat);
-  // Our types are unbounded (strings, sequences): data sharing cannot apply; say so explicitly so
-  // no fast_datasharing_* segment is ever made.
-  q.data_sharing().off();
   fdds::DataWriter* writer = publisher->create_datawriter(topic(kind), q);
   if (!writer) throw DdsError(std::string("cannot create a writer on ") + topic(kind)->get_name());
   return writer;
@@ -106,10 +113,7 @@ fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<st
   fdds::Subscriber* subscriber = participant_->create_subscriber(sqos);
   if (!subscriber) throw DdsError("cannot create a subscriber");
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = reliable(kind) ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
+  applyTopicQos(kind, 1, q);
   const int instances = std::max(1, capacity);
   q.resource_limits().max_instances = instances;
   q.resource_limits().max_samples_per_instance = 1;
@@ -120,9 +124,6 @@ fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<st
     q.resource_limits().max_samples_per_instance = 100000 / instances;
     q.resource_limits().allocated_samples = 64;
   }
-  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = duration(kLease);
-  q.data_sharing().off();
   fdds::DataReader* reader = subscriber->create_datareader(topic(kind), q);
   if (!reader) throw DdsError(std::string("cannot create a reader on ") + topic(kind)->get_name());
   return reader;

@@ -1,7 +1,6 @@
 #include "agents/world_node.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -144,10 +143,6 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
       summary = monitor_.summary();
     }
     const int outcome = code != kExitSuccess ? code : (summary.success ? kExitSuccess : kExitNotSuccess);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      finished_ = true;  // agents leaving now are not lost
-    }
     publishState(msg::PHASE_FINISHED, outcome);
     if (trajectory) trajectory->close();
     if (!options_.out_dir.empty()) core::writeSummaryFile(options_.out_dir + "/summary.json", summary);
@@ -433,7 +428,6 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
   Clock::time_point last_publish_;
   std::vector<double> step_seconds_;
   std::vector<Clock::time_point> last_heard_;  // per agent: its last sample of any kind
-  bool finished_ = false;
   bool rejoined_ = false;
   bool joined_at_ = false;
 };
