@@ -6,10 +6,12 @@ add_library(herding_dds STATIC
   agent_node.cpp
   process_signals.cpp
   shared_memory.cpp
+  security_files.cpp
+  writer_partitions.cpp
   herd_agent_main.cpp
 )
 target_include_directories(herding_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(herding_dds PUBLIC herding_core herding_idl PRIVATE CLI11::CLI11 herding_warnings)
+target_link_libraries(herding_dds PUBLIC herding_core herding_idl PRIVATE CLI11::CLI11 OpenSSL::Crypto herding_warnings)
 
 foreach(tool herd_world herd_attacker herd_defender herd_launch)
   add_executable(${tool} ${tool}_main.cpp)

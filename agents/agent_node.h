@@ -12,6 +12,7 @@ struct AgentOptions {
   double join_timeout = 30.0;   // s to wait for a world to appear
   double world_timeout = 0.75;  // s a vanished world may take to come back (after 0.75 s of silence)
   bool wait_for_world = false;  // after losing the world, wait for a new one and join it
+  std::string security_dir;     // DDS Security keystore (tools/security/make-keys.sh); empty: off
 };
 
 inline constexpr int kAgentExitDone = 0;        // the run ended

@@ -7,6 +7,8 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <filesystem>
+
 #include "herdingPubSubTypes.h"
 
 namespace herding::dds {
@@ -59,9 +61,24 @@ void applyTopicQos(TopicKind kind, int depth, Qos& q) {
   q.data_sharing().off();
 }
 
+// The builtin plugins of OMG DDS Security, as Fast DDS 2.9 names their properties.
+void applySecurity(const SecurityFiles& files, fdds::DomainParticipantQos& qos) {
+  auto uri = [](const std::string& path) { return "file://" + std::filesystem::absolute(path).string(); };
+  auto& p = qos.properties().properties();
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files.identity_ca));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(files.identity_certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(files.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(files.permissions_ca));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(files.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(files.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 }  // namespace
 
-Participant::Participant(int domain, const std::string& name) {
+Participant::Participant(int domain, const std::string& name, const std::optional<SecurityFiles>& security) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Start from the default QoS so an XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) still applies.
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
@@ -70,7 +87,16 @@ Participant::Participant(int domain, const std::string& name) {
   auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
   announcements.count = 10;
   announcements.period = eprosima::fastrtps::Duration_t(0, 50000000);
+  if (security) {
+    secured_ = true;
+    checkSecurityFiles(*security);
+    applySecurity(*security, qos);
+  }
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
+  if (!participant_ && security) {
+    throw SecurityError("security: the DDS Security plugins refused " + security->identity_certificate +
+                        " with " + security->permissions + " (the middleware's messages above say why)");
+  }
   if (!participant_) throw DdsError("cannot join DDS domain " + std::to_string(domain));
   for (TopicKind kind : {TopicKind::kScenario, TopicKind::kWorldState, TopicKind::kCommand,
                          TopicKind::kDiagnostics}) {
@@ -102,7 +128,11 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
   q.liveliness().announcement_period = duration(kLease / 5);
   q.reliable_writer_qos().times.heartbeatPeriod = duration(kHeartbeat);
   fdds::DataWriter* writer = publisher->create_datawriter(topic(kind), q);
-  if (!writer) throw DdsError(std::string("cannot create a writer on ") + topic(kind)->get_name());
+  if (!writer) {
+    throw DdsError(std::string("cannot create a writer on ") + topic(kind)->get_name() +
+                   (partition.empty() ? "" : " in partition '" + partition + "'") +
+                   (secured_ ? " (refused by access control: this identity's permissions do not allow it)" : ""));
+  }
   return writer;
 }
 
@@ -125,7 +155,10 @@ fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<st
     q.resource_limits().allocated_samples = 64;
   }
   fdds::DataReader* reader = subscriber->create_datareader(topic(kind), q);
-  if (!reader) throw DdsError(std::string("cannot create a reader on ") + topic(kind)->get_name());
+  if (!reader) {
+    throw DdsError(std::string("cannot create a reader on ") + topic(kind)->get_name() +
+                   (secured_ ? " (refused by access control: this identity's permissions do not allow it)" : ""));
+  }
   return reader;
 }
 

@@ -8,9 +8,12 @@
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "agents/security_files.h"
 
 namespace herding::dds {
 
@@ -34,8 +37,11 @@ enum class TopicKind { kScenario, kWorldState, kCommand, kDiagnostics };
 
 class Participant {
  public:
-  // Joins `domain`. Throws DdsError when the middleware refuses.
-  Participant(int domain, const std::string& name);
+  // Joins `domain`. Throws DdsError when the middleware refuses. With `security`, the participant
+  // authenticates with those files, is held to their permissions and encrypts what it sends; the
+  // files are checked first (SecurityError names the file and what is wrong).
+  Participant(int domain, const std::string& name,
+              const std::optional<SecurityFiles>& security = std::nullopt);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -56,6 +62,7 @@ class Participant {
 
   fdds::DomainParticipant* participant_ = nullptr;
   std::vector<fdds::Topic*> topics_;  // by TopicKind
+  bool secured_ = false;
 };
 
 // Waits on a reader's data-available status, the WaitSet way (no polling loop).

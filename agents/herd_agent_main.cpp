@@ -25,6 +25,9 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
   app.add_option("--world-timeout", options.world_timeout,
                  "s a vanished world may take to come back before this agent exits with 3")
       ->check(CLI::PositiveNumber);
+  app.add_option("--security", options.security_dir,
+                 "DDS Security keystore from tools/security/make-keys.sh; loads DIR/<id>/")
+      ->check(CLI::ExistingDirectory);
   app.add_flag("--wait-for-world", options.wait_for_world,
                "when the world vanishes, wait for a new world and join it instead of exiting");
   try {

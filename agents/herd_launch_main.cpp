@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
   int domain = 0;
   double rate = 0.0, join_timeout = 30.0;
   bool print_only = false;
-  std::string record_path;
+  std::string record_path, security_dir;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -175,6 +175,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "folder for summary.json and trajectory.csv");
   app.add_option("--join-timeout", join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
   app.add_option("--record", record_path, "also record every topic to this MCAP file (herd_logger record)");
+  app.add_option("--security", security_dir,
+                 "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
+      ->check(CLI::ExistingDirectory);
   app.add_flag("--print", print_only, "print the command of each process (to start them on other machines) and exit");
   try {
     app.parse(argc, argv);
@@ -202,6 +205,9 @@ int main(int argc, char** argv) {
   }
   if (!record_path.empty()) {
     children.push_back(makeChild("recorder", {bin + "/herd_logger", "record", "-o", record_path, "--domain", dom}));
+  }
+  if (!security_dir.empty()) {
+    for (Child& c : children) c.argv.insert(c.argv.end(), {"--security", security_dir});
   }
   if (print_only) {
     std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";

@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
   app.add_option("--wait-readers", options.wait_readers,
                  "start only once this many readers matched the world state (agents + recorders)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--security", options.security_dir,
+                 "DDS Security keystore from tools/security/make-keys.sh; loads DIR/world/")
+      ->check(CLI::ExistingDirectory);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

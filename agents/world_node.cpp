@@ -19,6 +19,7 @@
 
 #include "agents/dds_entities.h"
 #include "agents/translators.h"
+#include "agents/writer_partitions.h"
 #include "common/herding_model.h"
 #include "common/run_output.h"
 #include "common/safety_metrics.h"
@@ -51,7 +52,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         model_(core::buildHerdingModel(scenario_)),
         state_(core::initialState(scenario_)),
         monitor_(scenario_, model_),
-        participant_(options.domain, "herd_world"),
+        participant_(options.domain, "herd_world", dds::securityFilesIn(options.security_dir, "world")),
         run_id_(randomNonce()) {
     const int n = scenario_.defenderCount();
     ids_.push_back(core::kAttackerId);
@@ -68,9 +69,13 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     // Each agent writes in the partition named after it; the world listens to all of them.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
                                                 static_cast<int>(ids_.size()));
+    participant_.get()->set_listener(&writer_partitions_, eprosima::fastdds::dds::StatusMask::none());
   }
 
-  ~World() override { command_reader_->set_listener(nullptr); }
+  ~World() override {
+    command_reader_->set_listener(nullptr);
+    participant_.get()->set_listener(nullptr);
+  }
 
   void on_data_available(eprosima::fastdds::dds::DataReader*) override { pollCommands(); }
 
@@ -82,11 +87,24 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     taken.clear();
     msg::Command command;
     eprosima::fastdds::dds::SampleInfo info;
+    std::size_t outside = 0;
     while (command_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) taken.push_back(command);
+      if (!info.valid_data) continue;
+      // Agent X's commands count only from a writer in partition X (what access control enforces).
+      if (!writer_partitions_.allows(info.sample_identity.writer_guid(), command.agent_id())) {
+        ++outside;
+        continue;
+      }
+      taken.push_back(command);
     }
-    if (taken.empty()) return;
+    if (taken.empty() && outside == 0) return;
     std::lock_guard<std::mutex> lock(mutex_);
+    if (outside > 0) {
+      monitor_.countRejected(static_cast<int>(outside));
+      if (refused_ids_.insert("#outside-partition").second) {
+        log("refused commands written outside the partition of the agent they name (counted as rejected)");
+      }
+    }
     const std::size_t before = joinedCount();
     const auto now = Clock::now();
     for (const msg::Command& c : taken) recordCommand(c, now);
@@ -412,6 +430,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
   core::RunMonitor monitor_;
   core::StepCommands commands_;
   dds::Participant participant_;
+  dds::WriterPartitions writer_partitions_{dds::kCommandTopic};
   std::uint64_t run_id_;
   eprosima::fastdds::dds::DataWriter* scenario_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* state_writer_ = nullptr;

@@ -23,6 +23,7 @@ struct WorldOptions {
   double agent_timeout = 0.75;   // s of silence (not even a heartbeat) before an agent is lost
   int wait_readers = 0;          // start only once this many readers matched the world state
                                  // (agents plus recorders that must see the whole run)
+  std::string security_dir;      // DDS Security keystore (tools/security/make-keys.sh); empty: off
 };
 
 // Exit codes shared with herd_sim, plus the world's own.

@@ -11,6 +11,7 @@ HERDING_PACKAGES=(
   libeigen3-dev libyaml-cpp-dev libgtest-dev libcli11-dev nlohmann-json3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   python3-matplotlib python3-numpy python3-yaml
+  libssl-dev openssl tcpdump
   iproute2 iptables psmisc
 )
 

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -37,6 +38,10 @@ namespace fdds = eprosima::fastdds::dds;
 
 constexpr int kOk = 0;
 constexpr int kBadInput = 2;
+
+// --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none).
+std::string security_dir;
+std::optional<dds::SecurityFiles> loggerSecurity() { return dds::securityFilesIn(security_dir, "logger"); }
 
 // Readers on the chosen topics; every sample goes to `sink` on the middleware's thread.
 class Taps : public fdds::DataReaderListener {
@@ -110,7 +115,7 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
   std::vector<logger::RawSample> pending;
   std::atomic<bool> finished{false};
   std::uint64_t received = 0;
-  dds::Participant participant(domain, "herd_logger");
+  dds::Participant participant(domain, "herd_logger", loggerSecurity());
   Taps taps(participant, chosen, [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (logger::RawSample& s : samples) {
@@ -167,7 +172,7 @@ int echo(int domain, const std::string& topic, const std::string& id, int every,
   std::mutex mutex;
   long seen = 0, printed = 0;
   std::atomic<bool> done{false};
-  dds::Participant participant(domain, "herd_logger");
+  dds::Participant participant(domain, "herd_logger", loggerSecurity());
   Taps taps(participant, chosen, [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (const logger::RawSample& s : samples) {
@@ -188,7 +193,7 @@ int echo(int domain, const std::string& topic, const std::string& id, int every,
 int hz(int domain, double duration) {
   std::mutex mutex;
   std::map<dds::TopicKind, long> counts;
-  dds::Participant participant(domain, "herd_logger");
+  dds::Participant participant(domain, "herd_logger", loggerSecurity());
   Taps taps(participant, logger::topics(), [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (const logger::RawSample& s : samples) ++counts[s.kind];
@@ -249,7 +254,7 @@ int list(int domain, double duration) {
   std::mutex mutex;
   std::optional<msg::WorldState> latest;
   {
-    dds::Participant participant(domain, "herd_logger");
+    dds::Participant participant(domain, "herd_logger", loggerSecurity());
     participant.get()->set_listener(&discovery, fdds::StatusMask::none());
     Taps taps(participant, {*logger::findTopic("world_state")}, [&](std::vector<logger::RawSample>& samples) {
       msg::WorldState s;
@@ -322,7 +327,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
   if (!readMcap(path, file)) return kBadInput;
   std::set<dds::TopicKind> wanted;
   for (const logger::TopicInfo& t : chosen) wanted.insert(t.kind);
-  dds::Participant participant(domain, "herd_logger_play");
+  dds::Participant participant(domain, "herd_logger_play", loggerSecurity());
   std::map<std::pair<dds::TopicKind, std::string>, fdds::DataWriter*> writers;
   const auto writerFor = [&](dds::TopicKind kind, const std::string& partition) {
     auto& w = writers[{kind, partition}];
@@ -455,6 +460,9 @@ int main(int argc, char** argv) {
   double duration = 0;
   const auto domainOption = [&](CLI::App* sub) {
     sub->add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+    sub->add_option("--security", security_dir,
+                    "DDS Security keystore (tools/security/make-keys.sh); uses the identity DIR/logger/")
+        ->check(CLI::ExistingDirectory);
   };
   CLI::App* list_cmd = app.add_subcommand("list", "the participants, topics and agents (id, role, alive) on the domain");
   domainOption(list_cmd);

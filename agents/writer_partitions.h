@@ -1,0 +1,32 @@
+#pragma once
+// Which partitions each remote writer of the command topic declared, from discovery. The world
+// applies a command for agent X only from a writer in partition X: with DDS Security, access
+// control lets an identity create and match writers only in its own partition, so this check is
+// what makes "each agent writes only its own commands" hold for the samples themselves.
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/common/Guid.h>
+
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace herding::dds {
+
+class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  explicit WriterPartitions(std::string topic) : topic_(std::move(topic)) {}
+
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+
+  // True when `writer` was discovered on the topic with `partition` among its partitions.
+  bool allows(const eprosima::fastrtps::rtps::GUID_t& writer, const std::string& partition) const;
+
+ private:
+  std::string topic_;
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> partitions_;
+};
+
+}  // namespace herding::dds

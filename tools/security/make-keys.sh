@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# Makes a DDS Security keystore for one herding team (docs/security.md):
+#   DIR/identity_ca.pem, DIR/permissions_ca.pem   the two CA certificates every process trusts
+#   DIR/governance.p7s                             discovery, liveliness and every topic encrypted
+#   DIR/<id>/cert.pem, key.pem, permissions.p7s    one identity per process: world, attacker,
+#                                                  d1..dN, logger
+#   DIR/private/                                   the CA keys: keep them off the robots
+# Every document is signed (S/MIME) by the permissions CA. Needs only openssl.
+set -euo pipefail
+usage() {
+  cat <<'TXT'
+usage: tools/security/make-keys.sh DIR [--defenders N] [--days D] [--domains MIN-MAX]
+  DIR            keystore folder (made if missing; an existing keystore is refused)
+  --defenders N  identities d1..dN (default 3)
+  --days D       certificates and permissions valid for D days from now (default 3650)
+  --domains A-B  DDS domain ids the governance and permissions cover (default 0-232)
+Then run any executable with --security DIR; each loads DIR/<its id>/.
+TXT
+}
+[ $# -ge 1 ] || { usage >&2; exit 2; }
+case "$1" in -h|--help) usage; exit 0 ;; esac
+dir="$1"; shift
+defenders=3; days=3650; domains="0-232"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --defenders) defenders="${2:-}"; shift 2 ;;
+    --days) days="${2:-}"; shift 2 ;;
+    --domains) domains="${2:-}"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "make-keys.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+[[ "$defenders" =~ ^[0-9]+$ ]] && [ "$defenders" -ge 1 ] || { echo "make-keys.sh: --defenders must be a positive integer, not '$defenders'" >&2; exit 2; }
+[[ "$days" =~ ^[0-9]+$ ]] && [ "$days" -ge 1 ] || { echo "make-keys.sh: --days must be a positive integer, not '$days'" >&2; exit 2; }
+[[ "$domains" =~ ^([0-9]+)-([0-9]+)$ ]] || { echo "make-keys.sh: --domains must look like 0-232, not '$domains'" >&2; exit 2; }
+dmin="${BASH_REMATCH[1]}"; dmax="${BASH_REMATCH[2]}"
+command -v openssl > /dev/null || { echo "make-keys.sh: openssl is not installed (tools/setup.sh installs it)" >&2; exit 2; }
+if [ -e "$dir/identity_ca.pem" ]; then
+  echo "make-keys.sh: $dir already holds a keystore; remove it or pick another folder" >&2; exit 2
+fi
+mkdir -p "$dir/private"
+chmod 700 "$dir/private"
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+
+# Elliptic-curve keys (P-256): what the PKI-DH plugin signs its handshake with.
+newkey() { openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out "$1" 2> /dev/null; chmod 600 "$1"; }
+make_ca() {  # name, common name
+  newkey "$dir/private/$1.key.pem"
+  openssl req -x509 -new -key "$dir/private/$1.key.pem" -sha256 -days "$days" \
+    -subj "/O=herding defense/CN=$2" -out "$dir/$1.pem" 2> /dev/null
+}
+make_ca identity_ca "herding identity CA"
+make_ca permissions_ca "herding permissions CA"
+
+sign() {  # xml in, p7s out: S/MIME signed by the permissions CA, as the access-control plugin needs
+  openssl smime -sign -in "$1" -text -out "$2" -signer "$dir/permissions_ca.pem" \
+    -inkey "$dir/private/permissions_ca.key.pem" 2> /dev/null
+}
+
+cat > "$dir/governance.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Herding defense: only authenticated participants join; discovery, liveliness and every
+     topic are encrypted (AES-GCM); reads and writes are checked against each permissions file. -->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>ENCRYPT</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+XML
+sign "$dir/governance.xml" "$dir/governance.p7s"
+
+not_before=$(date -u -d "-1 day" +%Y-%m-%dT%H:%M:%S)
+not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
+topics() { for t in "$@"; do printf '<topic>herding/%s</topic>' "$t"; done; }
+partitions() { printf '<partitions>'; for p in "$@"; do printf '<partition>%s</partition>' "$p"; done; printf '</partitions>'; }
+
+# Who may do what (docs/security.md): the world alone writes the scenario and the world state and
+# reads every agent's commands; an agent writes commands and diagnostics only in the partition named
+# after it; the logger reads everything and writes nothing.
+agent_ids=(attacker); for j in $(seq 1 "$defenders"); do agent_ids+=("d$j"); done
+rules_for() {
+  case "$1" in
+    world)
+      printf '<publish><topics>%s</topics></publish>' "$(topics scenario world_state)"
+      printf '<subscribe><topics>%s</topics>%s</subscribe>' "$(topics command)" "$(partitions "${agent_ids[@]}")"
+      ;;
+    logger)
+      printf '<subscribe><topics>%s</topics></subscribe>' "$(topics scenario world_state)"
+      printf '<subscribe><topics>%s</topics>%s</subscribe>' "$(topics command diagnostics)" "$(partitions '*')"
+      ;;
+    *)
+      printf '<publish><topics>%s</topics>%s</publish>' "$(topics command diagnostics)" "$(partitions "$1")"
+      printf '<subscribe><topics>%s</topics></subscribe>' "$(topics scenario world_state)"
+      ;;
+  esac
+}
+for id in world "${agent_ids[@]}" logger; do
+  mkdir -p "$dir/$id"
+  newkey "$dir/$id/key.pem"
+  openssl req -new -key "$dir/$id/key.pem" -subj "/CN=$id" -out "$work/$id.csr" 2> /dev/null
+  openssl x509 -req -in "$work/$id.csr" -CA "$dir/identity_ca.pem" -CAkey "$dir/private/identity_ca.key.pem" \
+    -set_serial "0x$(openssl rand -hex 8)" -sha256 -days "$days" -out "$dir/$id/cert.pem" 2> /dev/null
+  cat > "$dir/$id/permissions.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name="$id">
+      <subject_name>CN=$id</subject_name>
+      <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>
+        $(rules_for "$id")
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+XML
+  sign "$dir/$id/permissions.xml" "$dir/$id/permissions.p7s"
+done
+echo "make-keys.sh: keystore in $dir for world, ${agent_ids[*]}, logger (valid $days days, domains $dmin-$dmax)"
