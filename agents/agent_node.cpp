@@ -56,6 +56,7 @@ class Agent : public fdds::DataReaderListener {
 
  private:
   static constexpr int kWorldLost = -100;
+  static constexpr std::chrono::seconds kSecureRenewal{5};
 
   void connect() {
     participant_ = std::make_unique<dds::Participant>(options_.domain, "herd_" + options_.id,
@@ -66,6 +67,7 @@ class Agent : public fdds::DataReaderListener {
     diagnostics_writer_ = participant_->createWriter(dds::TopicKind::kDiagnostics, options_.id);
     scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
     state_reader_->set_listener(this);
+    connected_at_ = Clock::now();
   }
 
   void disconnect() {
@@ -85,6 +87,7 @@ class Agent : public fdds::DataReaderListener {
       std::lock_guard<std::mutex> lock(mutex_);
       sendCommand(-1, core::Vec2::Zero());  // join request
       last_world_heard_ = Clock::now();
+      world_heard_ = false;
       ready_ = true;
     }
     bool world_gone = false;
@@ -93,14 +96,31 @@ class Agent : public fdds::DataReaderListener {
     // the reader's own lock held, and the two locks must not be taken in both orders.
     while (!stop_) {
       Clock::time_point heard;
+      bool heard_any = false;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         if (exit_code_ < 0) wake_.wait_for(lock, std::chrono::milliseconds(50));
         if (exit_code_ >= 0) return exit_code_;
         heard = last_world_heard_;
+        heard_any = world_heard_;
       }
       pollStates();  // a fallback, should a listener notification ever be missed
       const auto now = Clock::now();
+      // Before the first state, the world is not silent but still being matched: each endpoint
+      // of a secured participant needs its own key exchange, so the scenario may come well
+      // before the first state (1.5 s seen with DDS Security on 2 cores). Give it the join timeout.
+      if (!heard_any) {
+        if (Seconds(now - heard).count() > options_.join_timeout) {
+          log("the world's scenario came, but none of its states within " +
+              core::formatDouble(options_.join_timeout) + " s");
+          std::lock_guard<std::mutex> lock(mutex_);
+          ready_ = false;
+          return kWorldLost;
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (now - last_sent_ > dds::kHeartbeatPeriod) sendCommand(-1, last_command_);
+        continue;
+      }
       // The world publishes at least every 150 ms while it runs (its heartbeat).
       const auto silent = now - heard;
       if (silent > dds::kSilenceLimit) {
@@ -157,6 +177,16 @@ class Agent : public fdds::DataReaderListener {
             core::formatDouble(options_.join_timeout) + " s");
         return kAgentExitNoWorld;
       }
+      // With DDS Security, Fast DDS 2.9 now and then never completes the handshake of one pair of
+      // participants (seen 3 times in about 40 secured runs; the world then never hears of this
+      // agent). A fresh participant means a fresh handshake; without a world yet it costs nothing.
+      if (!options_.security_dir.empty() && Clock::now() - connected_at_ > kSecureRenewal) {
+        if (!renewed_) log("no world yet; renewing the secured participant every " +
+                           core::formatDouble(Seconds(kSecureRenewal).count()) + " s until one appears");
+        renewed_ = true;
+        disconnect();
+        connect();
+      }
       scenario_waiter_->wait(std::chrono::milliseconds(100));
     }
     return kAgentExitInterrupted;
@@ -197,6 +227,7 @@ class Agent : public fdds::DataReaderListener {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!ready_ || exit_code_ >= 0 || run != run_id_.load()) return;
     last_world_heard_ = Clock::now();
+    world_heard_ = true;
     const int code = handleState(newest);
     if (code >= 0) {
       exit_code_ = code;
@@ -292,6 +323,9 @@ class Agent : public fdds::DataReaderListener {
   core::Vec2 last_command_{0.0, 0.0};
   bool joined_ = false;
   Clock::time_point last_world_heard_{};
+  bool world_heard_ = false;  // a state of this run came since the join request
+  Clock::time_point connected_at_{};
+  bool renewed_ = false;
   Clock::time_point last_sent_{};
   int rejected_states_ = 0;
   msg::Command command_;

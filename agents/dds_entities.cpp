@@ -81,6 +81,9 @@ void applySecurity(const SecurityFiles& files, fdds::DomainParticipantQos& qos) 
 Participant::Participant(int domain, const std::string& name, const std::optional<SecurityFiles>& security) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Start from the default QoS so an XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) still applies.
+  // The profiles must be loaded first: create_participant loads them too, but only after our copy
+  // of the default QoS was taken (before this, the UDP-only profile silently did not apply).
+  factory->load_profiles();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(name);
   // Announce a new participant quickly and often: a restarted agent is found (and rejoins) sooner.

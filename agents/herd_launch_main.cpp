@@ -191,6 +191,7 @@ int main(int argc, char** argv) {
   std::vector<Child> children;
   Child world = makeChild("world", {bin + "/herd_world", scenario_path, "--domain", dom, "--mode",
                                     mode, "--join-timeout", core::formatDouble(join_timeout)});
+  if (!print_only) world.argv.push_back("--no-shm-clean");  // cleaned here, before anyone starts
   if (rate > 0.0) world.argv.insert(world.argv.end(), {"--rate", core::formatDouble(rate)});
   if (!out_dir.empty()) world.argv.insert(world.argv.end(), {"--out", out_dir});
   if (!record_path.empty()) {
@@ -221,6 +222,7 @@ int main(int argc, char** argv) {
 
   agents::installStopHandlers();
   signal(SIGPIPE, SIG_IGN);
+  agents::cleanSharedMemory();  // leftovers of killed runs; the world is told not to clean again
   for (Child& c : children) {
     if (!spawn(c)) {
       std::cerr << "herd_launch: cannot start " << c.argv[0] << ": " << std::strerror(errno) << "\n";

@@ -38,6 +38,10 @@ int main(int argc, char** argv) {
   app.add_option("--wait-readers", options.wait_readers,
                  "start only once this many readers matched the world state (agents + recorders)")
       ->check(CLI::NonNegativeNumber);
+  bool keep_shm = false;
+  app.add_flag("--no-shm-clean", keep_shm,
+               "do not run `fastdds shm clean` at start (herd_launch cleans once before it starts every "
+               "process: a clean racing with agents that are just starting can delete their ports)");
   app.add_option("--security", options.security_dir,
                  "DDS Security keystore from tools/security/make-keys.sh; loads DIR/world/")
       ->check(CLI::ExistingDirectory);
@@ -51,7 +55,7 @@ int main(int argc, char** argv) {
   if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return agents::kExitBadInput;
   agents::installStopHandlers();
   // A world restarted after a kill -9 must not inherit its predecessor's dead shared-memory port.
-  agents::cleanSharedMemory();
+  if (!keep_shm) agents::cleanSharedMemory();
   try {
     return agents::runWorld(scenario, options, agents::stopFlag());
   } catch (const std::exception& e) {

@@ -30,6 +30,9 @@ add_test(NAME cli_test
 add_executable(hostile_agent hostile_agent_main.cpp)
 target_link_libraries(hostile_agent PRIVATE herding_dds herding_warnings)
 set_target_properties(hostile_agent PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_executable(intruder intruder_main.cpp)
+target_link_libraries(intruder PRIVATE herding_dds herding_warnings)
+set_target_properties(intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 foreach(case launch_matches_sim by_hand_matches_sim ids join_timeout no_world silent_agent
              realtime interrupt hostile_commands print)
@@ -60,6 +63,13 @@ foreach(case multicast discovery_server loss10 loss30)
   add_test(NAME netns_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(netns_${case} PROPERTIES TIMEOUT 420 LABELS dds SKIP_RETURN_CODE 77)
+endforeach()
+
+# DDS Security (each case makes its own keystore; wire needs root for tcpdump and a namespace).
+foreach(case secured_run intruder wrong_identity wire bad_files)
+  add_test(NAME security_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(security_${case} PROPERTIES TIMEOUT 300 LABELS dds SKIP_RETURN_CODE 77)
 endforeach()
 
 # Multi-process DDS cases run one at a time: on two cores a neighbouring run's six processes would

@@ -91,19 +91,25 @@ run_in() {  # host, command...: runs a project process in its host, UDP only
 "$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
 run_once() {  # starts every agent in its host, then the world; leaves its logs in $tmp
   rm -rf "$tmp/dist"
+  local agents=()
   run_in attacker "$BIN/herd_attacker" --domain 3 --join-timeout 60 "${agent_flags[@]}" > "$tmp/attacker.log" 2>&1 &
+  agents+=($!)
   for j in 1 2 3; do
     run_in d$j "$BIN/herd_defender" --id d$j --domain 3 --join-timeout 60 "${agent_flags[@]}" > "$tmp/d$j.log" 2>&1 &
+    agents+=($!)
   done
   start=$(date +%s%N)
   run_in world timeout 600 "$BIN/herd_world" "$scenario" --domain 3 --out "$tmp/dist" --join-timeout 60 \
     --command-timeout 60 "${world_flags[@]}" > "$tmp/world.log" 2>&1; rc=$?
   secs=$(awk -v a="$start" -v b="$(date +%s%N)" 'BEGIN{printf "%.1f", (b-a)/1e9}')
-  for _ in $(seq 100); do [ -z "$(jobs -rp)" ] && break; sleep 0.1; done  # agents see FINISHED
+  for _ in $(seq 100); do  # the agents see FINISHED and leave
+    local running=0; for p in "${agents[@]}"; do kill -0 "$p" 2>/dev/null && running=1; done
+    [ $running -eq 0 ] && break; sleep 0.1
+  done
   for h in attacker d1 d2 d3; do
     for p in $(ip netns pids "${tag}_$h" 2>/dev/null); do kill -KILL "$p" 2>/dev/null; done
   done
-  wait
+  wait "${agents[@]}" 2> /dev/null
 }
 run_once
 if [ "${case_name#loss}" != "$case_name" ] && grep -q " lost " "$tmp/world.log"; then

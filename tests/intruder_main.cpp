@@ -1,0 +1,110 @@
+// A participant that tries to take over defender AS_ID, for the security tests. It counts the
+// project's endpoints it discovers, reads the world state when it can (to copy AS_ID's owner and
+// answer the current step, a perfect impersonation), and floods commands for AS_ID with a huge
+// velocity for SECONDS. With KEYSTORE IDENTITY it holds that identity; PARTITION is where it writes
+// (default AS_ID). It prints one summary line; refusals by access control are reported, not fatal.
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "agents/dds_entities.h"
+#include "herding.h"
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+
+// Endpoints of other participants on the project's topics.
+class EndpointCounter : public fdds::DomainParticipantListener {
+ public:
+  std::atomic<int> writers{0}, readers{0};
+  rtps::GuidPrefix_t self;
+  void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status == rtps::WriterDiscoveryInfo::DISCOVERED_WRITER && theirs(info.info.guid(), info.info.topicName().to_string())) ++writers;
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status == rtps::ReaderDiscoveryInfo::DISCOVERED_READER && theirs(info.info.guid(), info.info.topicName().to_string())) ++readers;
+  }
+
+ private:
+  bool theirs(const rtps::GUID_t& guid, const std::string& topic) const {
+    return guid.guidPrefix != self && topic.rfind("herding/", 0) == 0;
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace dds = herding::dds;
+  namespace msg = herding::msg;
+  if (argc != 4 && argc != 6 && argc != 7) {
+    std::cerr << "usage: intruder DOMAIN AS_ID SECONDS [KEYSTORE IDENTITY [PARTITION]]\n";
+    return 2;
+  }
+  const int domain = std::atoi(argv[1]);
+  const std::string as_id = argv[2];
+  const double seconds = std::atof(argv[3]);
+  const std::string keystore = argc >= 6 ? argv[4] : "";
+  const std::string identity = argc >= 6 ? argv[5] : "";
+  const std::string partition = argc == 7 ? argv[6] : as_id;
+  EndpointCounter counter;
+  try {
+    dds::Participant participant(domain, "intruder", dds::securityFilesIn(keystore, identity));
+    counter.self = participant.get()->guid().guidPrefix;
+    participant.get()->set_listener(&counter, fdds::StatusMask::none());
+    fdds::DataReader* state_reader = nullptr;
+    try {
+      state_reader = participant.createReader(dds::TopicKind::kWorldState);
+    } catch (const dds::DdsError& e) {
+      std::cout << "intruder: " << e.what() << "\n";
+    }
+    fdds::DataWriter* writer = nullptr;
+    try {
+      writer = participant.createWriter(dds::TopicKind::kCommand, partition);
+    } catch (const dds::DdsError& e) {
+      std::cout << "intruder: " << e.what() << "\n";
+    }
+    msg::Command command;
+    command.agent_id(as_id);
+    command.owner(0xbad);
+    command.step(-1);
+    command.velocity().x(1e6);
+    command.velocity().y(-1e6);
+    long states = 0, written = 0;
+    msg::WorldState state;
+    fdds::SampleInfo info;
+    std::unique_ptr<dds::DataWaiter> waiter;
+    if (state_reader) waiter = std::make_unique<dds::DataWaiter>(state_reader);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < until) {
+      // Answer each state at once, racing the real d1 (the world keeps the last answer it gets).
+      if (waiter) waiter->wait(std::chrono::milliseconds(5));
+      else std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      while (state_reader && state_reader->take_next_sample(&state, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        ++states;
+        command.run_id(state.run_id());
+        command.step(state.step());
+        for (const auto& a : state.agents()) {
+          if (a.id() == as_id) command.owner(a.owner());  // pose as the real process
+        }
+      }
+      if (writer && writer->write(&command)) ++written;
+    }
+    participant.get()->set_listener(nullptr);
+    std::cout << "intruder: discovered " << counter.writers << " writers and " << counter.readers
+              << " readers of herding topics; read " << states << " world states; wrote " << written
+              << " commands as " << as_id << " in partition '" << partition << "'\n";
+  } catch (const std::exception& e) {
+    std::cerr << "intruder: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
