@@ -78,7 +78,8 @@ void applySecurity(const SecurityFiles& files, fdds::DomainParticipantQos& qos) 
 
 }  // namespace
 
-Participant::Participant(int domain, const std::string& name, const std::optional<SecurityFiles>& security) {
+Participant::Participant(int domain, const std::string& name, const std::optional<SecurityFiles>& security,
+                         fdds::DomainParticipantListener* listener) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Start from the default QoS so an XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) still applies.
   // The profiles must be loaded first: create_participant loads them too, but only after our copy
@@ -95,7 +96,8 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
     checkSecurityFiles(*security);
     applySecurity(*security, qos);
   }
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, listener,
+                                             fdds::StatusMask::none());
   if (!participant_ && security) {
     throw SecurityError("security: the DDS Security plugins refused " + security->identity_certificate +
                         " with " + security->permissions + " (the middleware's messages above say why)");

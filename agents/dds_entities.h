@@ -3,6 +3,7 @@
 // topics and explicit QoS (docs/architecture.md). One participant per process.
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -40,8 +41,10 @@ class Participant {
   // Joins `domain`. Throws DdsError when the middleware refuses. With `security`, the participant
   // authenticates with those files, is held to their permissions and encrypts what it sends; the
   // files are checked first (SecurityError names the file and what is wrong).
+  // `listener` hears of discovery from the first moment (set later, it could miss a peer).
   Participant(int domain, const std::string& name,
-              const std::optional<SecurityFiles>& security = std::nullopt);
+              const std::optional<SecurityFiles>& security = std::nullopt,
+              fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

@@ -52,7 +52,8 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         model_(core::buildHerdingModel(scenario_)),
         state_(core::initialState(scenario_)),
         monitor_(scenario_, model_),
-        participant_(options.domain, "herd_world", dds::securityFilesIn(options.security_dir, "world")),
+        participant_(options.domain, "herd_world", dds::securityFilesIn(options.security_dir, "world"),
+                     &writer_partitions_),
         run_id_(randomNonce()) {
     const int n = scenario_.defenderCount();
     ids_.push_back(core::kAttackerId);
@@ -69,7 +70,6 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     // Each agent writes in the partition named after it; the world listens to all of them.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
                                                 static_cast<int>(ids_.size()));
-    participant_.get()->set_listener(&writer_partitions_, eprosima::fastdds::dds::StatusMask::none());
   }
 
   ~World() override {
@@ -91,8 +91,11 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     while (command_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       // Agent X's commands count only from a writer in partition X (what access control enforces).
-      if (!writer_partitions_.allows(info.sample_identity.writer_guid(), command.agent_id())) {
-        ++outside;
+      // A writer not yet known is skipped, not counted: agents repeat themselves every 150 ms.
+      using Verdict = dds::WriterPartitions::Verdict;
+      const Verdict verdict = writer_partitions_.check(info.sample_identity.writer_guid(), command.agent_id());
+      if (verdict != Verdict::kInside) {
+        outside += verdict == Verdict::kOutside;
         continue;
       }
       taken.push_back(command);
@@ -429,8 +432,8 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
   core::WorldState state_;
   core::RunMonitor monitor_;
   core::StepCommands commands_;
+  dds::WriterPartitions writer_partitions_{dds::kCommandTopic};  // before participant_: its listener
   dds::Participant participant_;
-  dds::WriterPartitions writer_partitions_{dds::kCommandTopic};
   std::uint64_t run_id_;
   eprosima::fastdds::dds::DataWriter* scenario_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* state_writer_ = nullptr;

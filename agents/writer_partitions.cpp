@@ -16,11 +16,13 @@ void WriterPartitions::on_publisher_discovery(eprosima::fastdds::dds::DomainPart
   }
 }
 
-bool WriterPartitions::allows(const eprosima::fastrtps::rtps::GUID_t& writer, const std::string& partition) const {
+WriterPartitions::Verdict WriterPartitions::check(const eprosima::fastrtps::rtps::GUID_t& writer,
+                                                  const std::string& partition) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = partitions_.find(writer);
-  if (it == partitions_.end()) return false;
-  return std::find(it->second.begin(), it->second.end(), partition) != it->second.end();
+  if (it == partitions_.end()) return Verdict::kUnknown;
+  const bool inside = std::find(it->second.begin(), it->second.end(), partition) != it->second.end();
+  return inside ? Verdict::kInside : Verdict::kOutside;
 }
 
 }  // namespace herding::dds

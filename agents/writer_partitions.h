@@ -20,8 +20,10 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
 
-  // True when `writer` was discovered on the topic with `partition` among its partitions.
-  bool allows(const eprosima::fastrtps::rtps::GUID_t& writer, const std::string& partition) const;
+  enum class Verdict { kInside, kOutside, kUnknown };
+  // Whether `writer` was discovered on the topic with `partition` among its partitions. kUnknown:
+  // its discovery has not been heard of yet (a sample can come just before the notification).
+  Verdict check(const eprosima::fastrtps::rtps::GUID_t& writer, const std::string& partition) const;
 
  private:
   std::string topic_;

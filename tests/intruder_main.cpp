@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -25,7 +26,10 @@ namespace rtps = eprosima::fastrtps::rtps;
 class EndpointCounter : public fdds::DomainParticipantListener {
  public:
   std::atomic<int> writers{0}, readers{0};
-  rtps::GuidPrefix_t self;
+  void setSelf(const rtps::GuidPrefix_t& self) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    self_ = self;
+  }
   void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
     if (info.status == rtps::WriterDiscoveryInfo::DISCOVERED_WRITER && theirs(info.info.guid(), info.info.topicName().to_string())) ++writers;
   }
@@ -34,9 +38,12 @@ class EndpointCounter : public fdds::DomainParticipantListener {
   }
 
  private:
-  bool theirs(const rtps::GUID_t& guid, const std::string& topic) const {
-    return guid.guidPrefix != self && topic.rfind("herding/", 0) == 0;
+  bool theirs(const rtps::GUID_t& guid, const std::string& topic) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return guid.guidPrefix != self_ && topic.rfind("herding/", 0) == 0;
   }
+  std::mutex mutex_;
+  rtps::GuidPrefix_t self_;
 };
 
 }  // namespace
@@ -56,9 +63,9 @@ int main(int argc, char** argv) {
   const std::string partition = argc == 7 ? argv[6] : as_id;
   EndpointCounter counter;
   try {
-    dds::Participant participant(domain, "intruder", dds::securityFilesIn(keystore, identity));
-    counter.self = participant.get()->guid().guidPrefix;
-    participant.get()->set_listener(&counter, fdds::StatusMask::none());
+    // The counter listens from the participant's first moment: it misses no endpoint.
+    dds::Participant participant(domain, "intruder", dds::securityFilesIn(keystore, identity), &counter);
+    counter.setSelf(participant.get()->guid().guidPrefix);  // before our own endpoints exist
     fdds::DataReader* state_reader = nullptr;
     try {
       state_reader = participant.createReader(dds::TopicKind::kWorldState);

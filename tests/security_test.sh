@@ -32,7 +32,8 @@ secured_run)
   states=$("$BIN/herd_logger" info "$tmp/run.mcap" | sed -n 's/.*herding\/world_state .*: \([0-9]*\) messages/\1/p')
   check "the secured recorder (logger identity) got every world state (${states:-none} of >= 15001)" '[ "${states:-0}" -ge 15001 ]'
   timeout 180 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 72 --out "$tmp/plain" > "$tmp/plain.log" 2>&1; rc=$?
-  check "the same run unsecured exits 0 (rc $rc)" '[ $rc -eq 0 ]' || tail -5 "$tmp/plain.log"
+  check "the same run unsecured exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+  [ $rc -eq 0 ] || grep -v "joining\|joined" "$tmp/plain.log" | tail -8
   echo "  secured: $(steps_per_s "$tmp/sec.log") steps/s; unsecured: $(steps_per_s "$tmp/plain.log") steps/s (paper, lockstep)"
   [ $fails -eq 0 ] || tail -5 "$tmp/sec.log"
   ;;

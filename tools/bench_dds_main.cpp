@@ -27,8 +27,8 @@ namespace msg = herding::msg;
 using Clock = std::chrono::steady_clock;
 
 // The echo side: answers every world state with a command for its step.
-int echo(int domain) {
-  dds::Participant participant(domain, "bench_echo");
+int echo(int domain, const std::string& security_dir) {
+  dds::Participant participant(domain, "bench_echo", dds::securityFilesIn(security_dir, "d1"));
   auto* reader = participant.createReader(dds::TopicKind::kWorldState);
   auto* writer = participant.createWriter(dds::TopicKind::kCommand, "d1");
   dds::DataWaiter waiter(reader);
@@ -65,17 +65,23 @@ Stats stats(std::vector<double> seconds) {
 }
 
 // The ping side: one world state of the scenario's size out, wait for the command back.
+// With a keystore, ping holds the world's identity and echo d1's: the rights they need.
 Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int iterations,
-                     const std::string& self) {
+                     const std::string& self, const std::string& security_dir) {
   const pid_t child = fork();
   if (child == 0) {
-    execl(self.c_str(), self.c_str(), "--echo", "--domain", std::to_string(domain).c_str(),
-          static_cast<char*>(nullptr));
+    const std::string dom = std::to_string(domain);
+    if (security_dir.empty()) {
+      execl(self.c_str(), self.c_str(), "--echo", "--domain", dom.c_str(), static_cast<char*>(nullptr));
+    } else {
+      execl(self.c_str(), self.c_str(), "--echo", "--domain", dom.c_str(), "--security",
+            security_dir.c_str(), static_cast<char*>(nullptr));
+    }
     _exit(127);
   }
   std::vector<double> rtt;
   {
-    dds::Participant participant(domain, "bench_ping");
+    dds::Participant participant(domain, "bench_ping", dds::securityFilesIn(security_dir, "world"));
     auto* writer = participant.createWriter(dds::TopicKind::kWorldState);
     auto* reader = participant.createReader(dds::TopicKind::kCommand, {"d1"}, 1);
     dds::DataWaiter waiter(reader);
@@ -133,19 +139,24 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "first of the two DDS domain ids used")->check(CLI::Range(0, 231));
   app.add_option("--iterations", iterations, "round trips of the floor")->check(CLI::Range(100, 10000000));
   app.add_flag("--echo", echo_role, "internal: the echo side of the floor");
+  std::string security_dir;
+  app.add_option("--security", security_dir,
+                 "DDS Security keystore (tools/security/make-keys.sh): both the floor and the run secured")
+      ->check(CLI::ExistingDirectory);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (echo_role) return echo(domain);
+  if (echo_role) return echo(domain, security_dir);
   herding::core::Scenario scenario;
   if (!herding::core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return 2;
   const std::string bin = binDir();
-  const Stats floor = floorRoundTrip(domain, scenario, iterations, bin + "/bench_dds");
+  const Stats floor = floorRoundTrip(domain, scenario, iterations, bin + "/bench_dds", security_dir);
 
   const std::string command = bin + "/herd_launch '" + scenario_path + "' --domain " +
-                              std::to_string(domain + 1) + " 2>&1";
+                              std::to_string(domain + 1) +
+                              (security_dir.empty() ? "" : " --security '" + security_dir + "'") + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return 2;
   std::string output;
@@ -161,8 +172,9 @@ int main(int argc, char** argv) {
   const double steps_per_s = std::stod(m[3]);
   const double median = std::stod(m[4]);
   const double p99 = std::stod(m[5]);
-  std::printf("scenario %s, %d defender processes + attacker + world, lockstep, this machine\n",
-              scenario.name.c_str(), scenario.defenderCount());
+  std::printf("scenario %s, %d defender processes + attacker + world, lockstep, %s, this machine\n",
+              scenario.name.c_str(), scenario.defenderCount(),
+              security_dir.empty() ? "no DDS Security" : "DDS Security (encrypted, access control)");
   std::printf("%-42s %12s %12s %12s\n", "", "steps/s", "median us", "p99 us");
   std::printf("%-42s %12.0f %12.1f %12.1f\n", "bare DDS round trip (1 state out, 1 reply)",
               floor.per_second, floor.median_us, floor.p99_us);
