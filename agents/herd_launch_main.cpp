@@ -5,10 +5,12 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -33,6 +35,8 @@ struct Child {
   std::string pending;    // a partial line
   bool running = false;
   int exit_code = -1;
+  double max_rss_mb = 0;  // from wait4: the child's peak resident memory
+  double cpu_s = 0;       // and its user + system CPU time
 };
 
 Child makeChild(std::string name, std::vector<std::string> argv) {
@@ -118,8 +122,12 @@ void reap(std::vector<Child>& children) {
   for (Child& c : children) {
     if (!c.running) continue;
     int status = 0;
-    if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+    rusage usage{};
+    if (wait4(c.pid, &status, WNOHANG, &usage) == c.pid) {
       c.running = false;
+      c.max_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+      c.cpu_s = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
       c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     }
   }
@@ -168,6 +176,7 @@ int main(int argc, char** argv) {
   double rate = 0.0, join_timeout = 30.0;
   bool print_only = false;
   std::string record_path, security_dir;
+  bool resources = false;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -178,6 +187,9 @@ int main(int argc, char** argv) {
   app.add_option("--security", security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
       ->check(CLI::ExistingDirectory);
+  app.add_flag("--resources", resources,
+               "at the end, print each process's peak resident memory and CPU time "
+               "(\"herd_launch: resources NAME RSS MB CPU s\")");
   app.add_flag("--print", print_only, "print the command of each process (to start them on other machines) and exit");
   try {
     app.parse(argc, argv);
@@ -261,5 +273,11 @@ int main(int argc, char** argv) {
   while (anyRunning(children) && Clock::now() < until) pump(children, 20);
   if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
   for (Child& c : children) forward(c, true);
+  if (resources) {
+    for (const Child& c : children) {
+      std::printf("herd_launch: resources %s %.1f MB %.2f s\n", c.name.c_str(), c.max_rss_mb, c.cpu_s);
+    }
+    std::fflush(stdout);
+  }
   return code;
 }

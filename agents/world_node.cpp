@@ -283,6 +283,8 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
       if (joined == ids_.size() && !joined_at_) {
         joined_at_ = true;
         last_heard_.assign(ids_.size(), Clock::now());  // silence counts from the start of the run
+        log("all " + std::to_string(ids_.size()) + " agents joined in " +
+            core::formatDouble(std::round(Seconds(Clock::now() - started_).count() * 1000.0) / 1000.0) + " s");
       }
       if (joined != published || Clock::now() - last_publish_ > dds::kHeartbeatPeriod) {
         published = joined;
@@ -452,6 +454,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
   std::vector<Clock::time_point> last_heard_;  // per agent: its last sample of any kind
   bool rejoined_ = false;
   bool joined_at_ = false;
+  Clock::time_point started_ = Clock::now();  // discovery time counts from here
 };
 
 }  // namespace

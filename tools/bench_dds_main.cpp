@@ -1,12 +1,19 @@
 // bench_dds: the distributed lockstep run of a scenario beside the bare DDS floor, measured in the
-// same run: a round trip of the project's own types between two processes (one world state out,
-// one command back), with the same QoS and transports the agents use.
+// same run: one world state of the scenario's size out to one echo process per agent, and every
+// agent's command back, with the project's own types, QoS and transports; then herd_launch's
+// lockstep rate, latency, discovery time and each process's memory and CPU.
 #include <CLI/CLI.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -26,28 +33,80 @@ namespace dds = herding::dds;
 namespace msg = herding::msg;
 using Clock = std::chrono::steady_clock;
 
-// The echo side: answers every world state with a command for its step.
-int echo(int domain, const std::string& security_dir) {
-  dds::Participant participant(domain, "bench_echo", dds::securityFilesIn(security_dir, "d1"));
-  auto* reader = participant.createReader(dds::TopicKind::kWorldState);
-  auto* writer = participant.createWriter(dds::TopicKind::kCommand, "d1");
-  dds::DataWaiter waiter(reader);
-  msg::WorldState state;
-  msg::Command command;
-  command.agent_id("d1");
-  eprosima::fastdds::dds::SampleInfo info;
-  const auto give_up = Clock::now() + std::chrono::seconds(120);
-  while (Clock::now() < give_up) {
-    waiter.wait(std::chrono::milliseconds(200));
-    while (reader->take_next_sample(&state, &info) == ReturnCode_t::RETCODE_OK) {
+// Both sides take samples in a listener, on the middleware's receive thread, as the world and the
+// agents do: a WaitSet wake-up costs Fast DDS 2.9 a second context switch per sample.
+
+// The echo side: answers every world state with a command for its step, as agent `id`.
+class Echo : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  Echo(eprosima::fastdds::dds::DataWriter* writer, const std::string& id) : writer_(writer) { command_.agent_id(id); }
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&state_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      if (state.phase() == msg::PHASE_FINISHED) return 0;
-      command.step(state.step());
-      writer->write(&command);
+      if (state_.phase() == msg::PHASE_FINISHED) finished = true;
+      command_.step(state_.step());
+      writer_->write(&command_);
     }
   }
-  return 1;
+  std::atomic<bool> finished{false};
+
+ private:
+  eprosima::fastdds::dds::DataWriter* writer_;
+  msg::WorldState state_;
+  msg::Command command_;
+};
+
+int echo(int domain, const std::string& id, const std::string& security_dir) {
+  dds::Participant participant(domain, "bench_echo_" + id, dds::securityFilesIn(security_dir, id));
+  auto* reader = participant.createReader(dds::TopicKind::kWorldState);
+  auto* writer = participant.createWriter(dds::TopicKind::kCommand, id);
+  Echo echo(writer, id);
+  reader->set_listener(&echo);
+  const auto give_up = Clock::now() + std::chrono::seconds(600);
+  while (!echo.finished && Clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  reader->set_listener(nullptr);
+  return echo.finished ? 0 : 1;
 }
+
+// The ping side's ear: counts the answers to the step it waits for.
+class Answers : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  void expect(std::int64_t step) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    step_ = step;
+    count_ = 0;
+  }
+  // True once `needed` answers to the expected step came, false after `timeout`.
+  bool wait(std::size_t needed, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return done_.wait_for(lock, timeout, [&] { return count_ >= needed; });
+  }
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    std::size_t fresh = 0;
+    std::int64_t step;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      step = step_;
+    }
+    while (reader->take_next_sample(&command_, &info) == ReturnCode_t::RETCODE_OK) {
+      fresh += info.valid_data && command_.step() == step;
+    }
+    if (fresh == 0) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (step != step_) return;
+    count_ += fresh;
+    done_.notify_one();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_;
+  std::int64_t step_ = -1;
+  std::size_t count_ = 0;
+  msg::Command command_;
+};
 
 struct Stats {
   double median_us = 0, p99_us = 0, per_second = 0;
@@ -65,48 +124,49 @@ Stats stats(std::vector<double> seconds) {
 }
 
 // The ping side: one world state of the scenario's size out, wait for the command back.
-// With a keystore, ping holds the world's identity and echo d1's: the rights they need.
+// One echo process per agent of the scenario (attacker, d1..dN), like the real run. With a
+// keystore, ping holds the world's identity and each echo its agent's: the rights they need.
 Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int iterations,
                      const std::string& self, const std::string& security_dir) {
-  const pid_t child = fork();
-  if (child == 0) {
-    const std::string dom = std::to_string(domain);
-    if (security_dir.empty()) {
-      execl(self.c_str(), self.c_str(), "--echo", "--domain", dom.c_str(), static_cast<char*>(nullptr));
-    } else {
-      execl(self.c_str(), self.c_str(), "--echo", "--domain", dom.c_str(), "--security",
-            security_dir.c_str(), static_cast<char*>(nullptr));
+  std::vector<std::string> ids{herding::core::kAttackerId};
+  for (int j = 0; j < scenario.defenderCount(); ++j) ids.push_back(herding::core::defenderId(j));
+  std::vector<pid_t> children;
+  for (const std::string& id : ids) {
+    const pid_t child = fork();
+    if (child == 0) {
+      const std::string dom = std::to_string(domain);
+      if (security_dir.empty()) {
+        execl(self.c_str(), self.c_str(), "--echo", id.c_str(), "--domain", dom.c_str(), static_cast<char*>(nullptr));
+      } else {
+        execl(self.c_str(), self.c_str(), "--echo", id.c_str(), "--domain", dom.c_str(), "--security",
+              security_dir.c_str(), static_cast<char*>(nullptr));
+      }
+      _exit(127);
     }
-    _exit(127);
+    children.push_back(child);
   }
   std::vector<double> rtt;
   {
     dds::Participant participant(domain, "bench_ping", dds::securityFilesIn(security_dir, "world"));
     auto* writer = participant.createWriter(dds::TopicKind::kWorldState);
-    auto* reader = participant.createReader(dds::TopicKind::kCommand, {"d1"}, 1);
-    dds::DataWaiter waiter(reader);
+    auto* reader = participant.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()));
+    Answers answers;
+    reader->set_listener(&answers);
     herding::core::WorldState world = herding::core::initialState(scenario);
     msg::WorldState state;
-    msg::Command command;
-    eprosima::fastdds::dds::SampleInfo info;
     dds::StateExtras extras;
     const int warm_up = 200;
     for (int k = 0; k < iterations + warm_up; ++k) {
       world.step = k;
       dds::fillStateMessage(world, extras, state);
+      answers.expect(k);
       const auto start = Clock::now();
       writer->write(&state);
-      bool answered = false;
-      auto resend = start + std::chrono::milliseconds(200);
-      while (!answered) {
-        waiter.wait(std::chrono::milliseconds(20));
-        while (reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-          answered |= info.valid_data && command.step() == k;
-        }
-        if (!answered && Clock::now() > resend) {  // the echo is still discovering us
-          writer->write(&state);
-          resend = Clock::now() + std::chrono::milliseconds(200);
-        }
+      // Echoes still discovering us may miss a state: send it again and count afresh (this only
+      // happens in the warm-up, which is not timed).
+      while (!answers.wait(ids.size(), std::chrono::milliseconds(200))) {
+        answers.expect(k);
+        writer->write(&state);
       }
       if (k >= warm_up) rtt.push_back(std::chrono::duration<double>(Clock::now() - start).count());
     }
@@ -114,8 +174,9 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
     dds::fillStateMessage(world, extras, state);
     writer->write(&state);
     writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    reader->set_listener(nullptr);
   }
-  waitpid(child, nullptr, 0);
+  for (pid_t child : children) waitpid(child, nullptr, 0);
   return stats(rtt);
 }
 
@@ -134,11 +195,11 @@ int main(int argc, char** argv) {
   std::string scenario_path = "scenarios/paper.yaml";
   int domain = 90;
   int iterations = 5000;
-  bool echo_role = false;
+  std::string echo_id;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file");
   app.add_option("--domain", domain, "first of the two DDS domain ids used")->check(CLI::Range(0, 231));
   app.add_option("--iterations", iterations, "round trips of the floor")->check(CLI::Range(100, 10000000));
-  app.add_flag("--echo", echo_role, "internal: the echo side of the floor");
+  app.add_option("--echo", echo_id, "internal: the echo side of the floor, as this agent id");
   std::string security_dir;
   app.add_option("--security", security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): both the floor and the run secured")
@@ -148,7 +209,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (echo_role) return echo(domain, security_dir);
+  if (!echo_id.empty()) return echo(domain, echo_id, security_dir);
   herding::core::Scenario scenario;
   if (!herding::core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return 2;
   const std::string bin = binDir();
@@ -156,7 +217,8 @@ int main(int argc, char** argv) {
 
   const std::string command = bin + "/herd_launch '" + scenario_path + "' --domain " +
                               std::to_string(domain + 1) +
-                              (security_dir.empty() ? "" : " --security '" + security_dir + "'") + " 2>&1";
+                              (security_dir.empty() ? "" : " --security '" + security_dir + "'") +
+                              " --resources 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return 2;
   std::string output;
@@ -172,14 +234,36 @@ int main(int argc, char** argv) {
   const double steps_per_s = std::stod(m[3]);
   const double median = std::stod(m[4]);
   const double p99 = std::stod(m[5]);
+  std::smatch joined;
+  const bool have_join = std::regex_search(output, joined, std::regex(R"(all [0-9]+ agents joined in ([0-9.e+]+) s)"));
+  // herd_launch --resources: "resources <name> <max RSS MB> <CPU s>" per process.
+  double world_rss = 0, world_cpu = 0, agent_rss_max = 0, agent_cpu_sum = 0;
+  int agents = 0;
+  const std::regex resource(R"(herd_launch: resources (\S+) ([0-9.]+) MB ([0-9.]+) s)");
+  for (auto it = std::sregex_iterator(output.begin(), output.end(), resource); it != std::sregex_iterator(); ++it) {
+    const double rss = std::stod((*it)[2]), cpu = std::stod((*it)[3]);
+    if ((*it)[1] == "world") {
+      world_rss = rss;
+      world_cpu = cpu;
+    } else {
+      agent_rss_max = std::max(agent_rss_max, rss);
+      agent_cpu_sum += cpu;
+      ++agents;
+    }
+  }
   std::printf("scenario %s, %d defender processes + attacker + world, lockstep, %s, this machine\n",
               scenario.name.c_str(), scenario.defenderCount(),
               security_dir.empty() ? "no DDS Security" : "DDS Security (encrypted, access control)");
   std::printf("%-42s %12s %12s %12s\n", "", "steps/s", "median us", "p99 us");
-  std::printf("%-42s %12.0f %12.1f %12.1f\n", "bare DDS round trip (1 state out, 1 reply)",
-              floor.per_second, floor.median_us, floor.p99_us);
+  const std::string floor_name = "bare DDS floor (1 state out, " + std::to_string(scenario.defenderCount() + 1) + " replies)";
+  std::printf("%-42s %12.0f %12.1f %12.1f\n", floor_name.c_str(), floor.per_second, floor.median_us, floor.p99_us);
   std::printf("%-42s %12.0f %12.1f %12.1f\n", "distributed lockstep step (herd_launch)",
               steps_per_s, median, p99);
-  std::printf("lockstep step / floor round trip (median): %.2fx (goal <= 2x)\n", median / floor.median_us);
+  std::printf("lockstep step / floor round trip (median): %.2fx\n", median / floor.median_us);
+  if (have_join) std::printf("discovery: every agent joined %.2f s after the world started\n", std::stod(joined[1]));
+  if (agents > 0) {
+    std::printf("memory: world %.1f MB, largest agent %.1f MB (max RSS); CPU: world %.2f s, agents %.2f s each on average\n",
+                world_rss, agent_rss_max, world_cpu, agent_cpu_sum / agents);
+  }
   return 0;
 }

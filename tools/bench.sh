@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# The performance table of docs/performance.md, measured in one run on this machine:
+#   embedded steps/s (bench_core) on the paper scenario and the scale scenario at N = 10, 30, 100;
+#   distributed lockstep steps/s and step latency beside the bare DDS floor of the same run (one
+#   state out, one reply per agent), discovery time, peak memory and CPU per process (bench_dds).
+# Usage: tools/bench.sh [--max-n N] [--seconds S] [--security DIR]
+#   --max-n N     largest defender count of the distributed rows (default 100)
+#   --seconds S   simulated seconds of each distributed scale run (default 2, i.e. 200 steps)
+#   --security D  also secure the distributed rows with this keystore (make-keys.sh --defenders >= N)
+# Builds first if needed (tools/setup.sh). Takes a few minutes at N = 100.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+max_n=100; seconds=2; security=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --max-n) max_n="$2"; shift 2 ;;
+    --seconds) seconds="$2"; shift 2 ;;
+    --security) security=(--security "$2"); shift 2 ;;
+    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "bench.sh: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+source "$root/tools/setup.sh"
+[ -x "$HERDING_BUILD/bin/bench_dds" ] || { herding_install_packages; herding_build; }
+bin="$HERDING_BUILD/bin"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+
+echo "# herding defense benchmarks, $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(awk '/MemTotal/ {printf "%.0f GiB", $2/1048576}' /proc/meminfo)"
+echo
+echo "## embedded (bench_core: best of 5 whole runs)"
+printf "| %-22s | %7s | %12s |\n" scenario steps "steps/s"
+printf "|%s|%s|%s|\n" "------------------------" "---------" "--------------"
+embedded_row() {  # label, scenario file
+  local out; out=$("$bin/bench_core" "$2" 2> /dev/null)
+  local steps; steps=$(echo "$out" | sed -n 's/.*: \([0-9]*\) steps,.*/\1/p')
+  local rate; rate=$(echo "$out" | sed -n 's/.*best \([0-9]*\),.*/\1/p')
+  printf "| %-22s | %7s | %12s |\n" "$1" "$steps" "$rate"
+}
+embedded_row "paper (N=3)" "$root/scenarios/paper.yaml"
+for n in 10 30 100; do
+  "$bin/make_scale_scenario" "$n" --out "$tmp/scale$n.yaml"
+  embedded_row "scale N=$n" "$tmp/scale$n.yaml"
+done
+echo
+echo "## distributed lockstep (bench_dds; ${seconds} s of each scale scenario, the whole paper run)"
+printf "| %-4s | %9s | %9s | %9s | %11s | %8s | %9s | %9s | %9s | %9s |\n" \
+  N "floor/s" "floor med" "steps/s" "step med/p99" "vs floor" "discovery" "world MB" "agent MB" "agent CPU"
+printf "|%s|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n" ------ ----------- ----------- ----------- ------------- ---------- ----------- ----------- ----------- -----------
+domain=180
+for n in 3 10 30 100; do
+  [ "$n" -le "$max_n" ] || continue
+  if [ "$n" -eq 3 ]; then
+    scenario="$root/scenarios/paper.yaml"
+  else
+    sed "s/^duration: .*/duration: $seconds/" "$tmp/scale$n.yaml" > "$tmp/run$n.yaml"
+    scenario="$tmp/run$n.yaml"
+  fi
+  iterations=$(( n >= 30 ? 300 : 2000 ))
+  if ! out=$("$bin/bench_dds" "$scenario" --domain "$domain" --iterations "$iterations" "${security[@]}" 2>&1); then
+    printf "| %-4s | failed: %s |\n" "$n" "$(echo "$out" | tail -1)"
+    domain=$((domain + 2)); continue
+  fi
+  domain=$((domain + 2))
+  floor=$(echo "$out" | awk '/bare DDS floor/ {print $(NF-2), $(NF-1)}')
+  run=$(echo "$out" | awk '/distributed lockstep step/ {print $(NF-2), $(NF-1), $NF}')
+  ratio=$(echo "$out" | sed -n 's/.*(median): \([0-9.]*x\).*/\1/p')
+  disc=$(echo "$out" | sed -n 's/.*joined \([0-9.]*\) s.*/\1 s/p')
+  mem=$(echo "$out" | sed -n 's/memory: world \([0-9.]*\) MB, largest agent \([0-9.]*\) MB.*agents \([0-9.]*\) s each.*/\1 \2 \3/p')
+  read -r floor_rate floor_med <<< "$floor"
+  read -r rate med p99 <<< "$run"
+  read -r world_mb agent_mb agent_cpu <<< "${mem:-- - -}"
+  printf "| %-4s | %9s | %7s us | %9s | %5s/%5s us | %8s | %9s | %9s | %9s | %7s s |\n" \
+    "$n" "$floor_rate" "$floor_med" "$rate" "$med" "$p99" "$ratio" "${disc:--}" "$world_mb" "$agent_mb" "$agent_cpu"
+done
+echo
+echo "floor: one world state of the scenario's size out, one command back from each of N+1 echo"
+echo "processes, same types, QoS and transports; discovery: world start to the last agent's join"
+echo "(the agents were started at the same moment); MB: peak resident memory (wait4)."
