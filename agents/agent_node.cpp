@@ -87,7 +87,7 @@ class Agent : public fdds::DataReaderListener {
       std::lock_guard<std::mutex> lock(mutex_);
       sendCommand(-1, core::Vec2::Zero());  // join request
       last_world_heard_ = Clock::now();
-      world_heard_ = false;
+      world_running_ = false;
       ready_ = true;
     }
     bool world_gone = false;
@@ -102,16 +102,17 @@ class Agent : public fdds::DataReaderListener {
         if (exit_code_ < 0) wake_.wait_for(lock, std::chrono::milliseconds(50));
         if (exit_code_ >= 0) return exit_code_;
         heard = last_world_heard_;
-        heard_any = world_heard_;
+        heard_any = world_running_;
       }
       pollStates();  // a fallback, should a listener notification ever be missed
       const auto now = Clock::now();
-      // Before the first state, the world is not silent but still being matched: each endpoint
-      // of a secured participant needs its own key exchange, so the scenario may come well
-      // before the first state (1.5 s seen with DDS Security on 2 cores). Give it the join timeout.
+      // Until the run starts, the world is not silent but busy matching: each endpoint of a
+      // secured participant needs its own key exchange (the first state came 1.5 s after the
+      // scenario on 2 cores), and 100 agents joining kept it from publishing for over 1.5 s.
+      // Give it the join timeout; once it runs, the 0.75 s silence rule holds.
       if (!heard_any) {
         if (Seconds(now - heard).count() > options_.join_timeout) {
-          log("the world's scenario came, but none of its states within " +
+          log("the world's scenario came, but it did not start the run within " +
               core::formatDouble(options_.join_timeout) + " s");
           std::lock_guard<std::mutex> lock(mutex_);
           ready_ = false;
@@ -227,7 +228,7 @@ class Agent : public fdds::DataReaderListener {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!ready_ || exit_code_ >= 0 || run != run_id_.load()) return;
     last_world_heard_ = Clock::now();
-    world_heard_ = true;
+    if (newest.phase() != msg::PHASE_JOINING) world_running_ = true;
     const int code = handleState(newest);
     if (code >= 0) {
       exit_code_ = code;
@@ -323,7 +324,7 @@ class Agent : public fdds::DataReaderListener {
   core::Vec2 last_command_{0.0, 0.0};
   bool joined_ = false;
   Clock::time_point last_world_heard_{};
-  bool world_heard_ = false;  // a state of this run came since the join request
+  bool world_running_ = false;  // a running (or final) state of this run came since the join request
   Clock::time_point connected_at_{};
   bool renewed_ = false;
   Clock::time_point last_sent_{};

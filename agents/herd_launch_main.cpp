@@ -211,10 +211,13 @@ int main(int argc, char** argv) {
     world.argv.insert(world.argv.end(), {"--wait-readers", std::to_string(scenario.defenderCount() + 2)});
   }
   children.push_back(world);
-  children.push_back(makeChild("attacker", {bin + "/herd_attacker", "--domain", dom}));
+  // Agents wait for the world as long as the world waits for them (discovery of 100 processes
+  // on 2 cores takes longer than the agents' default 30 s).
+  const std::string join = core::formatDouble(join_timeout);
+  children.push_back(makeChild("attacker", {bin + "/herd_attacker", "--domain", dom, "--join-timeout", join}));
   for (int j = 0; j < scenario.defenderCount(); ++j) {
-    children.push_back(makeChild(core::defenderId(j), {bin + "/herd_defender", "--id",
-                                                       core::defenderId(j), "--domain", dom}));
+    children.push_back(makeChild(core::defenderId(j), {bin + "/herd_defender", "--id", core::defenderId(j),
+                                                       "--domain", dom, "--join-timeout", join}));
   }
   if (!record_path.empty()) {
     children.push_back(makeChild("recorder", {bin + "/herd_logger", "record", "-o", record_path, "--domain", dom}));

@@ -114,7 +114,7 @@ print)
   "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 7 --print > "$tmp/out"; rc=$?
   check "--print exits 0" '[ $rc -eq 0 ]'
   check "--print gives one command per process" '[ "$(grep -c "^/" "$tmp/out")" -eq 5 ]'
-  check "--print shows the defender command" 'grep -q "herd_defender --id d2 --domain 7$" "$tmp/out"'
+  check "--print shows the defender command" 'grep -q "herd_defender --id d2 --domain 7 --join-timeout 30$" "$tmp/out"'
   check "--print starts nothing" '! pgrep -f "herd_.*--domain 7( |$)" > /dev/null'
   ;;
 *) echo "unknown case $case_name"; exit 2 ;;
