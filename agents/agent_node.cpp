@@ -56,7 +56,7 @@ class Agent : public fdds::DataReaderListener {
 
  private:
   static constexpr int kWorldLost = -100;
-  static constexpr std::chrono::seconds kSecureRenewal{5};
+  static constexpr std::chrono::seconds kRenewalSecured{10};
 
   void connect() {
     participant_ = std::make_unique<dds::Participant>(options_.domain, "herd_" + options_.id,
@@ -179,12 +179,13 @@ class Agent : public fdds::DataReaderListener {
         return kAgentExitNoWorld;
       }
       // With DDS Security, Fast DDS 2.9 now and then never completes the handshake of one pair of
-      // participants (seen 3 times in about 40 secured runs; the world then never hears of this
-      // agent). A fresh participant means a fresh handshake; without a world yet it costs nothing.
-      if (!options_.security_dir.empty() && Clock::now() - connected_at_ > kSecureRenewal) {
-        if (!renewed_) log("no world yet; renewing the secured participant every " +
-                           core::formatDouble(Seconds(kSecureRenewal).count()) + " s until one appears");
-        renewed_ = true;
+      // participants (3 times in about 40 secured runs: the world never hears of this agent). A
+      // fresh participant means a fresh handshake; a secured join takes 0.4-1.3 s here, so after
+      // 10 s without a world, renew. (Unsecured, renewing did not help the agents that never got
+      // the scenario with 100 agents on 2 cores, and once hit an assertion in Fast DDS's PDP.)
+      if (!options_.security_dir.empty() && Clock::now() - connected_at_ > kRenewalSecured) {
+        log("no world after " + core::formatDouble(Seconds(kRenewalSecured).count()) +
+            " s (secured); renewing our participant");
         disconnect();
         connect();
       }
@@ -326,7 +327,6 @@ class Agent : public fdds::DataReaderListener {
   Clock::time_point last_world_heard_{};
   bool world_running_ = false;  // a running (or final) state of this run came since the join request
   Clock::time_point connected_at_{};
-  bool renewed_ = false;
   Clock::time_point last_sent_{};
   int rejected_states_ = 0;
   msg::Command command_;

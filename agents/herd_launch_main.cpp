@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
                "with a [name] prefix and returns the world's exit code."};
   std::string scenario_path, mode = "lockstep", out_dir;
   int domain = 0;
-  double rate = 0.0, join_timeout = 30.0;
+  double rate = 0.0, join_timeout = 30.0, agent_timeout = 0.0, world_timeout = 0.0;
   bool print_only = false;
   std::string record_path, security_dir;
   bool resources = false;
@@ -183,6 +183,11 @@ int main(int argc, char** argv) {
   app.add_option("--rate", rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
   app.add_option("--out", out_dir, "folder for summary.json and trajectory.csv");
   app.add_option("--join-timeout", join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
+  app.add_option("--agent-timeout", agent_timeout,
+                 "passed to herd_world: s of silence before an agent is lost (raise it for large teams "
+                 "on few cores)")->check(CLI::PositiveNumber);
+  app.add_option("--world-timeout", world_timeout,
+                 "passed to every agent: s a silent world may take to come back")->check(CLI::PositiveNumber);
   app.add_option("--record", record_path, "also record every topic to this MCAP file (herd_logger record)");
   app.add_option("--security", security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
@@ -205,6 +210,7 @@ int main(int argc, char** argv) {
                                     mode, "--join-timeout", core::formatDouble(join_timeout)});
   if (!print_only) world.argv.push_back("--no-shm-clean");  // cleaned here, before anyone starts
   if (rate > 0.0) world.argv.insert(world.argv.end(), {"--rate", core::formatDouble(rate)});
+  if (agent_timeout > 0.0) world.argv.insert(world.argv.end(), {"--agent-timeout", core::formatDouble(agent_timeout)});
   if (!out_dir.empty()) world.argv.insert(world.argv.end(), {"--out", out_dir});
   if (!record_path.empty()) {
     // The world starts only once the recorder reads the world state too: it sees the whole run.
@@ -224,6 +230,12 @@ int main(int argc, char** argv) {
   }
   if (!security_dir.empty()) {
     for (Child& c : children) c.argv.insert(c.argv.end(), {"--security", security_dir});
+  }
+  if (world_timeout > 0.0) {
+    for (std::size_t i = 1; i < children.size(); ++i) {
+      if (children[i].name == "recorder") continue;
+      children[i].argv.insert(children[i].argv.end(), {"--world-timeout", core::formatDouble(world_timeout)});
+    }
   }
   if (print_only) {
     std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";
