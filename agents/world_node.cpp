@@ -139,10 +139,16 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     const double rate = options_.rate_hz > 0.0 ? options_.rate_hz : 1.0 / scenario_.dt;
     const auto period = std::chrono::duration_cast<Clock::duration>(Seconds(1.0 / rate));
     auto deadline = Clock::now();
+    auto previous_start = deadline;
     step_seconds_.reserve(static_cast<std::size_t>(steps));
     for (std::int64_t k = 0; k < steps; ++k) {
       const auto step_start = Clock::now();
       publishState(msg::PHASE_RUNNING);
+      if (options_.mode == ClockMode::kRealtime && k > 0) {
+        // Real time: how far each period between two published states is from the nominal one.
+        step_seconds_.push_back(std::abs(Seconds(step_start - previous_start).count() - Seconds(period).count()));
+      }
+      previous_start = step_start;
       if (options_.mode == ClockMode::kLockstep) {
         code = awaitCommands();
         step_seconds_.push_back(Seconds(Clock::now() - step_start).count());
@@ -173,6 +179,11 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     if (summary.rejected_commands) line << ", " << summary.rejected_commands << " commands rejected";
     if (options_.mode == ClockMode::kRealtime) {
       line << ", late " << summary.late_commands << ", missing " << summary.missing_commands;
+      const double answers = static_cast<double>(state_.step) * static_cast<double>(ids_.size());
+      if (answers > 0) line << " (" << 100.0 * static_cast<double>(summary.late_commands) / answers << "% late)";
+      if (!step_seconds_.empty()) {
+        line << ", period jitter median " << percentile(0.5) * 1e6 << " us, p99 " << percentile(0.99) * 1e6 << " us";
+      }
     } else if (!step_seconds_.empty()) {
       line << ", step latency median " << percentile(0.5) * 1e6 << " us, p99 "
            << percentile(0.99) * 1e6 << " us, max " << percentile(1.0) * 1e6 << " us";
@@ -188,7 +199,8 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
 
   void log(const std::string& text) { std::cerr << "herd_world: " << text << std::endl; }
 
-  // Of the lockstep steps' wall time: publish the state, get every answer.
+  // Of the lockstep steps' wall time (publish the state, get every answer), or in real time of
+  // each period's distance from the nominal one.
   double percentile(double q) {
     std::vector<double> sorted = step_seconds_;
     const std::size_t i = std::min(sorted.size() - 1, static_cast<std::size_t>(q * static_cast<double>(sorted.size())));
