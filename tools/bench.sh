@@ -2,7 +2,8 @@
 # The performance table of docs/performance.md, measured in one run on this machine:
 #   embedded steps/s (bench_core) on the paper scenario and the scale scenario at N = 10, 30, 100;
 #   distributed lockstep steps/s and step latency beside the bare DDS floor of the same run (one
-#   state out, one reply per agent), discovery time, peak memory and CPU per process (bench_dds).
+#   state out, one reply per agent), discovery time, peak memory and CPU per process (bench_dds);
+#   real time at 100 Hz with 3 and 30 defenders: period jitter and the fraction of late commands.
 # Usage: tools/bench.sh [--max-n N] [--seconds S] [--security DIR]
 #   --max-n N     largest defender count of the distributed rows (default 100)
 #   --seconds S   simulated seconds of each distributed scale run (default 2, i.e. 200 steps)
@@ -16,7 +17,7 @@ while [ $# -gt 0 ]; do
     --max-n) max_n="$2"; shift 2 ;;
     --seconds) seconds="$2"; shift 2 ;;
     --security) security=(--security "$2"); shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -72,6 +73,23 @@ for n in 3 10 30 100; do
   read -r world_mb agent_mb agent_cpu <<< "${mem:-- - -}"
   printf "| %-4s | %9s | %7s us | %9s | %5s/%5s us | %8s | %9s | %9s | %9s | %7s s |\n" \
     "$n" "$floor_rate" "$floor_med" "$rate" "$med" "$p99" "$ratio" "${disc:--}" "$world_mb" "$agent_mb" "$agent_cpu"
+done
+echo
+echo "## real time at 100 Hz (herd_launch --mode realtime, 10 s = 1,000 periods)"
+printf "| %-4s | %9s | %14s | %14s | %10s |\n" N "steps/s" "jitter median" "jitter p99" "late"
+printf "|%s|%s|%s|%s|%s|\n" ------ ----------- ---------------- ---------------- ------------
+for n in 3 30; do
+  [ "$n" -le "$max_n" ] || continue
+  if [ "$n" -eq 3 ]; then src="$root/scenarios/paper.yaml"; else src="$tmp/scale$n.yaml"; fi
+  sed "s/^duration: .*/duration: 10/" "$src" > "$tmp/rt$n.yaml"
+  out=$("$bin/herd_launch" "$tmp/rt$n.yaml" --mode realtime --rate 100 --domain "$domain" "${security[@]}" 2>&1 || true)
+  domain=$((domain + 1))
+  line=$(echo "$out" | grep "period jitter" | tail -1)
+  rate=$(echo "$line" | sed -n 's/.*(\([0-9.]*\) steps\/s).*/\1/p')
+  med=$(echo "$line" | sed -n 's/.*jitter median \([0-9.e+]*\) us.*/\1/p')
+  p99=$(echo "$line" | sed -n 's/.*jitter median [0-9.e+]* us, p99 \([0-9.e+]*\) us.*/\1/p')
+  late=$(echo "$line" | sed -n 's/.*(\([0-9.e+-]*\)% late).*/\1/p')
+  printf "| %-4s | %9s | %11s us | %11s us | %9s%% |\n" "$n" "${rate:--}" "${med:--}" "${p99:--}" "${late:--}"
 done
 echo
 echo "floor: one world state of the scenario's size out, one command back from each of N+1 echo"
