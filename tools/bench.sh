@@ -5,19 +5,20 @@
 #   state out, one reply per agent), discovery time, peak memory and CPU per process (bench_dds);
 #   real time at 100 Hz with 3 and 30 defenders: period jitter and the fraction of late commands.
 # Usage: tools/bench.sh [--max-n N] [--seconds S] [--security DIR]
-#   --max-n N     largest defender count of the distributed rows (default 100)
+#   --max-n N     largest defender count of the distributed rows (default 30; 100 is allowed,
+#                 but on 2 cores its floor did not finish in 10 min: each row stops after 15 min)
 #   --seconds S   simulated seconds of each distributed scale run (default 2, i.e. 200 steps)
 #   --security D  also secure the distributed rows with this keystore (make-keys.sh --defenders >= N)
 # Builds first if needed (tools/setup.sh). Takes a few minutes at N = 100.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-max_n=100; seconds=2; security=()
+max_n=30; seconds=2; security=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --max-n) max_n="$2"; shift 2 ;;
     --seconds) seconds="$2"; shift 2 ;;
     --security) security=(--security "$2"); shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -58,8 +59,9 @@ for n in 3 10 30 100; do
     scenario="$tmp/run$n.yaml"
   fi
   iterations=$(( n >= 30 ? 300 : 2000 ))
-  if ! out=$("$bin/bench_dds" "$scenario" --domain "$domain" --iterations "$iterations" "${security[@]}" 2>&1); then
+  if ! out=$(timeout 900 "$bin/bench_dds" "$scenario" --domain "$domain" --iterations "$iterations" "${security[@]}" 2>&1); then
     printf "| %-4s | failed: %s |\n" "$n" "$(echo "$out" | tail -1)"
+    pkill -f "bench_dds --echo .* --domain $domain( |\$)" 2> /dev/null || true  # its orphaned echoes
     domain=$((domain + 2)); continue
   fi
   domain=$((domain + 2))
