@@ -141,9 +141,14 @@ class Agent : public fdds::DataReaderListener {
         world_gone = false;
       }
       // Our heartbeat: the join request until the world took it, then the last command again
-      // (the world ignores answers to old steps, and knows we are alive).
+      // (the world ignores answers to old steps, and knows we are alive). Not to a world silent
+      // for two of its heartbeats: once a killed world's shared-memory port is full (our reliable
+      // writer's 10 ms RTPS heartbeats fill it in about a second), each write blocks for Fast DDS's
+      // 1 s port health check, and that held an agent's notice of a killed world to 3-4 s.
       std::lock_guard<std::mutex> lock(mutex_);  // command_ is shared with the listener
-      if (now - last_sent_ > dds::kHeartbeatPeriod) sendCommand(joined_ ? last_step_ : -1, last_command_);
+      if (silent < 2 * dds::kHeartbeatPeriod && now - last_sent_ > dds::kHeartbeatPeriod) {
+        sendCommand(joined_ ? last_step_ : -1, last_command_);
+      }
     }
     return kAgentExitInterrupted;
   }

@@ -10,7 +10,8 @@ struct AgentOptions {
   int domain = 0;
   std::string id;               // "attacker" or "d1".."dN"
   double join_timeout = 30.0;   // s to wait for a world to appear
-  double world_timeout = 0.75;  // s a vanished world may take to come back (after 0.75 s of silence)
+  double world_timeout = 0.5;   // s a vanished world may take to come back (after 0.75 s of silence):
+                                // 1.25 s in all, well inside the 2 s a loss must be noticed in
   bool wait_for_world = false;  // after losing the world, wait for a new one and join it
   std::string security_dir;     // DDS Security keystore (tools/security/make-keys.sh); empty: off
 };

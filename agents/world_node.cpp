@@ -65,8 +65,10 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     commands_.defenders.assign(static_cast<std::size_t>(n), core::Vec2::Zero());
     scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario);
     // A deeper history than the agents need: a recorder that falls behind under load can still
-    // have a dropped state repaired (agents only ever answer the newest).
-    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", 64);
+    // have a dropped state repaired (agents only ever answer the newest). When a recorder must see
+    // the whole run (--wait-readers), deeper still: a secured recorder fell more than 64 states
+    // behind and lost 13 of 15,001.
+    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", options.wait_readers > 0 ? 1024 : 64);
     // Each agent writes in the partition named after it; the world listens to all of them.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
                                                 static_cast<int>(ids_.size()));
