@@ -130,7 +130,10 @@ wait_for_world)
   start "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 55
   sleep 2
   kill -9 "${pids[-1]}"
-  sleep 2
+  # The agents notice after 1.3 s and make fresh participants once the old ones are torn down
+  # (up to 3 s more). A world started by hand runs `fastdds shm clean`, which can delete the port
+  # of a participant being made at that very moment (docs/reliability.md): start it after that.
+  sleep 5
   timeout 60 "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 55 --out "$tmp/second" > "$tmp/second.log" 2>&1; rc=$?
   check "agents with --wait-for-world join a new world, which runs to success" '[ $rc -eq 0 ] && grep -q "\"success\": true" "$tmp/second/summary.json"'
   ;;
