@@ -254,8 +254,9 @@ int list(int domain, double duration) {
   std::mutex mutex;
   std::optional<msg::WorldState> latest;
   {
-    dds::Participant participant(domain, "herd_logger", loggerSecurity());
-    participant.get()->set_listener(&discovery, fdds::StatusMask::none());
+    // The listener is there from the participant's first moment: set afterwards, it missed the
+    // participants discovered in between (a CI run listed none).
+    dds::Participant participant(domain, "herd_logger", loggerSecurity(), &discovery);
     Taps taps(participant, {*logger::findTopic("world_state")}, [&](std::vector<logger::RawSample>& samples) {
       msg::WorldState s;
       if (logger::decode(samples.back().cdr, s)) {
