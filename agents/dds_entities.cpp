@@ -24,6 +24,9 @@ constexpr std::chrono::milliseconds kLease{750};
 // Reliable repair: a lost sample is asked again within this period, not the default 3 s (10 ms:
 // 68 steps/s at 10% packet loss, against 41 with 25 ms and 25 with 50 ms; docs/reliability.md).
 constexpr std::chrono::milliseconds kHeartbeat{10};
+// Room for 400 participants of one domain on one host (RTPS ports of domain d, participant k:
+// 7400 + 250 d + 10 + 2 k; past 250 they borrow the next domain's unicast range, which is harmless).
+constexpr std::uint32_t kPortMutationTries = 400;
 
 struct TopicSpec {
   const char* name;
@@ -53,7 +56,9 @@ void applyTopicQos(TopicKind kind, int depth, Qos& q) {
   q.history().depth = std::max(1, depth);
   // Liveliness QoS is declared for tools, but the nodes judge each other by their own traffic
   // (docs/architecture.md): in Fast DDS 2.9 a reader never reported a writer killed with -9 as
-  // not alive within 3 s, with AUTOMATIC or MANUAL_BY_TOPIC liveliness (measured here).
+  // not alive within 3 s, with AUTOMATIC or MANUAL_BY_TOPIC liveliness (measured here). The
+  // lease still matters: without it a restarted agent's new command writer was not taken within
+  // 3 s (fault_rejoin failed every time), so it stays although it costs traffic at 100 agents.
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = duration(kLease);
   // Our types are unbounded (strings, sequences): data sharing cannot apply; say so explicitly so
@@ -91,6 +96,11 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
   announcements.count = 10;
   announcements.period = eprosima::fastrtps::Duration_t(0, 50000000);
+  // Fast DDS 2.9 numbers each participant 0 and moves its unicast ports up one participant slot
+  // while they are taken, at most mutation_tries times: with the default 100, the 101st process
+  // of a domain on one host had no unicast port and never heard from anyone (measured with 100
+  // defenders: exactly one agent, or a late logger, never got the scenario; docs/performance.md).
+  qos.wire_protocol().builtin.mutation_tries = kPortMutationTries;
   if (security) {
     secured_ = true;
     checkSecurityFiles(*security);

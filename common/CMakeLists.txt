@@ -2,6 +2,7 @@
 add_library(herding_core
   angles.cpp
   blending.cpp
+  neighbour_grid.cpp
   super_ellipse.cpp
   obstacle_model.cpp
   formation_field.cpp

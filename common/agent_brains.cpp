@@ -16,4 +16,8 @@ DefenderCommand DefenderBrain::command(const WorldState& state) {
   return controller_.command(observation_);
 }
 
+DefenderCommand DefenderBrain::command(const DefenderObservation& observation, const NeighbourGrid& neighbours) {
+  return controller_.command(observation, &neighbours);
+}
+
 }  // namespace herding::core

@@ -25,6 +25,8 @@ class DefenderBrain {
  public:
   DefenderBrain(const HerdingModel& model, int index);
   DefenderCommand command(const WorldState& state);
+  // For a team that shares one observation and one grid of the defenders per step.
+  DefenderCommand command(const DefenderObservation& observation, const NeighbourGrid& neighbours);
   int index() const { return controller_.index(); }
 
  private:

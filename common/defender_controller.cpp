@@ -50,7 +50,7 @@ double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time
 // Eq. (defendCombVectField1), paper-notes E4.
 DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
                             const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
-                            int self) {
+                            int self, const std::vector<int>* neighbours) {
   double keep = 1.0;
   Vec2 repulsion = Vec2::Zero();
   for (const ObstacleModel& o : model.obstacles) {
@@ -63,14 +63,19 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
     repulsion += sigma * unitFromAngle(phi);
   }
   const Triplet& triplet = model.defender.defender_triplet;
-  for (int l = 0; l < static_cast<int>(defenders.size()); ++l) {
-    if (l == self || !alive[l]) continue;
+  auto repel = [&](int l) {
+    if (l == self || !alive[l]) return;
     const Vec2 away = r_dj - defenders[l];
     const double distance = away.norm();
-    if (distance >= triplet.upper) continue;
+    if (distance >= triplet.upper) return;
     const double sigma = blend(distance, triplet);
     keep *= 1.0 - sigma;
     repulsion += sigma * unitOrZero(away);  // Eq. (defendRepulsField2)
+  };
+  if (neighbours) {
+    for (int l : *neighbours) repel(l);
+  } else {
+    for (int l = 0; l < static_cast<int>(defenders.size()); ++l) repel(l);
   }
   const bool conflict = keep < 1.0;
   // Eq. (defendAttractField1).
@@ -113,7 +118,7 @@ bool DefenderController::formationHolds(const DefenderObservation& obs, int coun
   return true;
 }
 
-DefenderCommand DefenderController::command(const DefenderObservation& obs) {
+DefenderCommand DefenderController::command(const DefenderObservation& obs, const NeighbourGrid* neighbours) {
   const HerdingModel& m = *model_;
   const DefenderModel& d = m.defender;
   DefenderCommand out;
@@ -130,10 +135,15 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs) {
   // The arc is formed by the live defenders; j is this defender's rank among them.
   int count = 0;
   int rank = 0;
-  for (int i = 0; i < static_cast<int>(obs.defender_alive.size()); ++i) {
-    if (!obs.defender_alive[i]) continue;
-    ++count;
-    if (i == index_) rank = count;
+  if (obs.live_rank.size() == obs.defender_alive.size()) {
+    count = obs.live_count;
+    rank = obs.live_rank[static_cast<std::size_t>(index_)];
+  } else {
+    for (int i = 0; i < static_cast<int>(obs.defender_alive.size()); ++i) {
+      if (!obs.defender_alive[i]) continue;
+      ++count;
+      if (i == index_) rank = count;
+    }
   }
   if (rank == 0) return out;
 
@@ -161,7 +171,12 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs) {
   const Vec2 goal_velocity =
       goalVelocity(obs.attacker_velocity, d.formation_radius, alpha, out.psi_prime_rate);
 
-  DefenderField field = defenderField(m, self, out.goal, obs.defender_positions, obs.defender_alive, index_);
+  const std::vector<int>* nearby = nullptr;
+  if (neighbours && neighbours->cell() >= d.defender_triplet.upper) {
+    neighbours->candidates(self, nearby_);
+    nearby = &nearby_;
+  }
+  DefenderField field = defenderField(m, self, out.goal, obs.defender_positions, obs.defender_alive, index_, nearby);
   if (d.approach == Approach::kSafe) field = withAttackerDetour(m, field, self, out.goal, obs.attacker_position);
   const Vec2 v0 = finiteTimeVelocity(self - out.goal, field.field, d.gains);
   // Eq. (defendCont1).

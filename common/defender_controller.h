@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/herding_model.h"
+#include "common/neighbour_grid.h"
 #include "common/types.h"
 
 namespace herding::core {
@@ -17,6 +18,10 @@ struct DefenderObservation {
   Vec2 attacker_velocity{0.0, 0.0};    // the attacker's last applied velocity
   std::vector<Vec2> defender_positions; // every defender, by index
   std::vector<bool> defender_alive;     // the arc is formed by the live ones only
+  // Filled by observeForDefender once per state (shared by a whole team): live_rank[i] is
+  // defender i's rank among the live ones (1-based, 0 if dead). Empty: the controller counts.
+  int live_count = 0;
+  std::vector<int> live_rank;
 };
 
 enum class DefenderMode {
@@ -56,16 +61,20 @@ struct DefenderField {
 
 // Eq. (defendCombVectField1) with paper-notes E4 (the defender product uses sigma_dl(R_dl)).
 // F_ok^dj is Eq. (defendRepulsField1), the field angle taken towards r_gj.
-// Dead defenders are not sensed.
+// Dead defenders are not sensed. `neighbours`, when given, lists in ascending order every defender
+// that may be within delta^u of r_dj (NeighbourGrid::candidates); the others are skipped unseen,
+// which gives the same field to the last bit as looking at all of them.
 DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
                             const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
-                            int self);
+                            int self, const std::vector<int>* neighbours = nullptr);
 
 class DefenderController {
  public:
   DefenderController(const HerdingModel& model, int index);
 
-  DefenderCommand command(const DefenderObservation& observation);
+  // `neighbours`: a grid of the live defenders with cells of at least delta^u (optional; the
+  // embedded simulator builds one per step for the whole team, so a step is O(N)).
+  DefenderCommand command(const DefenderObservation& observation, const NeighbourGrid* neighbours = nullptr);
 
   int index() const { return index_; }
   std::optional<double> safeEntryTime() const { return safe_entry_time_; }
@@ -77,7 +86,8 @@ class DefenderController {
   const HerdingModel* model_;
   int index_;
   bool attacker_sensed_ = false;           // paper-notes G2: latched
-  std::optional<double> safe_entry_time_;  // T_s, latched at the first entry (paper-notes E6)
+  std::optional<double> safe_entry_time_;
+  std::vector<int> nearby_;  // scratch for the grid's candidates  // T_s, latched at the first entry (paper-notes E6)
 };
 
 }  // namespace herding::core

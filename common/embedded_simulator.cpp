@@ -3,7 +3,7 @@
 namespace herding::core {
 
 AgentTeam::AgentTeam(const Scenario& scenario, const HerdingModel& model)
-    : attacker_(model) {
+    : model_(&model), attacker_(model) {
   for (int j = 0; j < scenario.defenderCount(); ++j) defenders_.emplace_back(model, j);
   defender_commands_.resize(defenders_.size());
 }
@@ -11,8 +11,14 @@ AgentTeam::AgentTeam(const Scenario& scenario, const HerdingModel& model)
 void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands) {
   commands.attacker = attacker_.command(state);
   commands.defenders.resize(defenders_.size());
+  observeForDefender(state, observation_);
+  const bool use_grid = defenders_.size() >= NeighbourGrid::kWorthFrom;
+  if (use_grid) {
+    grid_.build(observation_.defender_positions, observation_.defender_alive,
+                model_->defender.defender_triplet.upper);
+  }
   for (std::size_t j = 0; j < defenders_.size(); ++j) {
-    defender_commands_[j] = defenders_[j].command(state);
+    defender_commands_[j] = use_grid ? defenders_[j].command(observation_, grid_) : defenders_[j].command(state);
     commands.defenders[j] = defender_commands_[j].velocity;
   }
 }

@@ -23,9 +23,14 @@ class AgentTeam {
   const std::vector<DefenderCommand>& defenderCommands() const { return defender_commands_; }
 
  private:
+  const HerdingModel* model_;
   AttackerBrain attacker_;
   std::vector<DefenderBrain> defenders_;
   std::vector<DefenderCommand> defender_commands_;
+  // Built once per step for the whole team: each defender's step is then O(1) in the team size
+  // for the repulsions (docs/performance.md has the fit).
+  DefenderObservation observation_;
+  NeighbourGrid grid_;
 };
 
 class EmbeddedSimulator {

@@ -13,7 +13,7 @@ double criticalRatio(double minimum, double actual) {
 
 // Sec. VII, the definitions of E_rel^ao, E_rel^do, R_rel^dd, R_rel^ad.
 SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
-                          const SafetyRatios& known) {
+                          const SafetyRatios& known, const NeighbourGrid* grid) {
   SafetyRatios r;
   const Vec2& r_a = state.attacker.position;
   const bool skip_far_attacker = known.e_ao >= kFarRatio;
@@ -36,6 +36,16 @@ SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
     const AgentState& dj = state.defenders[j];
     if (!dj.alive) continue;
     r.r_ad = std::max(r.r_ad, criticalRatio(r_ad_min, (dj.position - r_a).norm()));
+  }
+  // R_dd is the ratio at the closest pair (criticalRatio falls with the distance).
+  if (grid) {
+    const double closest = grid->closestPairDistance();
+    if (std::isfinite(closest)) r.r_dd = std::max(r.r_dd, criticalRatio(r_dd_min, closest));
+    return r;
+  }
+  for (std::size_t j = 0; j < state.defenders.size(); ++j) {
+    const AgentState& dj = state.defenders[j];
+    if (!dj.alive) continue;
     for (std::size_t l = j + 1; l < state.defenders.size(); ++l) {
       if (!state.defenders[l].alive) continue;
       r.r_dd = std::max(r.r_dd, criticalRatio(r_dd_min,
@@ -52,10 +62,27 @@ RunMonitor::RunMonitor(const Scenario& scenario, const HerdingModel& model)
 
 void RunMonitor::observeState(const WorldState& state) {
   SafetyRatios& worst = summary_.max_ratio;
-  const SafetyRatios now = safetyRatios(*model_, state, worst);
+  const NeighbourGrid* grid = nullptr;
+  if (state.defenders.size() >= NeighbourGrid::kWorthFrom) {
+    positions_.resize(state.defenders.size());
+    alive_.resize(state.defenders.size());
+    for (std::size_t j = 0; j < state.defenders.size(); ++j) {
+      positions_[j] = state.defenders[j].position;
+      alive_[j] = state.defenders[j].alive;
+    }
+    // Cells a little wider than the last closest pair: the next one is found among neighbouring
+    // cells without the all-pairs fallback while the team moves smoothly (exact either way).
+    double cell = model_->defender.defender_triplet.upper;
+    if (std::isfinite(last_closest_)) cell = std::max(cell, 1.25 * last_closest_);
+    grid_.build(positions_, alive_, cell);
+    grid = &grid_;
+  }
+  const SafetyRatios now = safetyRatios(*model_, state, worst, grid);
   worst.e_ao = std::max(worst.e_ao, now.e_ao);
   worst.e_do = std::max(worst.e_do, now.e_do);
   worst.r_dd = std::max(worst.r_dd, now.r_dd);
+  // Only sizes the next grid's cells: R_dd = R_min / closest (criticalRatio).
+  if (grid && now.r_dd > 0.0) last_closest_ = model_->defender.defender_triplet.lower / now.r_dd;
   worst.r_ad = std::max(worst.r_ad, now.r_ad);
 
   const Vec2& r_a = state.attacker.position;

@@ -2,10 +2,12 @@
 // The success metrics of Sec. VII: the critical relative distances E_rel^ao, E_rel^do, R_rel^dd,
 // R_rel^ad, the defenders' speed ratio, capture (T_s) and breach of P.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "common/neighbour_grid.h"
 #include "common/herding_model.h"
 #include "common/world.h"
 
@@ -24,9 +26,10 @@ struct SafetyRatios {
 
 // The ratios of one state (live defenders only). An obstacle ratio that is certainly below both
 // kFarRatio and the matching entry of `known` is not computed (it cannot raise a running maximum
-// of at least kFarRatio); with the default `known` every ratio is exact.
+// of at least kFarRatio); with the default `known` every ratio is exact. `grid`, a grid of this
+// state's live defenders, finds R_dd's closest pair in O(N) instead of looking at every pair.
 SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
-                          const SafetyRatios& known = {});
+                          const SafetyRatios& known = {}, const NeighbourGrid* grid = nullptr);
 
 // An agent the world lost (its liveliness expired) or took back (restarted with the same id).
 struct AgentEvent {
@@ -73,6 +76,10 @@ class RunMonitor {
  private:
   const HerdingModel* model_;
   double defender_max_speed_;
+  std::vector<Vec2> positions_;  // this state's defenders, for grid_
+  std::vector<bool> alive_;
+  NeighbourGrid grid_;
+  double last_closest_ = std::numeric_limits<double>::infinity();
   RunSummary summary_;
   bool in_safe_ = false;
 };

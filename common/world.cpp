@@ -51,9 +51,12 @@ void observeForDefender(const WorldState& state, DefenderObservation& observatio
   const std::size_t n = state.defenders.size();
   observation.defender_positions.resize(n);
   observation.defender_alive.resize(n);
+  observation.live_rank.resize(n);
+  observation.live_count = 0;
   for (std::size_t j = 0; j < n; ++j) {
     observation.defender_positions[j] = state.defenders[j].position;
     observation.defender_alive[j] = state.defenders[j].alive;
+    observation.live_rank[j] = state.defenders[j].alive ? ++observation.live_count : 0;
   }
 }
 

@@ -11,6 +11,7 @@ function(herding_core_test name)
 endfunction()
 
 herding_core_test(blending_test)
+herding_core_test(neighbour_grid_test)
 herding_core_test(super_ellipse_test)
 herding_core_test(formation_field_test)
 herding_core_test(attacker_controller_test)

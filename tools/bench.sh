@@ -31,19 +31,33 @@ echo "# herding defense benchmarks, $(date -u +%Y-%m-%dT%H:%M:%SZ)"
 echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(awk '/MemTotal/ {printf "%.0f GiB", $2/1048576}' /proc/meminfo)"
 echo
 echo "## embedded (bench_core: best of 5 whole runs)"
-printf "| %-22s | %7s | %12s |\n" scenario steps "steps/s"
-printf "|%s|%s|%s|\n" "------------------------" "---------" "--------------"
-embedded_row() {  # label, scenario file
+printf "| %-22s | %7s | %12s | %8s | %14s |\n" scenario steps "steps/s" "us/step" "us/defender"
+printf "|%s|%s|%s|%s|%s|\n" "------------------------" "---------" "--------------" "----------" "----------------"
+fit_points=()
+embedded_row() {  # label, scenario file, N
   local out; out=$("$bin/bench_core" "$2" 2> /dev/null)
   local steps; steps=$(echo "$out" | sed -n 's/.*: \([0-9]*\) steps,.*/\1/p')
   local rate; rate=$(echo "$out" | sed -n 's/.*best \([0-9]*\),.*/\1/p')
-  printf "| %-22s | %7s | %12s |\n" "$1" "$steps" "$rate"
+  local us; us=$(awk -v r="$rate" 'BEGIN {printf "%.2f", 1e6 / r}')
+  local per; per=$(awk -v u="$us" -v n="$3" 'BEGIN {printf "%.3f", u / n}')
+  printf "| %-22s | %7s | %12s | %8s | %14s |\n" "$1" "$steps" "$rate" "$us" "$per"
+  fit_points+=("$3 $us")
 }
-embedded_row "paper (N=3)" "$root/scenarios/paper.yaml"
-for n in 10 30 100; do
+embedded_row "paper (N=3)" "$root/scenarios/paper.yaml" 3
+fit_points=()  # the fit is over the scale family only
+for n in 10 20 30 50 100; do
   "$bin/make_scale_scenario" "$n" --out "$tmp/scale$n.yaml"
-  embedded_row "scale N=$n" "$tmp/scale$n.yaml"
+  embedded_row "scale N=$n" "$tmp/scale$n.yaml" "$n"
 done
+# Least squares of us/step = a + b N over the scale rows, and how far the largest row is off it.
+printf "%s\n" "${fit_points[@]}" | awk '
+  {n[NR] = $1; t[NR] = $2; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2}
+  END {
+    m = NR; b = (m * sxy - sx * sy) / (m * sxx - sx * sx); a = (sy - b * sx) / m
+    for (i = 1; i <= m; ++i) { f = a + b * n[i]; ss += (t[i] - f) ^ 2; st += (t[i] - sy / m) ^ 2 }
+    printf "\nlinear fit over the scale rows: us/step = %.2f + %.3f N (R^2 = %.4f); at N = %d the fit gives %.1f us, measured %.1f us\n",
+           a, b, 1 - ss / st, n[m], a + b * n[m], t[m]
+  }'
 echo
 echo "## distributed lockstep (bench_dds; ${seconds} s of each scale scenario, the whole paper run)"
 printf "| %-4s | %9s | %9s | %9s | %11s | %8s | %9s | %9s | %9s | %9s |\n" \
