@@ -52,12 +52,14 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
                             const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
                             int self, const std::vector<int>* neighbours) {
   double keep = 1.0;
+  bool near_obstacle = false;
   Vec2 repulsion = Vec2::Zero();
   for (const ObstacleModel& o : model.obstacles) {
     if (!withinReach(o, o.defender_reach, r_dj)) continue;
     const double sigma = blend(superEllipticDistance(o.shape, r_dj), o.defender_levels);
     if (sigma <= 0.0) continue;
     keep *= 1.0 - sigma;
+    near_obstacle = true;
     // Eq. (defendRepulsField1): phi_ok^{dj,gj} is Eq. (fieldAngle) with r_gj in place of r_s.
     const double phi = repulsiveFieldAngle(o.shape, r_dj, targetBearing(o.shape, r_gj));
     repulsion += sigma * unitFromAngle(phi);
@@ -79,7 +81,7 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
   }
   const bool conflict = keep < 1.0;
   // Eq. (defendAttractField1).
-  return {keep * unitOrZero(r_gj - r_dj) + repulsion, conflict};
+  return {keep * unitOrZero(r_gj - r_dj) + repulsion, conflict, near_obstacle};
 }
 
 // Safe approach (paper-notes G6): close to the attacker a defender flows round it towards its
@@ -98,6 +100,7 @@ static DefenderField withAttackerDetour(const HerdingModel& model, DefenderField
   const Vec2 detour = unitOrZero(round + 0.5 * unitOrZero(r_dj - r_a));
   f.field = (1.0 - sigma) * f.field + sigma * detour;
   f.conflict = true;
+  f.detour = true;
   return f;
 }
 
@@ -183,6 +186,13 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   if (field.conflict) {
     out.mode = DefenderMode::kAvoid;
     out.velocity = v0;
+    // Safe approach (paper-notes G6), not in the paper: the detour round the attacker is a flow
+    // in the attacker's frame, so the attacker's velocity is added (unless an obstacle is near:
+    // its repulsion must not be overridden; neighbours in the detour all move with the attacker,
+    // so their spacing is unchanged). Without it a defender in front of the fleeing attacker only
+    // kept pace and never got round: the arc formed on the wrong side and pushed the attacker
+    // away from S (27.6% of layouts never herded; docs/evaluation.md).
+    if (field.detour && !field.near_obstacle) out.velocity += obs.attacker_velocity;
   } else {
     out.mode = DefenderMode::kTrack;
     out.velocity = goal_velocity + v0;

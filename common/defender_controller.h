@@ -57,6 +57,8 @@ double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time
 struct DefenderField {
   Vec2 field{0.0, 0.0};
   bool conflict = false;  // some sigma_ok^dj or sigma_dl^dj is non-zero
+  bool near_obstacle = false;  // some sigma_ok^dj is non-zero
+  bool detour = false;         // safe approach: within the attacker's detour zone
 };
 
 // Eq. (defendCombVectField1) with paper-notes E4 (the defender product uses sigma_dl(R_dl)).

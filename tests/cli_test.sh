@@ -65,5 +65,12 @@ if [ -n "$failed" ]; then
   check "a failing scenario replays exactly in herd_sim (R_ad $want vs $got, exit $rc)" '[ $rc -eq 1 ] && awk -v a="$want" -v b="$got" "BEGIN{exit !(a==b)}"'
 fi
 
+# The safe approach's goal (docs/evaluation.md): at least 95% strict success, no breach. 100 layouts
+# of seed 1 (98% measured); the whole 500 run in docs/evaluation.md.
+"$BIN/herd_batch" --count 100 --seed 1 --jobs 2 --approach safe > "$tmp/table_safe"
+rate=$(sed -n 's/^success (herded, safe, in bounds) *\([0-9.]*\)%.*/\1/p' "$tmp/table_safe")
+check "safe approach succeeds in >= 95% of 100 random layouts ($rate%)" 'awk -v r="$rate" "BEGIN{exit !(r >= 95)}"'
+check "safe approach never breaches P on them" 'grep -q "^breach of P *0.0%" "$tmp/table_safe"'
+
 echo "cli: $passes passed, $fails failed"
 [ $fails -eq 0 ]
