@@ -88,8 +88,8 @@ class DefenderController {
   const HerdingModel* model_;
   int index_;
   bool attacker_sensed_ = false;           // paper-notes G2: latched
-  std::optional<double> safe_entry_time_;
-  std::vector<int> nearby_;  // scratch for the grid's candidates  // T_s, latched at the first entry (paper-notes E6)
+  std::optional<double> safe_entry_time_;  // T_s, latched at the first entry (paper-notes E6)
+  std::vector<int> nearby_;                // scratch for the grid's candidates
 };
 
 }  // namespace herding::core

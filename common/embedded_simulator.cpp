@@ -11,9 +11,9 @@ AgentTeam::AgentTeam(const Scenario& scenario, const HerdingModel& model)
 void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands) {
   commands.attacker = attacker_.command(state);
   commands.defenders.resize(defenders_.size());
-  observeForDefender(state, observation_);
   const bool use_grid = defenders_.size() >= NeighbourGrid::kWorthFrom;
   if (use_grid) {
+    observeForDefender(state, observation_);
     grid_.build(observation_.defender_positions, observation_.defender_alive,
                 model_->defender.defender_triplet.upper);
   }

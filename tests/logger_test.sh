@@ -55,7 +55,12 @@ play_rerecord)
   wait "$recorder"
   "$BIN/herd_logger" info "$tmp/a.mcap" | grep "^  channel" | sed 's/^ *//' > "$tmp/a.info"
   "$BIN/herd_logger" info "$tmp/b.mcap" | grep "^  channel" | sed 's/^ *//' > "$tmp/b.info"
-  check "the second recording has the same channels and counts" 'diff "$tmp/a.info" "$tmp/b.info"'
+  # Diagnostics are best effort on the wire: a replay may lose one now and then (1 of 45,000 in
+  # one CI run). The reliable topics must match exactly; diagnostics within 0.1%.
+  check "the second recording has the same channels, and the same counts on reliable topics" \
+    'diff <(grep -v diagnostics "$tmp/a.info") <(grep -v diagnostics "$tmp/b.info")'
+  check "diagnostics counts within 0.1%" \
+    'paste <(grep diagnostics "$tmp/a.info" | grep -o "[0-9]* messages") <(grep diagnostics "$tmp/b.info" | grep -o "[0-9]* messages") | awk "{exit !(\$1 > 0 && \$3 >= 0.999 * \$1 && \$3 <= \$1)}"'
   "$BIN/herd_logger" export "$tmp/a.mcap" --out "$tmp/ea" > /dev/null
   "$BIN/herd_logger" export "$tmp/b.mcap" --out "$tmp/eb" > /dev/null
   grep -h "steps/s" "$tmp"/launch_*.log | sed 's/^/  /'
