@@ -54,13 +54,19 @@ void applyTopicQos(TopicKind kind, int depth, Qos& q) {
   q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = std::max(1, depth);
-  // Liveliness QoS is declared for tools, but the nodes judge each other by their own traffic
-  // (docs/architecture.md): in Fast DDS 2.9 a reader never reported a writer killed with -9 as
-  // not alive within 3 s, with AUTOMATIC or MANUAL_BY_TOPIC liveliness (measured here). The
-  // lease still matters: without it a restarted agent's new command writer was not taken within
-  // 3 s (fault_rejoin failed every time), so it stays although it costs traffic at 100 agents.
-  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = duration(kLease);
+  // The nodes judge each other by their own traffic (docs/architecture.md): in Fast DDS 2.9 a
+  // reader never reported a writer killed with -9 as not alive within 3 s. A lease on the
+  // commands still matters: without one a restarted agent's new command writer was not taken
+  // within 3 s (fault_rejoin failed 3 of 3). It is MANUAL_BY_TOPIC, asserted by the commands the
+  // agents write at least every 150 ms anyway: an AUTOMATIC lease made every participant send
+  // liveliness messages to every other one every 150 ms, which halved the lockstep rate with 45
+  // agents (116 -> 248 steps/s without; docs/performance.md). The other topics need no lease.
+  if (kind == TopicKind::kCommand) {
+    q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = duration(kLease);
+  } else {
+    q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  }
   // Our types are unbounded (strings, sequences): data sharing cannot apply; say so explicitly so
   // no fast_datasharing_* segment is ever made.
   q.data_sharing().off();
@@ -140,7 +146,6 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
   if (!publisher) throw DdsError("cannot create a publisher");
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   applyTopicQos(kind, depth, q);
-  q.liveliness().announcement_period = duration(kLease / 5);
   q.reliable_writer_qos().times.heartbeatPeriod = duration(kHeartbeat);
   fdds::DataWriter* writer = publisher->create_datawriter(topic(kind), q);
   if (!writer) {

@@ -28,6 +28,8 @@ record_export)
   check "export exits 0" '[ $rc -eq 0 ]'
   check "exported trajectory.csv equals herd_sim's byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/exported/trajectory.csv"'
   check "exported summary.json equals herd_sim's" 'cmp -s "$tmp/sim/summary.json" "$tmp/exported/summary.json"'
+  # A rare failure here was never explained: show how they differ when they do.
+  cmp -s "$tmp/sim/summary.json" "$tmp/exported/summary.json" || diff "$tmp/sim/summary.json" "$tmp/exported/summary.json" | head -20
   grep "steps/s" "$tmp/launch_61.log" | sed 's/^/  /'
   ;;
 independent_reader)
