@@ -324,6 +324,9 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
                                : "no agent joined as " + missing));
         }
         publishState(msg::PHASE_FINISHED, interrupted ? kExitInterrupted : kExitBadInput);
+        // As at the end of a run: the agents that did join must see that it is over (without
+        // this wait, one CI run's attacker missed the last state and waited out its 30 s).
+        state_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
         return interrupted ? kExitInterrupted : kExitBadInput;
       }
       if (wake_.wait_for(lock, std::chrono::milliseconds(50)) == std::cv_status::timeout) {
