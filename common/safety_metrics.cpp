@@ -64,17 +64,12 @@ void RunMonitor::observeState(const WorldState& state) {
   SafetyRatios& worst = summary_.max_ratio;
   const NeighbourGrid* grid = nullptr;
   if (state.defenders.size() >= NeighbourGrid::kWorthFrom) {
-    positions_.resize(state.defenders.size());
-    alive_.resize(state.defenders.size());
-    for (std::size_t j = 0; j < state.defenders.size(); ++j) {
-      positions_[j] = state.defenders[j].position;
-      alive_[j] = state.defenders[j].alive;
-    }
+    observeForDefender(state, defenders_);
     // Cells a little wider than the last closest pair: the next one is found among neighbouring
     // cells without the all-pairs fallback while the team moves smoothly (exact either way).
     double cell = model_->defender.defender_triplet.upper;
     if (std::isfinite(last_closest_)) cell = std::max(cell, 1.25 * last_closest_);
-    grid_.build(positions_, alive_, cell);
+    grid_.build(defenders_.defender_positions, defenders_.defender_alive, cell);
     grid = &grid_;
   }
   const SafetyRatios now = safetyRatios(*model_, state, worst, grid);

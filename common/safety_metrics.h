@@ -76,8 +76,7 @@ class RunMonitor {
  private:
   const HerdingModel* model_;
   double defender_max_speed_;
-  std::vector<Vec2> positions_;  // this state's defenders, for grid_
-  std::vector<bool> alive_;
+  DefenderObservation defenders_;  // this state's defenders, for grid_
   NeighbourGrid grid_;
   double last_closest_ = std::numeric_limits<double>::infinity();
   RunSummary summary_;
