@@ -60,7 +60,8 @@ class Agent : public fdds::DataReaderListener {
 
   void connect() {
     participant_ = std::make_unique<dds::Participant>(options_.domain, "herd_" + options_.id,
-                                                      dds::securityFilesIn(options_.security_dir, options_.id));
+                                                      dds::securityFilesIn(options_.security_dir, options_.id),
+                                                      nullptr, dds::Announce::kToThoseHeard);
     scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
     state_reader_ = participant_->createReader(dds::TopicKind::kWorldState);
     command_writer_ = participant_->createWriter(dds::TopicKind::kCommand, options_.id, 16);

@@ -7,7 +7,10 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <cstdlib>
 #include <filesystem>
+
+#include <fastrtps/utils/IPLocator.h>
 
 #include "herdingPubSubTypes.h"
 
@@ -27,6 +30,32 @@ constexpr std::chrono::milliseconds kHeartbeat{10};
 // Room for 400 participants of one domain on one host (RTPS ports of domain d, participant k:
 // 7400 + 250 d + 10 + 2 k; past 250 they borrow the next domain's unicast range, which is harmless).
 constexpr std::uint32_t kPortMutationTries = 400;
+// Where agents send their own announcements before they have heard from anyone: the domain's
+// discovery multicast group on port offset 2, which no RTPS well-known port uses (offsets 0, 1, 10,
+// 11) and nothing listens to. SIMPLE discovery always announces to some initial peer; this one
+// reaches nobody, so an agent is found only by answering the participants it hears.
+constexpr const char* kDiscoveryGroup = "239.255.0.1";
+constexpr std::uint32_t kUnheardPortOffset = 2;
+// The world announces itself this often: an agent started after the world's first announcements
+// finds it at the next one (the default 3 s would hold a restarted agent's rejoin that long).
+constexpr std::chrono::milliseconds kEveryoneAnnouncementPeriod{500};
+
+// Announce::kToThoseHeard, unless discovery is configured elsewhere (a discovery server from the
+// environment, initial peers from an XML profile).
+void announceOnlyToThoseHeard(int domain, fdds::DomainParticipantQos& qos) {
+  auto& builtin = qos.wire_protocol().builtin;
+  if (std::getenv("ROS_DISCOVERY_SERVER") != nullptr ||
+      builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE ||
+      !builtin.initialPeersList.empty()) {
+    return;
+  }
+  eprosima::fastrtps::rtps::Locator_t nobody;
+  nobody.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(nobody, kDiscoveryGroup);
+  const auto& port = qos.wire_protocol().port;
+  nobody.port = port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain) + kUnheardPortOffset;
+  builtin.initialPeersList.push_back(nobody);
+}
 
 struct TopicSpec {
   const char* name;
@@ -90,7 +119,7 @@ void applySecurity(const SecurityFiles& files, fdds::DomainParticipantQos& qos) 
 }  // namespace
 
 Participant::Participant(int domain, const std::string& name, const std::optional<SecurityFiles>& security,
-                         fdds::DomainParticipantListener* listener) {
+                         fdds::DomainParticipantListener* listener, Announce announce) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Start from the default QoS so an XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) still applies.
   // The profiles must be loaded first: create_participant loads them too, but only after our copy
@@ -107,6 +136,12 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   // of a domain on one host had no unicast port and never heard from anyone (measured with 100
   // defenders: exactly one agent, or a late logger, never got the scenario; docs/performance.md).
   qos.wire_protocol().builtin.mutation_tries = kPortMutationTries;
+  if (announce == Announce::kToThoseHeard) {
+    announceOnlyToThoseHeard(domain, qos);
+  } else {
+    qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+        duration(kEveryoneAnnouncementPeriod);
+  }
   if (security) {
     secured_ = true;
     checkSecurityFiles(*security);
@@ -139,14 +174,18 @@ Participant::~Participant() {
 
 fdds::Topic* Participant::topic(TopicKind kind) { return topics_.at(static_cast<std::size_t>(kind)); }
 
-fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& partition, int depth) {
+std::chrono::milliseconds heartbeatPeriodFor(int readers) {
+  return std::max(kHeartbeat, std::chrono::milliseconds(std::max(0, readers)));
+}
+
+fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& partition, int depth, int readers) {
   fdds::PublisherQos pqos = fdds::PUBLISHER_QOS_DEFAULT;
   if (!partition.empty()) pqos.partition().push_back(partition.c_str());
   fdds::Publisher* publisher = participant_->create_publisher(pqos);
   if (!publisher) throw DdsError("cannot create a publisher");
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   applyTopicQos(kind, depth, q);
-  q.reliable_writer_qos().times.heartbeatPeriod = duration(kHeartbeat);
+  q.reliable_writer_qos().times.heartbeatPeriod = duration(heartbeatPeriodFor(readers));
   fdds::DataWriter* writer = publisher->create_datawriter(topic(kind), q);
   if (!writer) {
     throw DdsError(std::string("cannot create a writer on ") + topic(kind)->get_name() +

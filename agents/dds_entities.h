@@ -36,22 +36,38 @@ class DdsError : public std::runtime_error {
 // Who is writing, for the QoS choices that depend on it.
 enum class TopicKind { kScenario, kWorldState, kCommand, kDiagnostics };
 
+// Whom a participant announces itself to in SIMPLE discovery. The standard is everyone (the
+// domain's multicast group), so every participant of a domain matches every other one: with 100
+// agents on 2 cores that mesh alone kept the machine saturated for minutes and the lockstep never
+// started (docs/performance.md, "Agents never meet"). Agents need the world and the tools, never one
+// another: they announce only to participants they have heard from, which the world and the tools
+// reach by announcing to everyone.
+enum class Announce {
+  kToEveryone,     // the world and the tools
+  kToThoseHeard,   // agents
+};
+
 class Participant {
  public:
   // Joins `domain`. Throws DdsError when the middleware refuses. With `security`, the participant
   // authenticates with those files, is held to their permissions and encrypts what it sends; the
   // files are checked first (SecurityError names the file and what is wrong).
   // `listener` hears of discovery from the first moment (set later, it could miss a peer).
+  // With a discovery server (ROS_DISCOVERY_SERVER) or an XML profile that sets initial peers,
+  // `announce` is left to them.
   Participant(int domain, const std::string& name,
               const std::optional<SecurityFiles>& security = std::nullopt,
-              fdds::DomainParticipantListener* listener = nullptr);
+              fdds::DomainParticipantListener* listener = nullptr,
+              Announce announce = Announce::kToEveryone);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
   // A writer on the topic with the project's QoS for it, in `partition` ("" for the default one).
-  // `depth` > 1 keeps more samples for repair (a recorder or player under load).
-  fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "", int depth = 1);
+  // `depth` > 1 keeps more samples for repair (a recorder or player under load). `readers`: how
+  // many readers it will have, for its heartbeat period (see heartbeatPeriodFor).
+  fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "", int depth = 1,
+                                 int readers = 1);
   // A reader on the topic; `partitions` empty means the default partition. `capacity` bounds the
   // instances of keyed topics (Fast DDS 2.9 defaults to 10, which silently drops an 11th agent).
   // `keep_all` is for recorders: every sample is kept until taken (bounded by 100,000).
@@ -82,6 +98,13 @@ class DataWaiter {
   fdds::DataReader* reader_;
   fdds::WaitSet waitset_;
 };
+
+// The RTPS heartbeat period of a reliable writer with `readers` readers: 10 ms (a lost sample is
+// repaired within a lockstep step or two), but at most about 1,000 heartbeats a second in all.
+// While any reader has not acknowledged a sample, the writer heartbeats every reader, holding its
+// lock: with 101 readers every 10 ms, the world's event thread did nothing else and its receive
+// thread waited on that lock for the acknowledgments that would have stopped it (gdb; 0 steps).
+std::chrono::milliseconds heartbeatPeriodFor(int readers);
 
 // How long a node may stay silent before its peers call it lost. Every node sends at least every
 // kHeartbeatPeriod while it runs (the world re-publishes its state, agents repeat their last

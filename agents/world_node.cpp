@@ -63,12 +63,14 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     latest_command_.assign(ids_.size(), core::Vec2::Zero());
     last_heard_.assign(ids_.size(), Clock::now());
     commands_.defenders.assign(static_cast<std::size_t>(n), core::Vec2::Zero());
-    scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario);
+    const int readers = std::max(static_cast<int>(ids_.size()), options.wait_readers);  // agents and recorders
+    scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario, "", 1, readers);
     // A deeper history than the agents need: a recorder that falls behind under load can still
     // have a dropped state repaired (agents only ever answer the newest). When a recorder must see
     // the whole run (--wait-readers), deeper still: a secured recorder fell more than 64 states
     // behind and lost 13 of 15,001.
-    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", options.wait_readers > 0 ? 1024 : 64);
+    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", options.wait_readers > 0 ? 1024 : 64,
+                                              readers);
     // Each agent writes in the partition named after it; the world listens to all of them.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
                                                 static_cast<int>(ids_.size()));
@@ -316,12 +318,17 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
       if (stop_ || Clock::now() > until) {
         const bool interrupted = stop_;
         const std::string missing = missingJoins();
+        std::vector<std::string> missing_why;
+        for (std::size_t i = 0; i < ids_.size(); ++i) {
+          if (owners_[i] == 0) missing_why.push_back(writer_partitions_.describe(ids_[i]));
+        }
         lock.unlock();
         if (!interrupted) {
           log("join timeout after " + core::formatDouble(options_.join_timeout) + " s: " +
               (missing.empty() ? "fewer than " + std::to_string(options_.wait_readers) +
                                      " readers of the world state (--wait-readers)"
                                : "no agent joined as " + missing));
+          for (const std::string& why : missing_why) log("  " + why);
         }
         publishState(msg::PHASE_FINISHED, interrupted ? kExitInterrupted : kExitBadInput);
         // As at the end of a run: the agents that did join must see that it is over (without

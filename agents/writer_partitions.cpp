@@ -16,6 +16,39 @@ void WriterPartitions::on_publisher_discovery(eprosima::fastdds::dds::DomainPart
   }
 }
 
+void WriterPartitions::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  const std::string name = info.info.m_participantName.to_string();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (info.status == Status::DISCOVERED_PARTICIPANT) {
+    ++participants_[name];
+  } else if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
+    participants_[name] = std::max(0, participants_[name] - 1);
+    ++participant_losses_[name];
+  }
+}
+
+std::string WriterPartitions::describe(const std::string& id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::string name = "herd_" + id;
+  const auto found = participants_.find(name);
+  const auto lost = participant_losses_.find(name);
+  std::string text = id + ": ";
+  if (found == participants_.end() || found->second == 0) {
+    text += "its participant " + name + " is not discovered";
+  } else {
+    int writers = 0;
+    for (const auto& [guid, names] : partitions_) {
+      writers += std::find(names.begin(), names.end(), id) != names.end();
+    }
+    text += "participant " + name + " discovered, " +
+            (writers == 0 ? std::string("its command writer is not") : "its command writer too, but none of its commands arrived");
+  }
+  if (lost != participant_losses_.end()) text += " (lost " + std::to_string(lost->second) + " times: removed or lease expired)";
+  return text;
+}
+
 WriterPartitions::Verdict WriterPartitions::check(const eprosima::fastrtps::rtps::GUID_t& writer,
                                                   const std::string& partition) const {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -19,16 +19,24 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
 
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
 
   enum class Verdict { kInside, kOutside, kUnknown };
   // Whether `writer` was discovered on the topic with `partition` among its partitions. kUnknown:
   // its discovery has not been heard of yet (a sample can come just before the notification).
   Verdict check(const eprosima::fastrtps::rtps::GUID_t& writer, const std::string& partition) const;
 
+  // What discovery knows of the agent `id` (participant "herd_<id>", a command writer in partition
+  // `id`), for the world's join-timeout message: which step of the way is missing.
+  std::string describe(const std::string& id) const;
+
  private:
   std::string topic_;
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> partitions_;
+  std::map<std::string, int> participants_;  // by name: how many are discovered now
+  std::map<std::string, int> participant_losses_;  // by name: dropped (lease expired) or removed
 };
 
 }  // namespace herding::dds

@@ -58,7 +58,9 @@ class Echo : public eprosima::fastdds::dds::DataReaderListener {
 };
 
 int echo(int domain, const std::string& id, const std::string& security_dir) {
-  dds::Participant participant(domain, "bench_echo_" + id, dds::securityFilesIn(security_dir, id));
+  // Announced like an agent, so the floor's discovery is the real run's.
+  dds::Participant participant(domain, "bench_echo_" + id, dds::securityFilesIn(security_dir, id), nullptr,
+                               dds::Announce::kToThoseHeard);
   auto* reader = participant.createReader(dds::TopicKind::kWorldState);
   auto* writer = participant.createWriter(dds::TopicKind::kCommand, id);
   Echo echo(writer, id);
