@@ -324,6 +324,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
         }
         lock.unlock();
         if (!interrupted) {
+          log(commandReaderStatus());
           log("join timeout after " + core::formatDouble(options_.join_timeout) + " s: " +
               (missing.empty() ? "fewer than " + std::to_string(options_.wait_readers) +
                                      " readers of the world state (--wait-readers)"
@@ -361,6 +362,19 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     }
   }
 
+  // What the middleware says of the command reader, for the messages that say agents went silent.
+  std::string commandReaderStatus() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus matched;
+    eprosima::fastdds::dds::SampleLostStatus lost;
+    eprosima::fastdds::dds::SampleRejectedStatus rejected;
+    command_reader_->get_subscription_matched_status(matched);
+    command_reader_->get_sample_lost_status(lost);
+    command_reader_->get_sample_rejected_status(rejected);
+    return "the command reader has " + std::to_string(matched.current_count) + " writers matched, " +
+           std::to_string(lost.total_count) + " samples lost, " + std::to_string(rejected.total_count) +
+           " rejected for its resource limits";
+  }
+
   bool allAnswered() const {
     for (std::size_t i = 0; i < ids_.size(); ++i) {
       if (alive(i) && latest_step_[i] != state_.step) return false;
@@ -392,7 +406,8 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
           if (alive(i) && latest_step_[i] != state_.step) silent += (silent.empty() ? "" : ", ") + ids_[i];
         }
         log("no command for step " + std::to_string(state_.step) + " within " +
-            core::formatDouble(options_.command_timeout) + " s from " + silent + "; stopping");
+            core::formatDouble(options_.command_timeout) + " s from " + silent + "; stopping (" +
+            commandReaderStatus() + ")");
         return kExitAgentsSilent;
       }
       // A sample lost before a reader matched is not waited for: publish the state again; agents
