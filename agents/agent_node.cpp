@@ -59,7 +59,7 @@ class Agent : public fdds::DataReaderListener {
   static constexpr std::chrono::seconds kRenewalSecured{10};
 
   void connect() {
-    participant_ = std::make_unique<dds::Participant>(options_.domain, "herd_" + options_.id,
+    participant_ = std::make_unique<dds::Participant>(options_.domain, dds::agentParticipantName(options_.id),
                                                       dds::securityFilesIn(options_.security_dir, options_.id),
                                                       nullptr, dds::Announce::kToThoseHeard);
     scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);

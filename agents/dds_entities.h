@@ -47,6 +47,10 @@ enum class Announce {
   kToThoseHeard,   // agents
 };
 
+// The participant name of the agent `id` (what discovery shows of it, e.g. in the world's
+// join-timeout message).
+inline std::string agentParticipantName(const std::string& id) { return "herd_" + id; }
+
 class Participant {
  public:
   // Joins `domain`. Throws DdsError when the middleware refuses. With `security`, the participant

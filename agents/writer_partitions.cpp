@@ -1,5 +1,7 @@
 #include "agents/writer_partitions.h"
 
+#include "agents/dds_entities.h"
+
 #include <algorithm>
 
 namespace herding::dds {
@@ -31,7 +33,7 @@ void WriterPartitions::on_participant_discovery(eprosima::fastdds::dds::DomainPa
 
 std::string WriterPartitions::describe(const std::string& id) const {
   std::lock_guard<std::mutex> lock(mutex_);
-  const std::string name = "herd_" + id;
+  const std::string name = agentParticipantName(id);
   const auto found = participants_.find(name);
   const auto lost = participant_losses_.find(name);
   std::string text = id + ": ";

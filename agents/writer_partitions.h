@@ -3,6 +3,8 @@
 // applies a command for agent X only from a writer in partition X: with DDS Security, access
 // control lets an identity create and match writers only in its own partition, so this check is
 // what makes "each agent writes only its own commands" hold for the samples themselves.
+// It also keeps what discovery saw of each participant, so that a join timeout can say how far
+// each missing agent got.
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Guid.h>
 
