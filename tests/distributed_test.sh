@@ -54,6 +54,8 @@ join_timeout)
   timeout 30 "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 45 --join-timeout 2 > "$tmp/log" 2>&1; rc=$?
   check "world exits 2 when agents never join" '[ $rc -eq 2 ]'
   check "message names the missing ids" 'grep -q "no agent joined as d1, d2, d3" "$tmp/log"'
+  check "and says how far discovery got for each" 'grep -q "  d2: its participant herd_d2 is not discovered" "$tmp/log"'
+  check "and what the command reader saw" 'grep -q "the command reader has [0-9]* writers matched, [0-9]* samples lost, 0 rejected" "$tmp/log"'
   wait "${pids[0]}"; arc=$?
   check "the attacker leaves when the world gives up" '[ $arc -eq 0 ]'
   ;;
