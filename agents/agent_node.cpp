@@ -61,13 +61,7 @@ class Agent : public fdds::DataReaderListener {
   void connect() {
     participant_ = std::make_unique<dds::Participant>(options_.domain, dds::agentParticipantName(options_.id),
                                                       dds::securityFilesIn(options_.security_dir, options_.id),
-                                                      nullptr,
-                                                      // Secured, the standard: with kToThoseHeard
-                                                      // security_secured_run hit its join timeout in 2
-                                                      // of 6 ctest runs (never before); secured teams
-                                                      // are small here.
-                                                      options_.security_dir.empty() ? dds::Announce::kToThoseHeard
-                                                                                    : dds::Announce::kToEveryone);
+                                                      nullptr, dds::Announce::kToThoseHeard);
     scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
     state_reader_ = participant_->createReader(dds::TopicKind::kWorldState);
     command_writer_ = participant_->createWriter(dds::TopicKind::kCommand, options_.id, 16);

@@ -41,10 +41,12 @@ constexpr std::uint32_t kUnheardPortOffset = 2;
 constexpr std::chrono::milliseconds kEveryoneAnnouncementPeriod{500};
 
 // Announce::kToThoseHeard, unless discovery is configured elsewhere (a discovery server from the
-// environment, initial peers from an XML profile).
-void announceOnlyToThoseHeard(int domain, fdds::DomainParticipantQos& qos) {
+// environment, initial peers from an XML profile) or the participant is secured: with it,
+// security_secured_run hit its join timeout in 2 of 6 ctest runs (never before; cause not found),
+// and secured teams here are small.
+void announceOnlyToThoseHeard(int domain, bool secured, fdds::DomainParticipantQos& qos) {
   auto& builtin = qos.wire_protocol().builtin;
-  if (std::getenv("ROS_DISCOVERY_SERVER") != nullptr ||
+  if (secured || std::getenv("ROS_DISCOVERY_SERVER") != nullptr ||
       builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE ||
       !builtin.initialPeersList.empty()) {
     return;
@@ -137,7 +139,7 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   // defenders: exactly one agent, or a late logger, never got the scenario; docs/performance.md).
   qos.wire_protocol().builtin.mutation_tries = kPortMutationTries;
   if (announce == Announce::kToThoseHeard) {
-    announceOnlyToThoseHeard(domain, qos);
+    announceOnlyToThoseHeard(domain, security.has_value(), qos);
   } else {
     qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
         duration(kEveryoneAnnouncementPeriod);

@@ -58,7 +58,7 @@ class Participant {
   // files are checked first (SecurityError names the file and what is wrong).
   // `listener` hears of discovery from the first moment (set later, it could miss a peer).
   // With a discovery server (ROS_DISCOVERY_SERVER) or an XML profile that sets initial peers,
-  // `announce` is left to them.
+  // `announce` is left to them; secured participants announce to everyone.
   Participant(int domain, const std::string& name,
               const std::optional<SecurityFiles>& security = std::nullopt,
               fdds::DomainParticipantListener* listener = nullptr,
