@@ -9,6 +9,7 @@ add_library(herding_dds STATIC
   security_files.cpp
   writer_partitions.cpp
   herd_agent_main.cpp
+  cli_options.cpp
 )
 target_include_directories(herding_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(herding_dds PUBLIC herding_core herding_idl PRIVATE CLI11::CLI11 OpenSSL::Crypto herding_warnings)

@@ -63,7 +63,7 @@ class Agent : public fdds::DataReaderListener {
                                                       dds::securityFilesIn(options_.security_dir, options_.id),
                                                       nullptr, dds::Announce::kToThoseHeard);
     scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
-    state_reader_ = participant_->createReader(dds::TopicKind::kWorldState);
+    state_reader_ = participant_->createReader(dds::TopicKind::kWorldState, {}, 1, false, options_.reliability);
     command_writer_ = participant_->createWriter(dds::TopicKind::kCommand, options_.id, 16);
     diagnostics_writer_ = participant_->createWriter(dds::TopicKind::kDiagnostics, options_.id);
     scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);

@@ -4,6 +4,8 @@
 #include <atomic>
 #include <string>
 
+#include "agents/reliability.h"
+
 namespace herding::agents {
 
 struct AgentOptions {
@@ -14,6 +16,7 @@ struct AgentOptions {
                                 // 1.25 s in all, well inside the 2 s a loss must be noticed in
   bool wait_for_world = false;  // after losing the world, wait for a new one and join it
   std::string security_dir;     // DDS Security keystore (tools/security/make-keys.sh); empty: off
+  dds::Reliability reliability = dds::Reliability::kReliable;  // of the world-state reader
 };
 
 inline constexpr int kAgentExitDone = 0;        // the run ended

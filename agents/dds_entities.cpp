@@ -74,7 +74,9 @@ TopicSpec spec(TopicKind kind) {
   throw DdsError("unknown topic kind");
 }
 
+// What writers offer; readers of the per-step topics may ask for less (Participant::createReader).
 bool reliable(TopicKind kind) { return kind != TopicKind::kDiagnostics; }
+bool perStep(TopicKind kind) { return kind == TopicKind::kWorldState || kind == TopicKind::kCommand; }
 bool durable(TopicKind kind) { return kind == TopicKind::kScenario || kind == TopicKind::kWorldState; }
 
 // What writers and readers of a topic share: reliability, durability, KEEP_LAST history,
@@ -198,13 +200,19 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
 }
 
 fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<std::string>& partitions,
-                                            int capacity, bool keep_all) {
+                                            int capacity, bool keep_all, Reliability reliability) {
   fdds::SubscriberQos sqos = fdds::SUBSCRIBER_QOS_DEFAULT;
   for (const std::string& p : partitions) sqos.partition().push_back(p.c_str());
   fdds::Subscriber* subscriber = participant_->create_subscriber(sqos);
   if (!subscriber) throw DdsError("cannot create a subscriber");
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   applyTopicQos(kind, 1, q);
+  // A best-effort reader of a reliable writer: no acknowledgments, no repair requests, no
+  // heartbeats to it. With both ends best effort Fast DDS 2.9 sent over UDP instead of shared
+  // memory from 30 agents on (strace), so writers stay reliable and only readers choose.
+  if (reliability == Reliability::kBestEffort && perStep(kind)) {
+    q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  }
   const int instances = std::max(1, capacity);
   q.resource_limits().max_instances = instances;
   q.resource_limits().max_samples_per_instance = 1;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "agents/reliability.h"
 #include "agents/security_files.h"
 
 namespace herding::dds {
@@ -75,8 +76,11 @@ class Participant {
   // A reader on the topic; `partitions` empty means the default partition. `capacity` bounds the
   // instances of keyed topics (Fast DDS 2.9 defaults to 10, which silently drops an 11th agent).
   // `keep_all` is for recorders: every sample is kept until taken (bounded by 100,000).
+  // `reliability` applies to the per-step topics (world state, command); the scenario is always
+  // reliable, diagnostics always best effort.
   fdds::DataReader* createReader(TopicKind kind, const std::vector<std::string>& partitions = {},
-                                 int capacity = 1, bool keep_all = false);
+                                 int capacity = 1, bool keep_all = false,
+                                 Reliability reliability = Reliability::kReliable);
 
   fdds::DomainParticipant* get() const { return participant_; }
 

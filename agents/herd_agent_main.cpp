@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "agents/agent_node.h"
+#include "agents/cli_options.h"
 #include "agents/process_signals.h"
 
 namespace herding::agents {
@@ -28,6 +29,7 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
   app.add_option("--security", options.security_dir,
                  "DDS Security keystore from tools/security/make-keys.sh; loads DIR/<id>/")
       ->check(CLI::ExistingDirectory);
+  addReliabilityOption(app, options.reliability, "this agent's world-state reader", "reliable");
   app.add_flag("--wait-for-world", options.wait_for_world,
                "when the world vanishes, wait for a new world and join it instead of exiting");
   try {

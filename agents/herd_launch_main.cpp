@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "agents/cli_options.h"
 #include "agents/process_signals.h"
 #include "agents/shared_memory.h"
 #include "agents/world_node.h"
@@ -177,6 +178,7 @@ int main(int argc, char** argv) {
   bool print_only = false;
   std::string record_path, security_dir;
   bool resources = false;
+  dds::Reliability reliability = dds::Reliability::kBestEffort;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -192,6 +194,9 @@ int main(int argc, char** argv) {
   app.add_option("--security", security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
       ->check(CLI::ExistingDirectory);
+  CLI::Option* reliability_option =
+      agents::addReliabilityOption(app, reliability, "the world's command reader and the agents' world-state readers",
+                                   "best-effort; reliable with --print");
   app.add_flag("--resources", resources,
                "at the end, print each process's peak resident memory and CPU time "
                "(\"herd_launch: resources NAME RSS MB CPU s\")");
@@ -235,6 +240,16 @@ int main(int argc, char** argv) {
     for (std::size_t i = 1; i < children.size(); ++i) {
       if (children[i].name == "recorder") continue;
       children[i].argv.insert(children[i].argv.end(), {"--world-timeout", core::formatDouble(world_timeout)});
+    }
+  }
+  // Every process of a launch shares this host, where samples are lost only to overload and the
+  // lockstep's re-publish repairs them for less than the middleware's acknowledgments (3 defenders:
+  // 4,838-5,005 steps/s against 3,721-3,767; 100: 120 against at most 32; docs/performance.md).
+  // Printed commands are for other machines, whose losses are real: reliable unless asked.
+  if (print_only && reliability_option->count() == 0) reliability = dds::Reliability::kReliable;
+  if (reliability != dds::Reliability::kReliable) {
+    for (Child& c : children) {
+      if (c.name != "recorder") c.argv.insert(c.argv.end(), {"--reliability", dds::toString(reliability)});
     }
   }
   if (print_only) {

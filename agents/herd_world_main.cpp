@@ -3,6 +3,7 @@
 
 #include <iostream>
 
+#include "agents/cli_options.h"
 #include "agents/dds_entities.h"
 #include "agents/process_signals.h"
 #include "agents/shared_memory.h"
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--wait-readers", options.wait_readers,
                  "start only once this many readers matched the world state (agents + recorders)")
       ->check(CLI::NonNegativeNumber);
+  agents::addReliabilityOption(app, options.reliability, "the world's command reader", "reliable");
   bool keep_shm = false;
   app.add_flag("--no-shm-clean", keep_shm,
                "do not run `fastdds shm clean` at start (herd_launch cleans once before it starts every "

@@ -72,8 +72,8 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", options.wait_readers > 0 ? 1024 : 64,
                                               readers);
     // Each agent writes in the partition named after it; the world listens to all of them.
-    command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_,
-                                                static_cast<int>(ids_.size()));
+    command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids_, static_cast<int>(ids_.size()),
+                                                false, options.reliability);
   }
 
   ~World() override {
@@ -174,7 +174,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
       summary = monitor_.summary();
     }
     const int outcome = code != kExitSuccess ? code : (summary.success ? kExitSuccess : kExitNotSuccess);
-    publishState(msg::PHASE_FINISHED, outcome);
+    publishState(msg::PHASE_FINISHED, outcome);  // first, so agents leave while the files are written
     if (trajectory) trajectory->close();
     if (!options_.out_dir.empty()) core::writeSummaryFile(options_.out_dir + "/summary.json", summary);
     std::ostringstream line;
@@ -193,8 +193,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
            << percentile(0.99) * 1e6 << " us, max " << percentile(1.0) * 1e6 << " us";
     }
     std::cout << line.str() << std::endl;
-    // Let every agent see the end of the run before the writer goes away.
-    state_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    awaitEnd(outcome);
     return outcome;
   }
 
@@ -221,6 +220,24 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
     dds::fillStateMessage(state_, extras, state_msg_);
     state_writer_->write(&state_msg_);
     last_publish_ = Clock::now();
+  }
+
+  // After the FINISHED state: waits until every agent has seen it (without this wait, one CI run's
+  // attacker missed the last state and waited out its 30 s). Reliable readers acknowledge it; a
+  // best-effort reader may miss it, so it is said again every 100 ms while agents' command
+  // writers are still matched (an agent leaves when it sees the end), for at most 2 s.
+  void awaitEnd(int outcome) {
+    const auto until = Clock::now() + std::chrono::seconds(2);
+    const eprosima::fastrtps::Duration_t repeat(0, 100000000);
+    while (true) {
+      const auto round = Clock::now();
+      const bool acknowledged = state_writer_->wait_for_acknowledgments(repeat) == ReturnCode_t::RETCODE_OK;
+      eprosima::fastdds::dds::SubscriptionMatchedStatus matched;
+      command_reader_->get_subscription_matched_status(matched);
+      if ((acknowledged && matched.current_count == 0) || Clock::now() >= until) return;
+      std::this_thread::sleep_until(round + std::chrono::milliseconds(100));
+      if (matched.current_count > 0) publishState(msg::PHASE_FINISHED, outcome);
+    }
   }
 
   std::size_t joinedCount() const {
@@ -332,9 +349,7 @@ class World : public eprosima::fastdds::dds::DataReaderListener {
           for (const std::string& why : missing_why) log("  " + why);
         }
         publishState(msg::PHASE_FINISHED, interrupted ? kExitInterrupted : kExitBadInput);
-        // As at the end of a run: the agents that did join must see that it is over (without
-        // this wait, one CI run's attacker missed the last state and waited out its 30 s).
-        state_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+        awaitEnd(interrupted ? kExitInterrupted : kExitBadInput);
         return interrupted ? kExitInterrupted : kExitBadInput;
       }
       if (wake_.wait_for(lock, std::chrono::milliseconds(50)) == std::cv_status::timeout) {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <string>
 
+#include "agents/reliability.h"
 #include "common/scenario.h"
 
 namespace herding::agents {
@@ -24,6 +25,7 @@ struct WorldOptions {
   int wait_readers = 0;          // start only once this many readers matched the world state
                                  // (agents plus recorders that must see the whole run)
   std::string security_dir;      // DDS Security keystore (tools/security/make-keys.sh); empty: off
+  dds::Reliability reliability = dds::Reliability::kReliable;  // of the command reader
 };
 
 // Exit codes shared with herd_sim, plus the world's own.

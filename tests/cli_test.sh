@@ -30,6 +30,15 @@ check "missing file exits 2" '[ $rc -eq 2 ]'
 check "bad --duration exits 2" '[ $rc -eq 2 ]'
 "$BIN/herd_sim" --bogus > /dev/null 2>&1; rc=$?
 check "unknown option exits 2" '[ $rc -eq 2 ]'
+for args in "herd_world $SRC/scenarios/paper.yaml" "herd_defender --id d1" "herd_launch $SRC/scenarios/paper.yaml"; do
+  read -r tool rest <<< "$args"
+  "$BIN/$tool" $rest --reliability sometimes > "$tmp/rel" 2>&1; rc=$?
+  check "$tool refuses --reliability sometimes, naming the choices" '[ $rc -eq 2 ] && grep -q -- "--reliability: sometimes not in {reliable,best-effort}" "$tmp/rel"'
+done
+"$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --print > "$tmp/print"
+"$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --print --reliability best-effort > "$tmp/print_be"
+check "printed commands (for other machines) keep the reliable default" '! grep -q -- "--reliability" "$tmp/print"'
+check "unless best-effort is asked: every process but the recorder gets it" '[ "$(grep -c -- "--reliability best-effort" "$tmp/print_be")" -eq 5 ]'
 for tool in herd_sim herd_field herd_metrics bench_core make_scale_scenario herd_world herd_attacker herd_defender herd_launch herd_logger bench_dds; do
   "$BIN/$tool" --help > "$tmp/help" 2>&1; rc=$?
   check "$tool --help exits 0" '[ $rc -eq 0 ] && grep -q -- "--help" "$tmp/help"'

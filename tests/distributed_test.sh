@@ -24,10 +24,12 @@ launch_matches_sim)
   grep "steps/s" "$tmp/log"
   ;;
 by_hand_matches_sim)
-  # Every process started by hand, as on separate machines: world last, agents first.
+  # Every process started by hand, as on separate machines: world last, agents first. Two agents
+  # read best effort, the others and the world reliably: each reader chooses, all still talk.
   scenario="$SRC/scenarios/four_defenders.yaml"
   "$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
-  for j in 4 2 3 1; do start "$BIN/herd_defender" --id d$j --domain 42; done
+  for j in 4 2; do start "$BIN/herd_defender" --id d$j --domain 42 --reliability best-effort; done
+  for j in 3 1; do start "$BIN/herd_defender" --id d$j --domain 42; done
   start "$BIN/herd_attacker" --domain 42
   sleep 0.5
   timeout 120 "$BIN/herd_world" "$scenario" --domain 42 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?

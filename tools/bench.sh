@@ -4,21 +4,24 @@
 #   distributed lockstep steps/s and step latency beside the bare DDS floor of the same run (one
 #   state out, one reply per agent), discovery time, peak memory and CPU per process (bench_dds);
 #   real time at 100 Hz with 3 and 30 defenders: period jitter and the fraction of late commands.
-# Usage: tools/bench.sh [--max-n N] [--seconds S] [--security DIR]
-#   --max-n N     largest defender count of the distributed rows (default 30; 100 is allowed,
-#                 but on 2 cores its floor did not finish in 10 min: each row stops after 15 min)
+# Usage: tools/bench.sh [--max-n N] [--seconds S] [--security DIR] [--reliability R]
+#   --max-n N     largest defender count of the distributed rows (default 30; 100 takes about
+#                 2 more minutes on 2 cores; each row stops after 15 min)
 #   --seconds S   simulated seconds of each distributed scale run (default 2, i.e. 200 steps)
 #   --security D  also secure the distributed rows with this keystore (make-keys.sh --defenders >= N)
+#   --reliability R  the per-step readers' reliability of the distributed rows: best-effort (default,
+#                 as herd_launch) or reliable
 # Builds first if needed (tools/setup.sh). Takes a few minutes at N = 100.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-max_n=30; seconds=2; security=()
+max_n=30; seconds=2; security=(); reliability=best-effort
 while [ $# -gt 0 ]; do
   case "$1" in
     --max-n) max_n="$2"; shift 2 ;;
     --seconds) seconds="$2"; shift 2 ;;
     --security) security=(--security "$2"); shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --reliability) reliability="$2"; shift 2 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -59,7 +62,7 @@ printf "%s\n" "${fit_points[@]}" | awk '
            a, b, 1 - ss / st, n[m], a + b * n[m], t[m]
   }'
 echo
-echo "## distributed lockstep (bench_dds; ${seconds} s of each scale scenario, the whole paper run)"
+echo "## distributed lockstep (bench_dds; ${seconds} s of each scale scenario, the whole paper run; $reliability readers)"
 printf "| %-4s | %9s | %9s | %9s | %11s | %8s | %9s | %9s | %9s | %9s |\n" \
   N "floor/s" "floor med" "steps/s" "step med/p99" "vs floor" "discovery" "world MB" "agent MB" "agent CPU"
 printf "|%s|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n" ------ ----------- ----------- ----------- ------------- ---------- ----------- ----------- ----------- -----------
@@ -73,7 +76,8 @@ for n in 3 10 30 100; do
     scenario="$tmp/run$n.yaml"
   fi
   iterations=$(( n >= 30 ? 300 : 2000 ))
-  if ! out=$(timeout 900 "$bin/bench_dds" "$scenario" --domain "$domain" --iterations "$iterations" "${security[@]}" 2>&1); then
+  if ! out=$(timeout 900 "$bin/bench_dds" "$scenario" --domain "$domain" --iterations "$iterations" "${security[@]}" \
+         --reliability "$reliability" 2>&1); then
     printf "| %-4s | failed: %s |\n" "$n" "$(echo "$out" | tail -1)"
     pkill -f "bench_dds --echo .* --domain $domain( |\$)" 2> /dev/null || true  # its orphaned echoes
     domain=$((domain + 2)); continue
@@ -98,7 +102,8 @@ for n in 3 30; do
   [ "$n" -le "$max_n" ] || continue
   if [ "$n" -eq 3 ]; then src="$root/scenarios/paper.yaml"; else src="$tmp/scale$n.yaml"; fi
   sed "s/^duration: .*/duration: 10/" "$src" > "$tmp/rt$n.yaml"
-  out=$("$bin/herd_launch" "$tmp/rt$n.yaml" --mode realtime --rate 100 --domain "$domain" "${security[@]}" 2>&1 || true)
+  out=$("$bin/herd_launch" "$tmp/rt$n.yaml" --mode realtime --rate 100 --domain "$domain" "${security[@]}" \
+        --reliability "$reliability" 2>&1 || true)
   domain=$((domain + 1))
   line=$(echo "$out" | grep "period jitter" | tail -1)
   rate=$(echo "$line" | sed -n 's/.*(\([0-9.]*\) steps\/s).*/\1/p')

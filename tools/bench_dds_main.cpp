@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <condition_variable>
+#include <csignal>
 #include <mutex>
 #include <thread>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "agents/cli_options.h"
 #include "agents/dds_entities.h"
 #include "agents/translators.h"
 #include "common/scenario_loader.h"
@@ -57,11 +59,11 @@ class Echo : public eprosima::fastdds::dds::DataReaderListener {
   msg::Command command_;
 };
 
-int echo(int domain, const std::string& id, const std::string& security_dir) {
+int echo(int domain, const std::string& id, const std::string& security_dir, dds::Reliability reliability) {
   // Announced like an agent, so the floor's discovery is the real run's.
   dds::Participant participant(domain, "bench_echo_" + id, dds::securityFilesIn(security_dir, id), nullptr,
                                dds::Announce::kToThoseHeard);
-  auto* reader = participant.createReader(dds::TopicKind::kWorldState);
+  auto* reader = participant.createReader(dds::TopicKind::kWorldState, {}, 1, false, reliability);
   auto* writer = participant.createWriter(dds::TopicKind::kCommand, id);
   Echo echo(writer, id);
   reader->set_listener(&echo);
@@ -129,20 +131,20 @@ Stats stats(std::vector<double> seconds) {
 // One echo process per agent of the scenario (attacker, d1..dN), like the real run. With a
 // keystore, ping holds the world's identity and each echo its agent's: the rights they need.
 Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int iterations,
-                     const std::string& self, const std::string& security_dir) {
+                     const std::string& self, const std::string& security_dir, dds::Reliability reliability) {
   std::vector<std::string> ids{herding::core::kAttackerId};
   for (int j = 0; j < scenario.defenderCount(); ++j) ids.push_back(herding::core::defenderId(j));
   std::vector<pid_t> children;
   for (const std::string& id : ids) {
     const pid_t child = fork();
     if (child == 0) {
-      const std::string dom = std::to_string(domain);
-      if (security_dir.empty()) {
-        execl(self.c_str(), self.c_str(), "--echo", id.c_str(), "--domain", dom.c_str(), static_cast<char*>(nullptr));
-      } else {
-        execl(self.c_str(), self.c_str(), "--echo", id.c_str(), "--domain", dom.c_str(), "--security",
-              security_dir.c_str(), static_cast<char*>(nullptr));
-      }
+      std::vector<std::string> args{self, "--echo", id, "--domain", std::to_string(domain), "--reliability",
+                                    dds::toString(reliability)};
+      if (!security_dir.empty()) args.insert(args.end(), {"--security", security_dir});
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(self.c_str(), argv.data());
       _exit(127);
     }
     children.push_back(child);
@@ -151,7 +153,8 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
   {
     dds::Participant participant(domain, "bench_ping", dds::securityFilesIn(security_dir, "world"));
     auto* writer = participant.createWriter(dds::TopicKind::kWorldState);
-    auto* reader = participant.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()));
+    auto* reader =
+        participant.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()), false, reliability);
     Answers answers;
     reader->set_listener(&answers);
     herding::core::WorldState world = herding::core::initialState(scenario);
@@ -172,10 +175,19 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
       }
       if (k >= warm_up) rtt.push_back(std::chrono::duration<double>(Clock::now() - start).count());
     }
+    // The end, said every 100 ms until every echo has left: a best-effort echo may miss one (an
+    // N = 100 floor once waited out an echo's 600 s for it). Stragglers are stopped after 10 s.
     extras.phase = msg::PHASE_FINISHED;
     dds::fillStateMessage(world, extras, state);
-    writer->write(&state);
-    writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    std::vector<pid_t> running = children;
+    for (const auto until = Clock::now() + std::chrono::seconds(10); !running.empty() && Clock::now() < until;) {
+      writer->write(&state);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      running.erase(std::remove_if(running.begin(), running.end(),
+                                   [](pid_t child) { return waitpid(child, nullptr, WNOHANG) == child; }),
+                    running.end());
+    }
+    for (pid_t child : running) kill(child, SIGTERM);
     reader->set_listener(nullptr);
   }
   for (pid_t child : children) waitpid(child, nullptr, 0);
@@ -206,21 +218,24 @@ int main(int argc, char** argv) {
   app.add_option("--security", security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): both the floor and the run secured")
       ->check(CLI::ExistingDirectory);
+  herding::dds::Reliability reliability = herding::dds::Reliability::kBestEffort;
+  herding::agents::addReliabilityOption(app, reliability, "both the floor's and the run's per-step readers",
+                                        "best-effort, as herd_launch");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (!echo_id.empty()) return echo(domain, echo_id, security_dir);
+  if (!echo_id.empty()) return echo(domain, echo_id, security_dir, reliability);
   herding::core::Scenario scenario;
   if (!herding::core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return 2;
   const std::string bin = binDir();
-  const Stats floor = floorRoundTrip(domain, scenario, iterations, bin + "/bench_dds", security_dir);
+  const Stats floor = floorRoundTrip(domain, scenario, iterations, bin + "/bench_dds", security_dir, reliability);
 
   const std::string command = bin + "/herd_launch '" + scenario_path + "' --domain " +
                               std::to_string(domain + 1) +
                               (security_dir.empty() ? "" : " --security '" + security_dir + "'") +
-                              " --resources 2>&1";
+                              " --reliability " + herding::dds::toString(reliability) + " --resources 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return 2;
   std::string output;

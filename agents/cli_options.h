@@ -1,0 +1,15 @@
+#pragma once
+// Command-line options shared by the executables, so each reads and explains them the same way.
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "agents/reliability.h"
+
+namespace herding::agents {
+
+// --reliability reliable|best-effort, into `reliability`; `readers` names what it applies to.
+CLI::Option* addReliabilityOption(CLI::App& app, dds::Reliability& reliability, const std::string& readers,
+                                  const std::string& default_name);
+
+}  // namespace herding::agents
