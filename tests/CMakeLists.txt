@@ -58,6 +58,12 @@ foreach(case agent_loss detection rejoin world_loss wait_for_world shutdown)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(fault_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
+# The same faults with best-effort per-step readers (herd_launch's default).
+foreach(case agent_loss rejoin world_loss)
+  add_test(NAME fault_${case}_best_effort
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} best-effort)
+  set_tests_properties(fault_${case}_best_effort PROPERTIES TIMEOUT 180 LABELS dds)
+endforeach()
 
 # Hosts in network namespaces (root; exit 77 means skipped where namespaces cannot be made).
 foreach(case multicast discovery_server loss10 loss30)

@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # Faults on one machine: an agent killed with -9 (lost, re-formed, rejoined), the world killed with
 # -9 (agents exit 3, or wait for a new world), and a clean shutdown that leaves no shared memory.
-# Usage: fault_test.sh CASE BUILD_DIR SOURCE_DIR. Own DDS domains; every process is killed at the end.
+# Usage: fault_test.sh CASE BUILD_DIR SOURCE_DIR [RELIABILITY]. Own DDS domains; every process is
+# killed at the end. RELIABILITY (reliable, the default, or best-effort) is passed to every process;
+# best-effort cases use domains 100 higher, so both variants may run side by side.
 set -u
-case_name="$1"; BUILD="$2"; SRC="$3"
+case_name="$1"; BUILD="$2"; SRC="$3"; reliability="${4:-reliable}"
 BIN="$BUILD/bin"
+rel=(--reliability "$reliability")
+off=0; [ "$reliability" = reliable ] || off=100
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
 wait_for_line() {  # $1 file, $2 pattern, $3 timeout s: prints ms waited, or fails
@@ -16,10 +20,10 @@ wait_for_line() {  # $1 file, $2 pattern, $3 timeout s: prints ms waited, or fai
   echo $(( $(now_ms) - t0 ))
 }
 agents() {  # $1 domain; starts the attacker and d1..d3, d2 last (its pid in $d2)
-  start "$BIN/herd_attacker" --domain "$1"
-  start "$BIN/herd_defender" --id d1 --domain "$1"
-  start "$BIN/herd_defender" --id d3 --domain "$1"
-  start "$BIN/herd_defender" --id d2 --domain "$1"
+  start "$BIN/herd_attacker" "${rel[@]}" --domain "$1"
+  start "$BIN/herd_defender" "${rel[@]}" --id d1 --domain "$1"
+  start "$BIN/herd_defender" "${rel[@]}" --id d3 --domain "$1"
+  start "$BIN/herd_defender" "${rel[@]}" --id d2 --domain "$1"
   d2=${pids[-1]}
 }
 angle_between() {  # final angle (deg) at the attacker between d1 and d3, from a trajectory.csv
@@ -41,8 +45,8 @@ reform_report() {  # $1 trajectory.csv, $2 time of the loss: when d1 and d3 hold
 
 case "$case_name" in
 agent_loss)
-  agents 51
-  start "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 51 --out "$tmp/run"
+  agents $((51 + off))
+  start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((51 + off)) --out "$tmp/run"
   world=${pids[-1]}
   sleep 2
   kill -9 "$d2"
@@ -58,8 +62,8 @@ agent_loss)
   echo "  re-form: d1 and d3 ${angle} deg apart at the end; on the 2-defender arc ${reform} s (simulated) after d2 was lost at t = ${t_lost} s"
   ;;
 detection)
-  agents 52
-  setsid "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 52 --out "$tmp/run" > "$tmp/world.log" 2>&1 &
+  agents $((52 + off))
+  setsid "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((52 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
   sleep 2
   kill -9 "$d2"
@@ -74,13 +78,13 @@ detection)
 rejoin)
   # A longer run (40,000 lockstep steps, about 10 s) so the restarted process finds it going.
   sed "s/^duration: .*/duration: 400/" "$SRC/scenarios/paper.yaml" > "$tmp/long.yaml"
-  agents 53
-  setsid "$BIN/herd_world" "$tmp/long.yaml" --domain 53 --out "$tmp/run" > "$tmp/world.log" 2>&1 &
+  agents $((53 + off))
+  setsid "$BIN/herd_world" "${rel[@]}" "$tmp/long.yaml" --domain $((53 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
   sleep 2
   kill -9 "$d2"
   wait_for_line "$tmp/world.log" "d2 lost" 5 > /dev/null
-  start "$BIN/herd_defender" --id d2 --domain 53
+  start "$BIN/herd_defender" "${rel[@]}" --id d2 --domain $((53 + off))
   ms=$(wait_for_line "$tmp/world.log" "d2 rejoined" 5)
   # The issue asks for 2 s. On this 2-core machine, with the lockstep run saturating both cores,
   # discovery alone takes 1.0-2.3 s (docs/reliability.md), so the test allows 3 s.
@@ -92,11 +96,11 @@ rejoin)
   ;;
 world_loss)
   for id in attacker d1 d2 d3; do
-    if [ $id = attacker ]; then cmd=("$BIN/herd_attacker"); else cmd=("$BIN/herd_defender" --id $id); fi
-    setsid "${cmd[@]}" --domain 54 > "$tmp/$id.log" 2>&1 &
+    if [ $id = attacker ]; then cmd=("$BIN/herd_attacker" "${rel[@]}"); else cmd=("$BIN/herd_defender" "${rel[@]}" --id $id); fi
+    setsid "${cmd[@]}" --domain $((54 + off)) > "$tmp/$id.log" 2>&1 &
     pids+=($!); eval "pid_$id=$!"
   done
-  start "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 54
+  start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((54 + off))
   world=${pids[-1]}
   sleep 2
   t0=$(now_ms)
@@ -124,22 +128,22 @@ world_loss)
   ;;
 wait_for_world)
   for id in attacker d1 d2 d3; do
-    if [ $id = attacker ]; then cmd=("$BIN/herd_attacker"); else cmd=("$BIN/herd_defender" --id $id); fi
-    start "${cmd[@]}" --domain 55 --wait-for-world
+    if [ $id = attacker ]; then cmd=("$BIN/herd_attacker" "${rel[@]}"); else cmd=("$BIN/herd_defender" "${rel[@]}" --id $id); fi
+    start "${cmd[@]}" --domain $((55 + off)) --wait-for-world
   done
-  start "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 55
+  start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off))
   sleep 2
   kill -9 "${pids[-1]}"
   # The agents notice after 1.3 s and make fresh participants once the old ones are torn down
   # (up to 3 s more). A world started by hand runs `fastdds shm clean`, which can delete the port
   # of a participant being made at that very moment (docs/reliability.md): start it after that.
   sleep 5
-  timeout 60 "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 55 --out "$tmp/second" > "$tmp/second.log" 2>&1; rc=$?
+  timeout 60 "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off)) --out "$tmp/second" > "$tmp/second.log" 2>&1; rc=$?
   check "agents with --wait-for-world join a new world, which runs to success" '[ $rc -eq 0 ] && grep -q "\"success\": true" "$tmp/second/summary.json"'
   ;;
 shutdown)
   ls /dev/shm > "$tmp/shm_before" 2>/dev/null
-  setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 56 --mode realtime > "$tmp/log" 2>&1 &
+  setsid "$BIN/herd_launch" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((56 + off)) --mode realtime > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
   sleep 2.5
   kill -INT "$launcher"
@@ -148,7 +152,7 @@ shutdown)
   ms=$(( $(now_ms) - t0 ))
   check "SIGINT stops herd_launch and every child within 2 s (${ms} ms, exit $rc)" '[ $rc -eq 130 ] && [ $ms -le 2000 ]'
   echo "  shutdown: ${ms} ms from SIGINT to the launcher's exit"
-  check "nothing stays running" '! pgrep -f "herd_.*--domain 56( |$)" > /dev/null'
+  check "nothing stays running" '! pgrep -f "herd_.*--domain $((56 + off))( |$)" > /dev/null'
   sleep 0.2
   leftover=""
   for f in $(ls /dev/shm 2>/dev/null); do
