@@ -5,8 +5,8 @@
 #   state out, one reply per agent), discovery time, peak memory and CPU per process (bench_dds);
 #   real time at 100 Hz with 3 and 30 defenders: period jitter and the fraction of late commands.
 # Usage: tools/bench.sh [--max-n N] [--seconds S] [--security DIR] [--reliability R]
-#   --max-n N     largest defender count of the distributed rows (default 30; 100 takes about
-#                 2 more minutes on 2 cores; each row stops after 15 min)
+#   --max-n N     largest defender count of the distributed rows (default 100: all four rows;
+#                 30 saves about a minute; each row stops after 15 min)
 #   --seconds S   simulated seconds of each distributed scale run (default 2, i.e. 200 steps)
 #   --security D  also secure the distributed rows with this keystore (make-keys.sh --defenders >= N)
 #   --reliability R  the per-step readers' reliability of the distributed rows: best-effort (default,
@@ -14,7 +14,7 @@
 # Builds first if needed (tools/setup.sh). Takes a few minutes at N = 100.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-max_n=30; seconds=2; security=(); reliability=best-effort
+max_n=100; seconds=2; security=(); reliability=best-effort
 while [ $# -gt 0 ]; do
   case "$1" in
     --max-n) max_n="$2"; shift 2 ;;
