@@ -7,7 +7,15 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <random>
 #include <filesystem>
 
 #include <fastrtps/utils/IPLocator.h>
@@ -39,6 +47,44 @@ constexpr std::uint32_t kUnheardPortOffset = 2;
 // The world announces itself this often: an agent started after the world's first announcements
 // finds it at the next one (the default 3 s would hold a restarted agent's rejoin that long).
 constexpr std::chrono::milliseconds kEveryoneAnnouncementPeriod{500};
+
+// Fast DDS gives a participant the lowest free slot, and its ports follow from it: a process
+// restarted after a kill -9 got the dead one's, and its peers went on writing into the dead one's
+// shared-memory port (cached) until its 1 s health check failed: fault_rejoin took 1.4-2.8 s and
+// 3 times in about 35 runs the restarted agent never got the scenario. A random free slot below
+// kRandomSlots (ports 7410 + 250 d + 2 k + 1 stay inside the domain's range): 0.68-0.88 s, 8 of 8.
+constexpr std::uint32_t kRandomSlots = 120;
+
+bool udpPortFree(std::uint32_t port) {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_ANY);
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  const bool free = bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  close(fd);
+  return free;
+}
+
+// A random slot whose two unicast ports are free now, or -1 for Fast DDS's own choice. Another
+// process may still take it first: then Fast DDS moves on to the next free one as before.
+std::int32_t randomFreeSlot(const eprosima::fastrtps::rtps::PortParameters& port, int domain) {
+  const std::uint32_t base = port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain);
+  if (base + port.offsetd3 >= 65535 || port.participantIDGain == 0) return -1;
+  const std::uint32_t slots =
+      std::min<std::uint32_t>(kRandomSlots, (65535 - base - port.offsetd3) / port.participantIDGain + 1);
+  std::random_device device;
+  std::uniform_int_distribution<std::uint32_t> pick(0, slots - 1);
+  for (int tries = 0; tries < 32; ++tries) {
+    const std::uint32_t k = pick(device);
+    if (udpPortFree(base + port.offsetd1 + port.participantIDGain * k) &&
+        udpPortFree(base + port.offsetd3 + port.participantIDGain * k)) {
+      return static_cast<std::int32_t>(k);
+    }
+  }
+  return -1;
+}
 
 // Announce::kToThoseHeard, unless discovery is configured elsewhere (a discovery server from the
 // environment, initial peers from an XML profile) or the participant is secured: with it,
@@ -140,6 +186,9 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   // of a domain on one host had no unicast port and never heard from anyone (measured with 100
   // defenders: exactly one agent, or a late logger, never got the scenario; docs/performance.md).
   qos.wire_protocol().builtin.mutation_tries = kPortMutationTries;
+  if (qos.wire_protocol().participant_id < 0) {  // unless an XML profile chose it
+    qos.wire_protocol().participant_id = randomFreeSlot(qos.wire_protocol().port, domain);
+  }
   if (announce == Announce::kToThoseHeard) {
     announceOnlyToThoseHeard(domain, security.has_value(), qos);
   } else {

@@ -92,7 +92,10 @@ rejoin)
   echo "  rejoin: ${ms} ms from the restart to the world's 'rejoined'"
   wait "$world"; rc=$?
   check "the run ends normally (exit $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
-  check "the summary records the rejoin" 'grep -A3 "\"rejoined_agents\"" "$tmp/run/summary.json" | grep -q "\"id\": \"d2\""'
+  # Others may be listed too: a world held up by the killed agent's shared-memory port (its 1 s
+  # health check) once went silent long enough for every agent to be lost and back.
+  rejoined=$(node -e 'const s=require(process.argv[1]); console.log(s.rejoined_agents.map(x=>x.id).join(" "))' "$tmp/run/summary.json")
+  check "the summary records the rejoin (rejoined: ${rejoined})" '[[ " $rejoined " == *" d2 "* ]]'
   ;;
 world_loss)
   for id in attacker d1 d2 d3; do
