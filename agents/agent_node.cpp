@@ -91,6 +91,7 @@ class Agent : public fdds::DataReaderListener {
       world_running_ = false;
       ready_ = true;
     }
+    flush();
     bool world_gone = false;
     pollStates();  // whatever arrived before
     // The main loop never holds mutex_ while it calls into the middleware: the listener runs with
@@ -119,8 +120,11 @@ class Agent : public fdds::DataReaderListener {
           ready_ = false;
           return kWorldLost;
         }
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (now - last_sent_ > dds::kHeartbeatPeriod) sendCommand(-1, last_command_);
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (now - last_sent_ > dds::kHeartbeatPeriod) sendCommand(-1, last_command_);
+        }
+        flush();
         continue;
       }
       // The world publishes at least every 150 ms while it runs (its heartbeat).
@@ -146,10 +150,13 @@ class Agent : public fdds::DataReaderListener {
       // for two of its heartbeats: once a killed world's shared-memory port is full (our reliable
       // writer's 10 ms RTPS heartbeats fill it in about a second), each write blocks for Fast DDS's
       // 1 s port health check, and that held an agent's notice of a killed world to 3-4 s.
-      std::lock_guard<std::mutex> lock(mutex_);  // command_ is shared with the listener
-      if (silent < 2 * dds::kHeartbeatPeriod && now - last_sent_ > dds::kHeartbeatPeriod) {
-        sendCommand(joined_ ? last_step_ : -1, last_command_);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (silent < 2 * dds::kHeartbeatPeriod && now - last_sent_ > dds::kHeartbeatPeriod) {
+          sendCommand(joined_ ? last_step_ : -1, last_command_);
+        }
       }
+      flush();
     }
     return kAgentExitInterrupted;
   }
@@ -232,15 +239,18 @@ class Agent : public fdds::DataReaderListener {
       }
     }
     if (!have) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!ready_ || exit_code_ >= 0 || run != run_id_.load()) return;
-    last_world_heard_ = Clock::now();
-    if (newest.phase() != msg::PHASE_JOINING) world_running_ = true;
-    const int code = handleState(newest);
-    if (code >= 0) {
-      exit_code_ = code;
-      wake_.notify_one();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!ready_ || exit_code_ >= 0 || run != run_id_.load()) return;
+      last_world_heard_ = Clock::now();
+      if (newest.phase() != msg::PHASE_JOINING) world_running_ = true;
+      const int code = handleState(newest);
+      if (code >= 0) {
+        exit_code_ = code;
+        wake_.notify_one();
+      }
     }
+    flush();
   }
 
   // -1 to go on, or the exit code.
@@ -283,28 +293,64 @@ class Agent : public fdds::DataReaderListener {
     return -1;
   }
 
+  // What to write next, decided under mutex_ and written by flush() without it: a write can block
+  // (for 1 s, Fast DDS's health check of a dead world's full shared-memory port), and the main loop
+  // must still take mutex_ to notice a killed world on time.
+  struct Outbox {
+    bool command = false;
+    std::int64_t step = -1;
+    core::Vec2 velocity{0.0, 0.0};
+    bool diagnostics = false;
+    std::int64_t diagnostics_step = -1;
+    core::DefenderCommand defender;
+  };
+
+  // Holds mutex_.
   void sendCommand(std::int64_t step, const core::Vec2& v) {
     last_sent_ = Clock::now();
-    command_.agent_id(options_.id);
-    command_.run_id(run_id_);
-    command_.owner(owner_);
-    command_.step(step);
-    command_.velocity().x(v.x());
-    command_.velocity().y(v.y());
-    command_writer_->write(&command_);
+    outbox_.command = true;
+    outbox_.step = step;
+    outbox_.velocity = v;
   }
 
+  // Holds mutex_.
   void publishDiagnostics(const core::DefenderCommand& c) {
-    diagnostics_.agent_id(options_.id);
-    diagnostics_.run_id(run_id_);
-    diagnostics_.step(state_.step);
-    diagnostics_.psi(c.psi);
-    diagnostics_.psi_prime(c.psi_prime);
-    diagnostics_.psi_prime_rate(c.psi_prime_rate);
-    diagnostics_.goal().x(c.goal.x());
-    diagnostics_.goal().y(c.goal.y());
-    diagnostics_.mode(core::toString(c.mode));
-    diagnostics_writer_->write(&diagnostics_);
+    outbox_.diagnostics = true;
+    outbox_.diagnostics_step = state_.step;
+    outbox_.defender = c;
+  }
+
+  // Writes what the outbox holds; never called with mutex_ held.
+  void flush() {
+    Outbox out;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      std::swap(out, outbox_);
+    }
+    if (!out.command && !out.diagnostics) return;
+    std::lock_guard<std::mutex> lock(write_mutex_);
+    if (out.command) {
+      command_.agent_id(options_.id);
+      command_.run_id(run_id_);
+      command_.owner(owner_);
+      command_.step(out.step);
+      command_.velocity().x(out.velocity.x());
+      command_.velocity().y(out.velocity.y());
+      command_writer_->write(&command_);
+    }
+    if (out.diagnostics) {
+      const core::DefenderCommand& c = out.defender;
+      diagnostics_.agent_id(options_.id);
+      diagnostics_.run_id(run_id_);
+      diagnostics_.step(out.diagnostics_step);
+      diagnostics_.psi(c.psi);
+      diagnostics_.psi_prime(c.psi_prime);
+      diagnostics_.psi_prime_rate(c.psi_prime_rate);
+      diagnostics_.goal().x(c.goal.x());
+      diagnostics_.goal().y(c.goal.y());
+      diagnostics_.mode(core::toString(c.mode));
+      diagnostics_writer_->write(&diagnostics_);
+    }
   }
 
   AgentOptions options_;
@@ -318,6 +364,8 @@ class Agent : public fdds::DataReaderListener {
   fdds::DataWriter* diagnostics_writer_ = nullptr;
   std::unique_ptr<dds::DataWaiter> scenario_waiter_;
   std::mutex mutex_;  // the listener and the main loop share the agent's state
+  std::mutex write_mutex_;  // command_ and diagnostics_, written by either thread in flush()
+  Outbox outbox_;
   std::condition_variable wake_;
   bool ready_ = false;
   int exit_code_ = -1;
