@@ -305,7 +305,7 @@ class Agent : public fdds::DataReaderListener {
     core::DefenderCommand defender;
   };
 
-  // Holds mutex_.
+  // Called with mutex_ held.
   void sendCommand(std::int64_t step, const core::Vec2& v) {
     last_sent_ = Clock::now();
     outbox_.command = true;
@@ -313,7 +313,7 @@ class Agent : public fdds::DataReaderListener {
     outbox_.velocity = v;
   }
 
-  // Holds mutex_.
+  // Called with mutex_ held.
   void publishDiagnostics(const core::DefenderCommand& c) {
     outbox_.diagnostics = true;
     outbox_.diagnostics_step = state_.step;
