@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <random>
+#include <type_traits>
 #include <filesystem>
 
 #include <fastrtps/utils/IPLocator.h>
@@ -134,17 +135,20 @@ void applyTopicQos(TopicKind kind, int depth, Qos& q) {
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = std::max(1, depth);
   // The nodes judge each other by their own traffic (docs/architecture.md): in Fast DDS 2.9 a
-  // reader never reported a writer killed with -9 as not alive within 3 s. A lease on the
-  // commands still matters: without one a restarted agent's new command writer was not taken
-  // within 3 s (fault_rejoin failed 3 of 3). It is MANUAL_BY_TOPIC, asserted by the commands the
-  // agents write at least every 150 ms anyway: an AUTOMATIC lease made every participant send
-  // liveliness messages to every other one every 150 ms, which halved the lockstep rate with 45
-  // agents (116 -> 248 steps/s without; docs/performance.md). The other topics need no lease.
-  if (kind == TopicKind::kCommand) {
+  // reader never reported a writer killed with -9 as not alive within 3 s. The agents' command
+  // writers still offer a lease: without one a restarted agent's new command writer was not taken
+  // within 5 s in 2 of 4 fault_rejoin runs (3 of 3 in an earlier session). It is MANUAL_BY_TOPIC,
+  // asserted by the commands the agents write at least every 150 ms anyway: an AUTOMATIC lease
+  // made every participant send liveliness messages to every other one every 150 ms, which halved
+  // the lockstep rate with 45 agents (116 -> 248 steps/s without; docs/performance.md). Readers
+  // ask for none (compatible with any): a reader tracking leases restarts a timer on every sample,
+  // 101 times a step in the world at N = 100 (world CPU -27%, rejoin unchanged in 11 runs).
+  if (kind == TopicKind::kCommand && std::is_same_v<Qos, fdds::DataWriterQos>) {
     q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = duration(kLease);
   } else {
     q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = eprosima::fastrtps::c_TimeInfinite;
   }
   // Our types are unbounded (strings, sequences): data sharing cannot apply; say so explicitly so
   // no fast_datasharing_* segment is ever made.
