@@ -137,7 +137,8 @@ void applyTopicQos(TopicKind kind, int depth, Qos& q) {
   // The nodes judge each other by their own traffic (docs/architecture.md): in Fast DDS 2.9 a
   // reader never reported a writer killed with -9 as not alive within 3 s. The agents' command
   // writers still offer a lease: without one a restarted agent's new command writer was not taken
-  // within 5 s in 2 of 4 fault_rejoin runs (3 of 3 in an earlier session). It is MANUAL_BY_TOPIC,
+  // within 5 s in 2 of 4 fault_rejoin runs (3 of 3 in an earlier session; both before random
+  // participant slots, so perhaps the port reuse: not measured again). It is MANUAL_BY_TOPIC,
   // asserted by the commands the agents write at least every 150 ms anyway: an AUTOMATIC lease
   // made every participant send liveliness messages to every other one every 150 ms, which halved
   // the lockstep rate with 45 agents (116 -> 248 steps/s without; docs/performance.md). Readers
