@@ -15,9 +15,9 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <random>
 #include <type_traits>
-#include <filesystem>
 
 #include <fastrtps/utils/IPLocator.h>
 
@@ -53,8 +53,13 @@ constexpr std::chrono::milliseconds kEveryoneAnnouncementPeriod{500};
 // restarted after a kill -9 got the dead one's, and its peers went on writing into the dead one's
 // shared-memory port (cached) until its 1 s health check failed: fault_rejoin took 1.4-2.8 s and
 // 3 times in about 35 runs the restarted agent never got the scenario. A random free slot below
-// kRandomSlots (ports 7410 + 250 d + 2 k + 1 stay inside the domain's range): 0.68-0.88 s, 8 of 8.
+// kRandomSlots (ports 7410 + 250 d + 2 k + 1 stay inside the domain's range): 0.38-0.88 s in 31.
 constexpr std::uint32_t kRandomSlots = 120;
+
+// The first RTPS port of `domain` (7400 + 250 d by default); the others are offsets from it.
+std::uint32_t domainPortBase(const eprosima::fastrtps::rtps::PortParameters& port, int domain) {
+  return port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain);
+}
 
 bool udpPortFree(std::uint32_t port) {
   const int fd = socket(AF_INET, SOCK_DGRAM, 0);
@@ -71,7 +76,7 @@ bool udpPortFree(std::uint32_t port) {
 // A random slot whose two unicast ports are free now, or -1 for Fast DDS's own choice. Another
 // process may still take it first: then Fast DDS moves on to the next free one as before.
 std::int32_t randomFreeSlot(const eprosima::fastrtps::rtps::PortParameters& port, int domain) {
-  const std::uint32_t base = port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain);
+  const std::uint32_t base = domainPortBase(port, domain);
   if (base + port.offsetd3 >= 65535 || port.participantIDGain == 0) return -1;
   const std::uint32_t slots =
       std::min<std::uint32_t>(kRandomSlots, (65535 - base - port.offsetd3) / port.participantIDGain + 1);
@@ -101,8 +106,7 @@ void announceOnlyToThoseHeard(int domain, bool secured, fdds::DomainParticipantQ
   eprosima::fastrtps::rtps::Locator_t nobody;
   nobody.kind = LOCATOR_KIND_UDPv4;
   eprosima::fastrtps::rtps::IPLocator::setIPv4(nobody, kDiscoveryGroup);
-  const auto& port = qos.wire_protocol().port;
-  nobody.port = port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain) + kUnheardPortOffset;
+  nobody.port = domainPortBase(qos.wire_protocol().port, domain) + kUnheardPortOffset;
   builtin.initialPeersList.push_back(nobody);
 }
 

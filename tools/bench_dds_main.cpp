@@ -179,18 +179,19 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
     // N = 100 floor once waited out an echo's 600 s for it). Stragglers are stopped after 10 s.
     extras.phase = msg::PHASE_FINISHED;
     dds::fillStateMessage(world, extras, state);
-    std::vector<pid_t> running = children;
-    for (const auto until = Clock::now() + std::chrono::seconds(10); !running.empty() && Clock::now() < until;) {
+    for (const auto until = Clock::now() + std::chrono::seconds(10); !children.empty() && Clock::now() < until;) {
       writer->write(&state);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      running.erase(std::remove_if(running.begin(), running.end(),
-                                   [](pid_t child) { return waitpid(child, nullptr, WNOHANG) == child; }),
-                    running.end());
+      children.erase(std::remove_if(children.begin(), children.end(),
+                                    [](pid_t child) { return waitpid(child, nullptr, WNOHANG) == child; }),
+                     children.end());
     }
-    for (pid_t child : running) kill(child, SIGTERM);
+    for (pid_t child : children) {
+      kill(child, SIGTERM);
+      waitpid(child, nullptr, 0);
+    }
     reader->set_listener(nullptr);
   }
-  for (pid_t child : children) waitpid(child, nullptr, 0);
   return stats(rtt);
 }
 
