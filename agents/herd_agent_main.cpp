@@ -35,18 +35,18 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kAgentExitBadInput;
+    return app.exit(e) == 0 ? 0 : core::kAgentExitBadInput;
   }
   if (fixed_id.empty() && (options.id.size() < 2 || options.id[0] != 'd')) {
     std::cerr << program << ": --id must be a defender id d1..dN, not '" << options.id << "'\n";
-    return kAgentExitBadInput;
+    return core::kAgentExitBadInput;
   }
   installStopHandlers();
   try {
     return runAgent(options, stopFlag());
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
-    return kAgentExitBadInput;
+    return core::kAgentExitBadInput;
   }
 }
 

@@ -1,5 +1,7 @@
 // herd_launch: starts the world and one process per agent on this machine, forwards their output
-// with a prefix, and returns the world's exit code. --print shows the commands for other machines.
+// with a prefix, and returns the world's exit code. An agent that dies is the world's to handle
+// (it goes on without it); --respawn starts it again with the same id, and it rejoins. Only the
+// world's end ends the launch. --print shows the commands for other machines.
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <poll.h>
@@ -13,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -31,6 +34,7 @@ using Clock = std::chrono::steady_clock;
 struct Child {
   std::string name;
   std::vector<std::string> argv;
+  bool agent = false;     // the attacker or a defender (what --respawn restarts)
   pid_t pid = -1;
   int output = -1;        // read end of the child's stdout+stderr
   std::string pending;    // a partial line
@@ -171,13 +175,15 @@ int main(int argc, char** argv) {
   using namespace herding;
   CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
                "herd_attacker and one herd_defender per defender, over DDS. Forwards their output "
-               "with a [name] prefix and returns the world's exit code."};
+               "with a [name] prefix and returns the world's exit code. An agent that dies is the "
+               "world's to handle (it goes on without it); only the world's end ends the launch."};
   std::string scenario_path, mode = "lockstep", out_dir;
   int domain = 0;
   double rate = 0.0, join_timeout = 30.0, agent_timeout = 0.0, world_timeout = 0.0;
   bool print_only = false;
   std::string record_path, security_dir;
-  bool resources = false;
+  bool resources = false, respawn = false;
+  double respawn_delay = -1.0;
   dds::Reliability reliability = dds::Reliability::kBestEffort;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -197,6 +203,13 @@ int main(int argc, char** argv) {
   CLI::Option* reliability_option =
       agents::addReliabilityOption(app, reliability, "the world's command reader and the agents' world-state readers",
                                    "best-effort; reliable with --print");
+  app.add_flag("--respawn", respawn,
+               "start an agent that dies (killed, crashed; not one that ended or was refused) again with "
+               "the same id; it rejoins the run");
+  app.add_option("--respawn-delay", respawn_delay,
+                 "s before a dead agent is started again (default: the world's --agent-timeout + 0.25 s, "
+                 "by when the world has declared it lost)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--resources", resources,
                "at the end, print each process's peak resident memory and CPU time "
                "(\"herd_launch: resources NAME RSS MB CPU s\")");
@@ -204,10 +217,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : agents::kExitBadInput;
+    return app.exit(e) == 0 ? 0 : core::kExitBadInput;
   }
   core::Scenario scenario;
-  if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return agents::kExitBadInput;
+  if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return core::kExitBadInput;
   const std::string bin = binDir();
   const std::string dom = std::to_string(domain);
   std::vector<Child> children;
@@ -226,9 +239,11 @@ int main(int argc, char** argv) {
   // on 2 cores takes longer than the agents' default 30 s).
   const std::string join = core::formatDouble(join_timeout);
   children.push_back(makeChild("attacker", {bin + "/herd_attacker", "--domain", dom, "--join-timeout", join}));
+  children.back().agent = true;
   for (int j = 0; j < scenario.defenderCount(); ++j) {
     children.push_back(makeChild(core::defenderId(j), {bin + "/herd_defender", "--id", core::defenderId(j),
                                                        "--domain", dom, "--join-timeout", join}));
+    children.back().agent = true;
   }
   if (!record_path.empty()) {
     children.push_back(makeChild("recorder", {bin + "/herd_logger", "record", "-o", record_path, "--domain", dom}));
@@ -269,34 +284,57 @@ int main(int argc, char** argv) {
     if (!spawn(c)) {
       std::cerr << "herd_launch: cannot start " << c.argv[0] << ": " << std::strerror(errno) << "\n";
       stopAll(children, std::chrono::milliseconds(2000));
-      return agents::kExitBadInput;
+      return core::kExitBadInput;
     }
   }
+  // A dead agent is started again this long after it died (--respawn): by then the world has
+  // declared it lost and gives its slot to the new process.
+  const double agent_limit = agent_timeout > 0.0 ? agent_timeout : core::kSilenceLimit;
+  const auto restart_after = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(respawn_delay >= 0.0 ? respawn_delay : agent_limit + 0.25));
+  std::vector<std::optional<Clock::time_point>> restart_at(children.size());
+  std::vector<bool> reported(children.size(), false);
   int code = -1;
-  std::string failed;
   while (true) {
     pump(children, 50);
     if (agents::stopFlag()) {
       std::cerr << "herd_launch: interrupted; stopping every process\n";
       if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
-      return agents::kExitInterrupted;
+      return core::kExitInterrupted;
     }
     if (!children[0].running) {
       code = children[0].exit_code;
       break;
     }
+    // The world handles an agent's loss (it goes on without it): say so, and maybe restart it.
     for (std::size_t i = 1; i < children.size(); ++i) {
-      if (!children[i].running && children[i].exit_code != 0) {
-        failed = children[i].name + " exited with code " + std::to_string(children[i].exit_code);
-        break;
-      }
+      Child& c = children[i];
+      if (c.running || reported[i]) continue;
+      reported[i] = true;
+      if (c.exit_code == 0) continue;
+      // Ended runs (0) and refusals (2: a duplicate id, a bad scenario) would only repeat.
+      const bool again = respawn && c.agent && c.exit_code != core::kAgentExitBadInput;
+      std::cerr << "herd_launch: " << c.name << " exited with code " << c.exit_code << "; the world goes on without it"
+                << (again ? "; starting it again in " + core::formatDouble(std::chrono::duration<double>(restart_after).count()) +
+                                " s (--respawn)"
+                          : "")
+                << std::endl;
+      if (again) restart_at[i] = Clock::now() + restart_after;
     }
-    if (!failed.empty()) break;
-  }
-  if (!failed.empty()) {
-    std::cerr << "herd_launch: " << failed << "; stopping every process\n";
-    if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
-    return agents::kExitAgentsSilent;
+    for (std::size_t i = 1; i < children.size(); ++i) {
+      if (!restart_at[i] || Clock::now() < *restart_at[i]) continue;
+      restart_at[i].reset();
+      Child& c = children[i];
+      forward(c, true);
+      if (c.output >= 0) close(c.output);
+      c.output = -1;
+      if (!spawn(c)) {
+        std::cerr << "herd_launch: cannot start " << c.argv[0] << " again: " << std::strerror(errno) << std::endl;
+        continue;
+      }
+      reported[i] = false;
+      std::cerr << "herd_launch: started " << c.name << " again (pid " << c.pid << ")" << std::endl;
+    }
   }
   // The world is done; the agents saw the end of the run and are leaving.
   const auto until = Clock::now() + std::chrono::seconds(3);

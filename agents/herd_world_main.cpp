@@ -19,24 +19,25 @@ int main(int argc, char** argv) {
                "answering, 130 interrupted."};
   std::string scenario_path;
   agents::WorldOptions options;
+  core::WorldProtocolConfig& protocol = options.protocol;
   std::string mode = "lockstep";
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep (default; timing-independent) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate", options.rate_hz, "realtime: steps per second (default 1/dt)")
+  app.add_option("--rate", protocol.rate_hz, "realtime: steps per second (default 1/dt)")
       ->check(CLI::PositiveNumber);
   app.add_option("--out", options.out_dir, "folder for summary.json and trajectory.csv");
-  app.add_option("--join-timeout", options.join_timeout, "s to wait for every agent to join")
+  app.add_option("--join-timeout", protocol.join_timeout, "s to wait for every agent to join")
       ->check(CLI::PositiveNumber);
-  app.add_option("--command-timeout", options.command_timeout,
+  app.add_option("--command-timeout", protocol.command_timeout,
                  "lockstep: s without a live agent's command before giving up")
       ->check(CLI::PositiveNumber);
-  app.add_option("--agent-timeout", options.agent_timeout,
+  app.add_option("--agent-timeout", protocol.agent_timeout,
                  "s of silence after which an agent is lost and the run goes on without it (raise it "
                  "on lossy networks)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--wait-readers", options.wait_readers,
+  app.add_option("--wait-readers", protocol.wait_readers,
                  "start only once this many readers matched the world state (agents + recorders)")
       ->check(CLI::NonNegativeNumber);
   agents::addReliabilityOption(app, options.reliability, "the world's command reader", "reliable");
@@ -50,11 +51,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : agents::kExitBadInput;
+    return app.exit(e) == 0 ? 0 : core::kExitBadInput;
   }
-  options.mode = mode == "realtime" ? agents::ClockMode::kRealtime : agents::ClockMode::kLockstep;
+  protocol.mode = mode == "realtime" ? core::ClockMode::kRealtime : core::ClockMode::kLockstep;
   core::Scenario scenario;
-  if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return agents::kExitBadInput;
+  if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return core::kExitBadInput;
   agents::installStopHandlers();
   // A world restarted after a kill -9 must not inherit its predecessor's dead shared-memory port.
   if (!keep_shm) agents::cleanSharedMemory();
@@ -62,6 +63,6 @@ int main(int argc, char** argv) {
     return agents::runWorld(scenario, options, agents::stopFlag());
   } catch (const std::exception& e) {
     std::cerr << "herd_world: " << e.what() << "\n";
-    return agents::kExitBadInput;
+    return core::kExitBadInput;
   }
 }

@@ -17,6 +17,9 @@ add_library(herding_core
   herding_model.cpp
   world.cpp
   embedded_simulator.cpp
+  protocol_messages.cpp
+  world_protocol.cpp
+  agent_protocol.cpp
   random_scenario.cpp
   run_output.cpp
 )

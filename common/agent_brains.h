@@ -27,7 +27,6 @@ class DefenderBrain {
   DefenderCommand command(const WorldState& state);
   // For a team that shares one observation and one grid of the defenders per step.
   DefenderCommand command(const DefenderObservation& observation, const NeighbourGrid& neighbours);
-  int index() const { return controller_.index(); }
 
  private:
   DefenderController controller_;

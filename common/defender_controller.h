@@ -78,8 +78,6 @@ class DefenderController {
   // embedded simulator builds one per step for the whole team, so a step is O(N)).
   DefenderCommand command(const DefenderObservation& observation, const NeighbourGrid* neighbours = nullptr);
 
-  int index() const { return index_; }
-  std::optional<double> safeEntryTime() const { return safe_entry_time_; }
 
  private:
   // Every live defender within formation_tolerance of its slot (safe approach, G9).

@@ -37,11 +37,7 @@ void EmbeddedSimulator::run(std::int64_t steps,
   if (on_state && state_.step == 0) on_state(state_);
   for (std::int64_t k = 0; k < steps; ++k) {
     team_.computeCommands(state_, commands_);
-    for (std::size_t j = 0; j < commands_.defenders.size(); ++j) {
-      if (state_.defenders[j].alive) monitor_.observeDefenderCommand(commands_.defenders[j]);
-    }
-    monitor_.countRejected(advanceWorld(state_, commands_, scenario_));
-    monitor_.observeState(state_);
+    stepWorld(state_, commands_, scenario_, monitor_);
     if (on_state) on_state(state_);
   }
 }

@@ -41,7 +41,6 @@ class EmbeddedSimulator {
   void run(std::int64_t steps, const std::function<void(const WorldState&)>& on_state = {});
 
   const WorldState& state() const { return state_; }
-  const HerdingModel& model() const { return model_; }
   RunSummary summary() const { return monitor_.summary(); }
 
  private:

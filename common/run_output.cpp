@@ -57,6 +57,7 @@ std::string summaryJson(const RunSummary& s) {
   nlohmann::ordered_json j;
   j["name"] = s.name;
   j["success"] = s.success;
+  j["completed"] = s.completed;
   j["herded"] = s.herded;
   j["t_safe"] = s.t_safe ? nlohmann::ordered_json(*s.t_safe) : nlohmann::ordered_json(nullptr);
   j["t_first_entry"] =
@@ -97,10 +98,15 @@ std::string summaryLine(const RunSummary& s) {
       {"speed", s.max_defender_speed_ratio}};
   const auto worst = *std::max_element(std::begin(ratios), std::end(ratios),
                                        [](const auto& a, const auto& b) { return a.second < b.second; });
+  // A run that did not reach its duration says so first: whatever it shows is not the outcome.
+  const char* verdict = !s.completed ? "INTERRUPTED"
+                        : s.success  ? "SUCCESS"
+                        : s.breached ? "BREACH"
+                        : s.herded   ? "herded, unsafe"
+                                     : "NOT HERDED";
   char buffer[256];
   std::snprintf(buffer, sizeof buffer, "%s: %s, T_s = %s, worst ratio %s = %.3f%s (%lld steps)",
-                s.name.c_str(),
-                s.success ? "SUCCESS" : (s.breached ? "BREACH" : (s.herded ? "herded, unsafe" : "NOT HERDED")),
+                s.name.c_str(), verdict,
                 s.t_safe ? (formatDouble(std::round(*s.t_safe * 100.0) / 100.0) + " s").c_str() : "never",
                 worst.first, worst.second, worst.second >= 1.0 ? " (>= 1: violated)" : "",
                 static_cast<long long>(s.steps));

@@ -56,7 +56,7 @@ SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
 }
 
 RunMonitor::RunMonitor(const Scenario& scenario, const HerdingModel& model)
-    : model_(&model), defender_max_speed_(scenario.defenders.max_speed) {
+    : model_(&model), defender_max_speed_(scenario.defenders.max_speed), steps_to_complete_(scenario.stepCount()) {
   summary_.name = scenario.name;
 }
 
@@ -96,6 +96,17 @@ void RunMonitor::observeState(const WorldState& state) {
   summary_.duration = state.time;
 }
 
+void RunMonitor::observeCommands(const WorldState& state, const StepCommands& commands) {
+  const std::size_t slots = 1 + state.defenders.size();
+  for (std::size_t slot = 0; slot < slots; ++slot) {
+    if (rejectedCommand(state, commands, slot)) {
+      ++summary_.rejected_commands;
+    } else if (slot > 0 && state.defenders[slot - 1].alive && slot - 1 < commands.defenders.size()) {
+      observeDefenderCommand(commands.defenders[slot - 1]);
+    }
+  }
+}
+
 void RunMonitor::observeDefenderCommand(const Vec2& commanded_velocity) {
   summary_.max_defender_speed_ratio =
       std::max(summary_.max_defender_speed_ratio, commanded_velocity.norm() / defender_max_speed_);
@@ -103,12 +114,19 @@ void RunMonitor::observeDefenderCommand(const Vec2& commanded_velocity) {
 
 RunSummary RunMonitor::summary() const {
   RunSummary s = summary_;
+  s.completed = s.steps >= steps_to_complete_;
   s.herded = in_safe_;
   if (!s.herded) s.t_safe.reset();
   const SafetyRatios& w = s.max_ratio;
-  s.success = s.herded && !s.breached && w.e_ao < 1.0 && w.e_do < 1.0 && w.r_dd < 1.0 &&
+  s.success = s.completed && s.herded && !s.breached && w.e_ao < 1.0 && w.e_do < 1.0 && w.r_dd < 1.0 &&
               w.r_ad < 1.0 && s.max_defender_speed_ratio <= 1.0;
   return s;
+}
+
+void stepWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario, RunMonitor& monitor) {
+  monitor.observeCommands(state, commands);
+  advanceWorld(state, commands, scenario);
+  monitor.observeState(state);
 }
 
 }  // namespace herding::core

@@ -40,6 +40,7 @@ struct AgentEvent {
 struct RunSummary {
   std::string name;
   bool success = false;
+  bool completed = false;              // the run reached its duration (not interrupted or aborted)
   bool herded = false;                 // entered S and stayed there to the end
   std::optional<double> t_safe;        // T_s: start of the stay in S that lasts to the end
   std::optional<double> t_first_entry; // first entry into S (equal to T_s if it never left)
@@ -56,17 +57,21 @@ struct RunSummary {
   std::vector<AgentEvent> rejoined_agents;  // agents that came back with the same id
 };
 
-// Accumulates the metrics over a run. Feed it every state, from the initial one on, and the
-// commanded defender speeds of each step.
+// Accumulates the metrics over a run. Feed it every state, from the initial one on, and before
+// each step the commands that make it (stepWorld does both).
 class RunMonitor {
  public:
   RunMonitor(const Scenario& scenario, const HerdingModel& model);
 
   void observeState(const WorldState& state);
-  void observeDefenderCommand(const Vec2& commanded_velocity);
-  void countRejected(int rejected) { summary_.rejected_commands += rejected; }
-  void countLate(int late) { summary_.late_commands += late; }
-  void countMissing(int missing) { summary_.missing_commands += missing; }
+  // The commands applied to `state`: the commanded speed of each live defender with a finite
+  // command, and every rejected command (rejectedCommand).
+  void observeCommands(const WorldState& state, const StepCommands& commands);
+  // Commands the world refused before they could apply (a step never published, an unknown id,
+  // a writer outside the agent's partition).
+  void countRejected(std::int64_t rejected) { summary_.rejected_commands += rejected; }
+  void countLate(std::int64_t late) { summary_.late_commands += late; }
+  void countMissing(std::int64_t missing) { summary_.missing_commands += missing; }
   void loseAgent(const std::string& id, double time) { summary_.lost_agents.push_back({id, time}); }
   void rejoinAgent(const std::string& id, double time) { summary_.rejoined_agents.push_back({id, time}); }
 
@@ -74,13 +79,20 @@ class RunMonitor {
   RunSummary summary() const;
 
  private:
+  void observeDefenderCommand(const Vec2& commanded_velocity);
+
   const HerdingModel* model_;
   double defender_max_speed_;
+  std::int64_t steps_to_complete_;
   DefenderObservation defenders_;  // this state's defenders, for grid_
   NeighbourGrid grid_;
   double last_closest_ = std::numeric_limits<double>::infinity();
   RunSummary summary_;
   bool in_safe_ = false;
 };
+
+// One step of the world with its accounting, the same in herd_sim and herd_world: the commands
+// observed on the state they answer, the step applied, the new state observed.
+void stepWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario, RunMonitor& monitor);
 
 }  // namespace herding::core

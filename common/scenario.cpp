@@ -245,8 +245,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
   }
 
   // Obstacles: build their models and check Assumption (obstacle_field) and the attacker's model.
-  const Scenario& sc = s;
-  const HerdingModel model = buildHerdingModel(sc);
+  const HerdingModel model = buildHerdingModel(s);
   double largest_push = 0.0;
   for (std::size_t k = 0; k < model.obstacles.size(); ++k) {
     const ObstacleModel& o = model.obstacles[k];

@@ -1,5 +1,7 @@
 #include "common/world.h"
 
+#include <cmath>
+
 namespace herding::core {
 
 WorldState initialState(const Scenario& scenario) {
@@ -19,29 +21,50 @@ Vec2 clampSpeed(const Vec2& v, double max_speed) {
   return speed > max_speed ? Vec2(v * (max_speed / speed)) : v;
 }
 
+double stepTime(std::int64_t step, double dt) {
+  double scale = 1.0;
+  for (int decimals = 0; decimals <= 9; ++decimals, scale *= 10.0) {
+    const double units = std::round(dt * scale);
+    // A true decimal's dt * 10^e is an integer to within its rounding (below 1e-6 for dt * 10^e
+    // up to 1e9); 1/3 at nine decimals is 0.33 off.
+    if (units >= 1.0 && std::abs(dt * scale - units) <= 1e-6) {
+      // step * units and scale are exact integers in a double (below 2^53): one correctly rounded
+      // division gives the double nearest to the decimal product.
+      const double product = static_cast<double>(step) * units;
+      if (std::abs(product) < 9007199254740992.0) return product / scale;
+      break;
+    }
+  }
+  return static_cast<double>(step) * dt;
+}
+
 namespace {
+const Vec2& commandOf(const StepCommands& commands, std::size_t slot) {
+  static const Vec2 kHold = Vec2::Zero();
+  if (slot == 0) return commands.attacker;
+  return slot - 1 < commands.defenders.size() ? commands.defenders[slot - 1] : kHold;
+}
+
 // Eqs. (attackDyn1), (defendDyn1): r += v dt.
-bool applyCommand(AgentState& agent, const Vec2& command, double max_speed, double dt) {
-  const bool valid = isFinite(command);
-  agent.velocity = (valid && agent.alive) ? clampSpeed(command, max_speed) : Vec2::Zero();
+void applyCommand(AgentState& agent, const Vec2& command, double max_speed, double dt) {
+  agent.velocity = (agent.alive && isFinite(command)) ? clampSpeed(command, max_speed) : Vec2::Zero();
   agent.position += agent.velocity * dt;
-  return valid;
 }
 }  // namespace
 
-int advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario) {
-  int rejected = 0;
-  rejected += applyCommand(state.attacker, commands.attacker, scenario.attacker.max_speed,
-                           scenario.dt) ? 0 : 1;
+bool rejectedCommand(const WorldState& state, const StepCommands& commands, std::size_t slot) {
+  const AgentState& agent = slot == 0 ? state.attacker : state.defenders[slot - 1];
+  return agent.alive && !isFinite(commandOf(commands, slot));
+}
+
+void advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario) {
+  applyCommand(state.attacker, commands.attacker, scenario.attacker.max_speed, scenario.dt);
   for (std::size_t j = 0; j < state.defenders.size(); ++j) {
-    const Vec2 command = j < commands.defenders.size() ? commands.defenders[j] : Vec2::Zero();
-    rejected += applyCommand(state.defenders[j], command, scenario.defenders.max_speed,
-                             scenario.dt) ? 0 : 1;
+    applyCommand(state.defenders[j], commandOf(commands, j + 1), scenario.defenders.max_speed, scenario.dt);
   }
   ++state.step;
   // Time from the step count, not by accumulation, so every process agrees to the last bit.
-  state.time = static_cast<double>(state.step) * scenario.dt;
-  return rejected;
+  state.time = stepTime(state.step, scenario.dt);
 }
 
 void observeForDefender(const WorldState& state, DefenderObservation& observation) {

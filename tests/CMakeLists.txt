@@ -23,6 +23,16 @@ herding_core_test(world_test)
 herding_core_test(safety_metrics_test)
 herding_core_test(defender_controller_test)
 herding_core_test(random_scenario_test)
+herding_core_test(protocol_messages_test)
+herding_core_test(world_protocol_test)
+herding_core_test(agent_protocol_test)
+
+# The run protocol over a simulated network, 2,048 seeds in 8 shards plus 20 whole runs.
+add_executable(protocol_sim_test protocol_sim_test.cpp protocol_simulator.cpp protocol_properties.cpp)
+target_link_libraries(protocol_sim_test PRIVATE herding_core GTest::gtest_main herding_warnings)
+target_compile_definitions(protocol_sim_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(protocol_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(protocol_sim_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
@@ -53,7 +63,7 @@ foreach(case record_export independent_reader play_rerecord kill9 bad_input live
   set_tests_properties(logger_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
 
-foreach(case agent_loss detection rejoin world_loss wait_for_world shutdown)
+foreach(case agent_loss detection rejoin world_loss wait_for_world shutdown launch_agent_loss launch_respawn)
   add_test(NAME fault_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(fault_${case} PROPERTIES TIMEOUT 180 LABELS dds)

@@ -10,63 +10,60 @@ BIN="$BUILD/bin"
 rel=(--reliability "$reliability")
 off=0; [ "$reliability" = reliable ] || off=100
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
-wait_for_line() {  # $1 file, $2 pattern, $3 timeout s: prints ms waited, or fails
-  local t0; t0=$(now_ms)
-  while ! grep -q "$2" "$1" 2>/dev/null; do
-    [ $(( $(now_ms) - t0 )) -gt $(( $3 * 1000 )) ] && { echo -1; return 1; }
-    sleep 0.02
+agents() {  # $1 domain; starts the attacker and d1..d3 (their pids in $pid_attacker, $pid_d1..)
+  for id in attacker d1 d2 d3; do
+    if [ $id = attacker ]; then cmd=("$BIN/herd_attacker" "${rel[@]}"); else cmd=("$BIN/herd_defender" "${rel[@]}" --id $id); fi
+    start "${cmd[@]}" --domain "$1"
+    eval "pid_$id=${pids[-1]}"
   done
-  echo $(( $(now_ms) - t0 ))
 }
-agents() {  # $1 domain; starts the attacker and d1..d3, d2 last (its pid in $d2)
-  start "$BIN/herd_attacker" "${rel[@]}" --domain "$1"
-  start "$BIN/herd_defender" "${rel[@]}" --id d1 --domain "$1"
-  start "$BIN/herd_defender" "${rel[@]}" --id d3 --domain "$1"
-  start "$BIN/herd_defender" "${rel[@]}" --id d2 --domain "$1"
-  d2=${pids[-1]}
+# The angle (deg) at the attacker between d2 and d3, and their distances to it, at the end of a
+# trajectory.csv: the arc of the two survivors of d1 is Delta = 100 deg wide at R_ad = 0.55 m
+# (with all three, d2 and d3 are Delta / 2 = 50 deg apart).
+final_arc() {
+  awk -F, '$2=="attacker"{ax=$3;ay=$4} $2=="d2"{x2=$3;y2=$4} $2=="d3"{x3=$3;y3=$4}
+    END{a=atan2(y2-ay,x2-ax); b=atan2(y3-ay,x3-ax); d=(a-b)*180/3.14159265358979; if(d<0)d=-d; if(d>180)d=360-d;
+        printf "%.1f %.3f %.3f", d, sqrt((x2-ax)^2+(y2-ay)^2), sqrt((x3-ax)^2+(y3-ay)^2)}' "$1"
 }
-angle_between() {  # final angle (deg) at the attacker between d1 and d3, from a trajectory.csv
-  awk -F, 'END{} $2=="attacker"{ax=$3;ay=$4} $2=="d1"{x1=$3;y1=$4} $2=="d3"{x3=$3;y3=$4}
-    END{a=atan2(y1-ay,x1-ax); b=atan2(y3-ay,x3-ax); d=(a-b)*180/3.14159265358979; if(d<0)d=-d; if(d>180)d=360-d; printf "%.1f", d}' "$1"
-}
-
-reform_report() {  # $1 trajectory.csv, $2 time of the loss: when d1 and d3 hold the 2-defender arc
+# How long (simulated s) after the loss at $2 d2 and d3 first hold the two-defender arc.
+reform_report() {
   awk -F, -v tl="$2" '
     $2=="attacker"{t=$1; ax=$3; ay=$4}
-    $2=="d1"{x1=$3; y1=$4}
+    $2=="d2"{x2=$3; y2=$4}
     $2=="d3"{x3=$3; y3=$4;
       if (t+0 <= tl+0 || done) next;
-      a=atan2(y1-ay,x1-ax); b=atan2(y3-ay,x3-ax); d=(a-b)*180/3.14159265358979; if(d<0)d=-d; if(d>180)d=360-d;
-      r1=sqrt((x1-ax)^2+(y1-ay)^2); r3=sqrt((x3-ax)^2+(y3-ay)^2);
-      if (d>95 && d<105 && r1>0.5 && r1<0.6 && r3>0.5 && r3<0.6) { printf "%.2f", t-tl; done=1 } }
+      a=atan2(y2-ay,x2-ax); b=atan2(y3-ay,x3-ax); d=(a-b)*180/3.14159265358979; if(d<0)d=-d; if(d>180)d=360-d;
+      r2=sqrt((x2-ax)^2+(y2-ay)^2); r3=sqrt((x3-ax)^2+(y3-ay)^2);
+      if (d>95 && d<105 && r2>0.5 && r2<0.6 && r3>0.5 && r3<0.6) { printf "%.2f", t-tl; done=1 } }
     END{ if(!done) printf "-1" }' "$1"
 }
 
 case "$case_name" in
 agent_loss)
+  # d1 is lost: d2 and d3 move up (from 0 and +Delta/2 to -Delta/2 and +Delta/2 of a two-defender arc).
   agents $((51 + off))
   start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((51 + off)) --out "$tmp/run"
   world=${pids[-1]}
-  sleep 2
-  kill -9 "$d2"
+  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  kill -9 "$pid_d1"
   wait "$world"; rc=$?
-  check "the run goes on to its end without d2 (exit $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
-  check "15000 steps" 'grep -q "\"steps\": 15000" "$tmp/run/summary.json"'
-  t_lost=$(node -e 'const s=require(process.argv[1]); const e=s.lost_agents.find(x=>x.id==="d2"); console.log(e?e.t:"")' "$tmp/run/summary.json")
-  check "the summary records d2 as lost at t = $t_lost s" '[ -n "$t_lost" ]'
-  angle=$(angle_between "$tmp/run/trajectory.csv")
-  check "d1 and d3 re-formed a two-defender arc: ${angle} deg apart at the attacker (Delta = 100)" 'awk -v a="$angle" "BEGIN{exit !(a>90 && a<110)}"'
+  check "the run goes on to its end without d1 (exit $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
+  check "15000 steps, completed" 'grep -q "\"steps\": 15000" "$tmp/run/summary.json" && grep -q "\"completed\": true" "$tmp/run/summary.json"'
+  t_lost=$(node -e 'const s=require(process.argv[1]); const e=s.lost_agents.find(x=>x.id==="d1"); console.log(e?e.t:"")' "$tmp/run/summary.json")
+  check "the summary records d1 as lost at t = $t_lost s" '[ -n "$t_lost" ]'
+  read -r angle r2 r3 < <(final_arc "$tmp/run/trajectory.csv")
+  check "d2 and d3 took the two-defender arc: ${angle} deg apart (Delta = 100), ${r2} and ${r3} m from the attacker (R_ad = 0.55)" \
+    'awk -v a="$angle" -v p="$r2" -v q="$r3" "BEGIN{exit !(a>95 && a<105 && p>0.5 && p<0.6 && q>0.5 && q<0.6)}"'
   reform=$(reform_report "$tmp/run/trajectory.csv" "$t_lost")
   check "they held it ${reform} s (simulated) after the loss" 'awk -v r="$reform" "BEGIN{exit !(r>=0)}"'
-  echo "  re-form: d1 and d3 ${angle} deg apart at the end; on the 2-defender arc ${reform} s (simulated) after d2 was lost at t = ${t_lost} s"
+  echo "  re-form: d2 and d3 ${angle} deg apart at the end; on the 2-defender arc ${reform} s (simulated) after d1 was lost at t = ${t_lost} s"
   ;;
 detection)
   agents $((52 + off))
   setsid "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((52 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
-  sleep 2
-  kill -9 "$d2"
+  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  kill -9 "$pid_d2"
   ms=$(wait_for_line "$tmp/world.log" "d2 lost" 5)
   check "the world notices the loss within 1 s (took ${ms} ms)" '[ "$ms" -ge 0 ] && [ "$ms" -le 1000 ]'
   echo "  detection: ${ms} ms from kill -9 to the world's 'lost'"
@@ -81,13 +78,12 @@ rejoin)
   agents $((53 + off))
   setsid "$BIN/herd_world" "${rel[@]}" "$tmp/long.yaml" --domain $((53 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
-  sleep 2
-  kill -9 "$d2"
+  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  kill -9 "$pid_d2"
   wait_for_line "$tmp/world.log" "d2 lost" 5 > /dev/null
   start "$BIN/herd_defender" "${rel[@]}" --id d2 --domain $((53 + off))
   ms=$(wait_for_line "$tmp/world.log" "d2 rejoined" 5)
-  # The issue asks for 2 s. On this 2-core machine, with the lockstep run saturating both cores,
-  # discovery alone takes 1.0-2.3 s (docs/reliability.md), so the test allows 3 s.
+  # Measured 0.4-0.9 s (docs/reliability.md); 3 s leaves room for a loaded machine.
   check "a defender restarted with the same id rejoins within 3 s (took ${ms} ms)" '[ "$ms" -ge 0 ] && [ "$ms" -le 3000 ]'
   echo "  rejoin: ${ms} ms from the restart to the world's 'rejoined'"
   wait "$world"; rc=$?
@@ -103,9 +99,9 @@ world_loss)
     setsid "${cmd[@]}" --domain $((54 + off)) > "$tmp/$id.log" 2>&1 &
     pids+=($!); eval "pid_$id=$!"
   done
-  start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((54 + off))
+  start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((54 + off)) --out "$tmp/run"
   world=${pids[-1]}
-  sleep 2
+  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
   t0=$(now_ms)
   kill -9 "$world"
   # When each agent says the world vanished (its notice), polled in its log every 10 ms; the
@@ -132,15 +128,15 @@ world_loss)
 wait_for_world)
   for id in attacker d1 d2 d3; do
     if [ $id = attacker ]; then cmd=("$BIN/herd_attacker" "${rel[@]}"); else cmd=("$BIN/herd_defender" "${rel[@]}" --id $id); fi
-    start "${cmd[@]}" --domain $((55 + off)) --wait-for-world
+    setsid "${cmd[@]}" --domain $((55 + off)) --wait-for-world >> "$tmp/agents.log" 2>&1 &
+    pids+=($!)
   done
-  start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off))
-  sleep 2
+  start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off)) --out "$tmp/first"
+  wait_for_steps "$tmp/first" 60 || echo "FAIL: the first run did not start"
   kill -9 "${pids[-1]}"
-  # The agents notice after 1.3 s and make fresh participants once the old ones are torn down
-  # (up to 3 s more). A world started by hand runs `fastdds shm clean`, which can delete the port
-  # of a participant being made at that very moment (docs/reliability.md): start it after that.
-  sleep 5
+  # Each agent says so once its fresh participant exists. A world started by hand runs `fastdds shm
+  # clean`, which could delete the port of a participant being made at that moment: start it after.
+  wait_for_lines "$tmp/agents.log" "waiting for a new world" 4 20 || echo "FAIL: the agents did not all wait for a new world"
   timeout 60 "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off)) --out "$tmp/second" > "$tmp/second.log" 2>&1; rc=$?
   check "agents with --wait-for-world join a new world, which runs to success" '[ $rc -eq 0 ] && grep -q "\"success\": true" "$tmp/second/summary.json"'
   ;;
@@ -148,7 +144,7 @@ shutdown)
   ls /dev/shm > "$tmp/shm_before" 2>/dev/null
   setsid "$BIN/herd_launch" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((56 + off)) --mode realtime > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  sleep 2.5
+  wait_for_line "$tmp/log" "all 4 agents joined" 60 > /dev/null || echo "FAIL: the run did not start"
   kill -INT "$launcher"
   t0=$(now_ms)
   wait "$launcher"; rc=$?
@@ -156,7 +152,6 @@ shutdown)
   check "SIGINT stops herd_launch and every child within 2 s (${ms} ms, exit $rc)" '[ $rc -eq 130 ] && [ $ms -le 2000 ]'
   echo "  shutdown: ${ms} ms from SIGINT to the launcher's exit"
   check "nothing stays running" '! pgrep -f "herd_.*--domain $((56 + off))( |$)" > /dev/null'
-  sleep 0.2
   leftover=""
   for f in $(ls /dev/shm 2>/dev/null); do
     grep -qx "$f" "$tmp/shm_before" && continue
@@ -164,6 +159,33 @@ shutdown)
     leftover="$leftover $f"
   done
   check "no shared-memory file stays behind (${leftover:-none})" '[ -z "$leftover" ]'
+  ;;
+launch_agent_loss|launch_respawn)
+  # Under herd_launch an agent's death is the world's to handle: the run goes on (and with
+  # --respawn the agent is started again and rejoins); only the world's end ends the launch.
+  domain=$((57 + off)); [ "$case_name" = launch_respawn ] && domain=$((58 + off))
+  flags=(); [ "$case_name" = launch_respawn ] && flags=(--respawn)
+  sed "s/^duration: .*/duration: 300/" "$SRC/scenarios/paper.yaml" > "$tmp/long.yaml"
+  setsid "$BIN/herd_launch" "${rel[@]}" "$tmp/long.yaml" --domain $domain --out "$tmp/run" "${flags[@]}" > "$tmp/log" 2>&1 &
+  launcher=$!; pids+=($launcher)
+  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  victim=$(pgrep -f "herd_defender --id d1 --domain $domain ")
+  kill -9 $victim
+  wait "$launcher"; rc=$?
+  check "herd_launch ends with the world's exit code (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
+  check "it said the world goes on without d1" 'grep -q "herd_launch: d1 exited with code 137; the world goes on without it" "$tmp/log"'
+  check "the run completed (30000 steps)" 'grep -q "\"completed\": true" "$tmp/run/summary.json" && grep -q "\"steps\": 30000" "$tmp/run/summary.json"'
+  lost=$(node -e 'const s=require(process.argv[1]); console.log(s.lost_agents.map(x=>x.id).join(" "))' "$tmp/run/summary.json")
+  rejoined=$(node -e 'const s=require(process.argv[1]); console.log(s.rejoined_agents.map(x=>x.id).join(" "))' "$tmp/run/summary.json")
+  check "the summary records d1 as lost (lost: ${lost})" '[[ " $lost " == *" d1 "* ]]'
+  if [ "$case_name" = launch_respawn ]; then
+    check "d1 was started again" 'grep -q "herd_launch: started d1 again" "$tmp/log"'
+    check "and rejoined (rejoined: ${rejoined})" '[[ " $rejoined " == *" d1 "* ]]'
+    check "the restarted d1 saw the end of the run" '[ "$(grep -c "^\[d1\] herd_d1: the run ended" "$tmp/log")" -eq 1 ]'
+  else
+    check "nothing rejoined (rejoined: ${rejoined:-none})" '[ -z "$rejoined" ]'
+  fi
+  grep "herd_launch:\|lost\|rejoined" "$tmp/log" | sed 's/^/  /'
   ;;
 *) echo "unknown case $case_name"; exit 2 ;;
 esac

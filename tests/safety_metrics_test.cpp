@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "common/embedded_simulator.h"
 #include "test_support.h"
 
@@ -58,10 +60,32 @@ TEST(SafetyMetrics, SuccessNeedsEveryCondition) {
   state.attacker.position = s.safe_area.center;
   state.time = 1.0;
   monitor.observeState(state);
+  EXPECT_FALSE(monitor.summary().completed);
+  EXPECT_FALSE(monitor.summary().success) << "a run that did not reach its duration is never a success";
+  state.step = s.stepCount();
+  state.time = s.duration;
+  monitor.observeState(state);
+  EXPECT_TRUE(monitor.summary().completed);
   EXPECT_TRUE(monitor.summary().success);
   EXPECT_EQ(monitor.summary().t_safe, 1.0);
-  monitor.observeDefenderCommand(Vec2(3.5, 0));  // faster than v_max_d = 3
+  StepCommands c;
+  c.defenders = {Vec2(3.5, 0), Vec2::Zero(), Vec2::Zero()};  // faster than v_max_d = 3
+  monitor.observeCommands(state, c);
   EXPECT_FALSE(monitor.summary().success);
+}
+
+TEST(SafetyMetrics, CommandsCountOnlyForLiveAgents) {
+  const Scenario& s = testing::paperScenario();
+  RunMonitor monitor(s, testing::paperModel());
+  WorldState state = initialState(s);
+  state.defenders[2].alive = false;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  StepCommands c;
+  c.attacker = Vec2(nan, 0);
+  c.defenders = {Vec2(1.5, 0), Vec2(0, nan), Vec2(nan, 2.9)};  // d3 is dead: not counted
+  monitor.observeCommands(state, c);
+  EXPECT_EQ(monitor.summary().rejected_commands, 2);
+  EXPECT_DOUBLE_EQ(monitor.summary().max_defender_speed_ratio, 0.5);
 }
 
 TEST(SafetyMetrics, LeavingTheSafeAreaAfterEntryIsNotHerded) {

@@ -21,7 +21,7 @@ TEST(World, IntegratesClampedCommandsWithEulerSteps) {
   StepCommands c;
   c.attacker = Vec2(10, 0);  // 10 m/s asked, 1 m/s allowed
   c.defenders = {Vec2(0, 1), Vec2(0, 0), Vec2(-100, 0)};
-  EXPECT_EQ(advanceWorld(state, c, s), 0);
+  advanceWorld(state, c, s);
   EXPECT_EQ(state.step, 1);
   EXPECT_DOUBLE_EQ(state.time, 0.01);
   EXPECT_NEAR((state.attacker.position - Vec2(20.01, 48)).norm(), 0.0, 1e-12);
@@ -36,7 +36,11 @@ TEST(World, RejectsNonFiniteCommandsAndHoldsTheAgentStill) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   c.attacker = Vec2(nan, 0);
   c.defenders = {Vec2(std::numeric_limits<double>::infinity(), 0), Vec2(1, 0), Vec2(0, 0)};
-  EXPECT_EQ(advanceWorld(state, c, s), 2);
+  EXPECT_TRUE(rejectedCommand(state, c, 0));
+  EXPECT_TRUE(rejectedCommand(state, c, 1));
+  EXPECT_FALSE(rejectedCommand(state, c, 2));
+  EXPECT_FALSE(rejectedCommand(state, c, 3));
+  advanceWorld(state, c, s);
   EXPECT_EQ(state.attacker.position, s.attacker.position);
   EXPECT_EQ(state.attacker.velocity, Vec2::Zero());
   EXPECT_EQ(state.defenders[0].position, s.defenders.positions[0]);
@@ -48,7 +52,8 @@ TEST(World, DeadAgentsHoldStillAndLeaveTheArc) {
   WorldState state = initialState(s);
   state.defenders[1].alive = false;
   StepCommands c;
-  c.defenders = {Vec2(1, 0), Vec2(1, 0), Vec2(1, 0)};
+  c.defenders = {Vec2(1, 0), Vec2(std::numeric_limits<double>::quiet_NaN(), 0), Vec2(1, 0)};
+  EXPECT_FALSE(rejectedCommand(state, c, 2));  // a dead agent's command is neither applied nor counted
   advanceWorld(state, c, s);
   EXPECT_EQ(state.defenders[1].position, s.defenders.positions[1]);
   std::vector<Vec2> live;
@@ -61,8 +66,23 @@ TEST(World, TimeComesFromTheStepCount) {
   WorldState state = initialState(s);
   StepCommands c;
   c.defenders.resize(3, Vec2::Zero());
-  for (int k = 0; k < 7000; ++k) advanceWorld(state, c, s);
-  EXPECT_EQ(state.time, 7000 * 0.01);
+  for (int k = 0; k < 16270; ++k) advanceWorld(state, c, s);
+  EXPECT_EQ(state.time, 162.7);  // not 16270 * 0.01 = 162.70000000000002
+}
+
+TEST(World, StepTimeIsTheDecimalProductWithoutDrift) {
+  EXPECT_EQ(stepTime(16270, 0.01), 162.7);
+  EXPECT_EQ(stepTime(3, 0.1), 0.3);        // 3 * 0.1 is 0.30000000000000004
+  EXPECT_EQ(stepTime(7, 0.025), 0.175);
+  EXPECT_EQ(stepTime(0, 0.01), 0.0);
+  EXPECT_EQ(stepTime(123456789, 0.001), 123456.789);
+  // A dt that is no short decimal: the plain product.
+  const double third = 1.0 / 3.0;
+  EXPECT_EQ(stepTime(3, third), 3 * third);
+  // Every step of a long run reads back as its decimal text would.
+  for (std::int64_t k = 0; k < 200000; k += 7) {
+    EXPECT_EQ(stepTime(k, 0.01), std::stod(std::to_string(k / 100) + "." + (k % 100 < 10 ? "0" : "") + std::to_string(k % 100)));
+  }
 }
 
 }  // namespace

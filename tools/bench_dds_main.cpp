@@ -159,11 +159,15 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
     reader->set_listener(&answers);
     herding::core::WorldState world = herding::core::initialState(scenario);
     msg::WorldState state;
-    dds::StateExtras extras;
+    herding::core::WorldStateMessage plain;
+    const auto describe = [&](herding::core::RunPhase phase) {
+      herding::core::describeWorldState(world, 0, phase, -1, {}, plain);
+      dds::toWire(plain, state);
+    };
     const int warm_up = 200;
     for (int k = 0; k < iterations + warm_up; ++k) {
       world.step = k;
-      dds::fillStateMessage(world, extras, state);
+      describe(herding::core::RunPhase::kRunning);
       answers.expect(k);
       const auto start = Clock::now();
       writer->write(&state);
@@ -177,8 +181,7 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
     }
     // The end, said every 100 ms until every echo has left: a best-effort echo may miss one (an
     // N = 100 floor once waited out an echo's 600 s for it). Stragglers are stopped after 10 s.
-    extras.phase = msg::PHASE_FINISHED;
-    dds::fillStateMessage(world, extras, state);
+    describe(herding::core::RunPhase::kFinished);
     for (const auto until = Clock::now() + std::chrono::seconds(10); !children.empty() && Clock::now() < until;) {
       writer->write(&state);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));

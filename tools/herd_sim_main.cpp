@@ -8,13 +8,10 @@
 
 #include "common/embedded_simulator.h"
 #include "common/run_output.h"
+#include "common/run_protocol.h"
 #include "common/scenario_loader.h"
 
 namespace {
-
-constexpr int kExitSuccess = 0;
-constexpr int kExitNotSuccess = 1;
-constexpr int kExitBadInput = 2;
 
 class ProgressBar {
  public:
@@ -53,7 +50,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return e.get_exit_code() == 0 ? 0 : (code == 0 ? 0 : kExitBadInput);
+    return e.get_exit_code() == 0 ? 0 : (code == 0 ? 0 : herding::core::kExitBadInput);
   }
 
   using namespace herding::core;

@@ -38,6 +38,11 @@ namespace fdds = eprosima::fastdds::dds;
 
 constexpr int kOk = 0;
 constexpr int kBadInput = 2;
+// How long a recorder waits for every agent's command writer before it reads the world state anyway
+// (an agent that is dead, or not started yet).
+constexpr std::chrono::seconds kCommandWritersWait{10};
+// How long play waits for a reader of each topic it plays before it starts anyway.
+constexpr std::chrono::seconds kReadersWait{5};
 
 // --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none).
 std::string security_dir;
@@ -48,29 +53,49 @@ class Taps : public fdds::DataReaderListener {
  public:
   using Sink = std::function<void(std::vector<logger::RawSample>&)>;
   Taps(dds::Participant& participant, const std::vector<logger::TopicInfo>& chosen, Sink sink)
-      : sink_(std::move(sink)) {
-    for (const logger::TopicInfo& t : chosen) {
-      const bool keyed = t.kind == dds::TopicKind::kCommand || t.kind == dds::TopicKind::kDiagnostics;
-      fdds::DataReader* r = participant.createReader(
-          t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{},
-          keyed ? 256 : 1, true);
-      kinds_[r] = t.kind;
-      readers_.push_back(r);
-    }
-    for (fdds::DataReader* r : readers_) r->set_listener(this);
+      : participant_(participant), sink_(std::move(sink)) {
+    for (const logger::TopicInfo& t : chosen) add(t);
   }
   ~Taps() override {
     for (fdds::DataReader* r : readers_) r->set_listener(nullptr);
   }
+  // One more topic, from now on.
+  fdds::DataReader* add(const logger::TopicInfo& t) {
+    const bool keyed = t.kind == dds::TopicKind::kCommand || t.kind == dds::TopicKind::kDiagnostics;
+    fdds::DataReader* r = participant_.createReader(
+        t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{},
+        keyed ? 256 : 1, true);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      kinds_[r] = t.kind;
+    }
+    readers_.push_back(r);
+    r->set_listener(this);
+    return r;
+  }
+  fdds::DataReader* reader(dds::TopicKind kind) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [r, k] : kinds_) {
+      if (k == kind) return r;
+    }
+    return nullptr;
+  }
   void on_data_available(fdds::DataReader* reader) override {
+    dds::TopicKind kind;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      kind = kinds_.at(reader);
+    }
     std::vector<logger::RawSample> samples;
-    logger::takeRaw(reader, kinds_.at(reader), samples);
+    logger::takeRaw(reader, kind, samples);
     if (!samples.empty()) sink_(samples);
   }
 
  private:
+  dds::Participant& participant_;
   Sink sink_;
   std::vector<fdds::DataReader*> readers_;
+  mutable std::mutex mutex_;  // kinds_: a reader added later is heard from at once
   std::map<fdds::DataReader*, dds::TopicKind> kinds_;
 };
 
@@ -115,16 +140,50 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
   std::vector<logger::RawSample> pending;
   std::atomic<bool> finished{false};
   std::uint64_t received = 0;
+  std::optional<std::uint32_t> defender_count;  // of the latest scenario recorded
+  // The world state is read only once every agent's command writer is matched (or after
+  // kCommandWritersWait): a world started with --wait-readers begins when the recorder reads its
+  // state, and a command writer is volatile, so what an agent wrote before it matched the
+  // recorder, step 0's commands among it, would be missing from the recording.
+  const bool defer_states = std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }) &&
+                            std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kCommand; }) &&
+                            std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kScenario; });
+  std::vector<logger::TopicInfo> first = chosen;
+  if (defer_states) {
+    first.erase(std::remove_if(first.begin(), first.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }),
+                first.end());
+  }
   dds::Participant participant(domain, "herd_logger", loggerSecurity());
-  Taps taps(participant, chosen, [&](std::vector<logger::RawSample>& samples) {
+  Taps taps(participant, first, [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (logger::RawSample& s : samples) {
       if (s.kind == dds::TopicKind::kWorldState && logger::isEndOfRun(s.cdr)) finished = true;
+      if (s.kind == dds::TopicKind::kScenario) {
+        msg::ScenarioDescription d;
+        if (logger::decode(s.cdr, d)) defender_count = d.defender_count();
+      }
       pending.push_back(std::move(s));
       ++received;
     }
     wake.notify_one();
   });
+  std::optional<Clock::time_point> scenario_at;
+  bool states_read = !defer_states;
+  const auto readStatesWhenReady = [&] {
+    if (states_read) return;
+    std::optional<std::uint32_t> count;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      count = defender_count;
+    }
+    if (!count) return;
+    if (!scenario_at) scenario_at = Clock::now();
+    fdds::SubscriptionMatchedStatus matched;
+    taps.reader(dds::TopicKind::kCommand)->get_subscription_matched_status(matched);
+    if (matched.current_count < static_cast<int>(*count) + 1 && Clock::now() - *scenario_at < kCommandWritersWait) return;
+    taps.add(*logger::findTopic("world_state"));
+    states_read = true;
+  };
   std::cerr << "herd_logger: recording " << chosen.size() << " topics on domain " << domain << " to " << path << std::endl;
   const auto start = Clock::now();
   auto last_flush = Clock::now();
@@ -133,13 +192,14 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
   while (true) {
     {
       std::unique_lock<std::mutex> lock(mutex);
-      wake.wait_for(lock, std::chrono::milliseconds(100));
+      wake.wait_for(lock, std::chrono::milliseconds(states_read ? 100 : 10));
       batch.swap(pending);
     }
     for (const logger::RawSample& s : batch) {
       writer->write(channel.at(s.kind), s.receive_ns, s.publish_ns, s.cdr.data(), s.cdr.size());
     }
     batch.clear();
+    readStatesWhenReady();
     // A chunk at least every half second, flushed: a kill -9 loses at most that much.
     if (Clock::now() - last_flush > std::chrono::milliseconds(500)) {
       writer->flushChunk();
@@ -335,15 +395,25 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
     if (!w) w = participant.createWriter(kind, partition, 1000);
     return w;
   };
-  // Every writer first (one per topic and agent partition), then a moment for readers to match,
-  // as a live world's join phase gives them: samples written before a match are lost.
+  // Every writer first (one per topic and agent partition), then until each has a reader (at most
+  // kReadersWait), as a live world's join phase gives them: what is written before a match is lost.
   for (const mcap::Message& m : file.messages) {
     const auto kind = channelKind(file.channels[m.channel_id]);
     if (!kind || !wanted.count(*kind)) continue;
     const bool keyed = *kind == dds::TopicKind::kCommand || *kind == dds::TopicKind::kDiagnostics;
     writerFor(*kind, keyed ? logger::agentOf(*kind, m.data) : "");
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto matched = [&] {
+    for (auto& [key, w] : writers) {
+      fdds::PublicationMatchedStatus status;
+      w->get_publication_matched_status(status);
+      if (status.current_count == 0) return false;
+    }
+    return true;
+  };
+  for (const auto until = Clock::now() + kReadersWait; !matched() && Clock::now() < until && !agents::stopFlag();) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   const auto start = Clock::now();
   const std::uint64_t first = file.messages.empty() ? 0 : file.messages.front().log_time;
   long written = 0, skipped = 0;
@@ -380,7 +450,7 @@ int exportRun(const std::string& path, const std::string& out_dir) {
       msg::ScenarioDescription d;
       if (!logger::decode(m.data, d)) continue;
       try {
-        scenario = dds::scenarioFromMessage(d);
+        scenario = dds::scenarioFromWire(d);
         run_id = d.run_id();
       } catch (const core::ScenarioError& e) {
         std::cerr << "herd_logger: " << path << ": the recorded scenario is invalid: " << e.what() << "\n";
@@ -396,10 +466,13 @@ int exportRun(const std::string& path, const std::string& out_dir) {
     const auto kind = channelKind(file.channels[m.channel_id]);
     if (kind == dds::TopicKind::kWorldState) {
       msg::WorldState s;
+      core::WorldStateMessage plain;
       core::WorldState state;
       std::string why;
-      if (logger::decode(m.data, s) && s.run_id() == run_id && s.phase() != msg::PHASE_JOINING &&
-          dds::stateFromMessage(s, scenario->defenderCount(), state, why)) {
+      if (!logger::decode(m.data, s)) continue;
+      dds::fromWire(s, plain);
+      if (plain.run_id == run_id && plain.phase != core::RunPhase::kJoining &&
+          core::readWorldState(plain, scenario->defenderCount(), state, why)) {
         states.emplace(state.step, state);  // resent states are the same: keep the first
       }
     } else if (kind == dds::TopicKind::kCommand) {
@@ -415,6 +488,7 @@ int exportRun(const std::string& path, const std::string& out_dir) {
   }
   const core::HerdingModel model = core::buildHerdingModel(*scenario);
   core::RunMonitor monitor(*scenario, model);
+  core::StepCommands applied;
   try {
     core::makeDirectories(out_dir);
     core::TrajectoryWriter trajectory(out_dir + "/trajectory.csv");
@@ -426,17 +500,17 @@ int exportRun(const std::string& path, const std::string& out_dir) {
       }
       ++expected;
       if (step > 0) {
-        // The commands that produced this state: those answering the previous step.
-        const auto& previous = commands[step - 1];
+        // The commands that produced this state, those answering the previous one, observed as
+        // the world did (RunMonitor::observeCommands); an agent with none recorded held still.
         const core::WorldState& before = states.at(step - 1);
-        for (std::size_t j = 0; j < before.defenders.size(); ++j) {
-          const auto it = previous.find(core::defenderId(static_cast<int>(j)));
-          if (!before.defenders[j].alive || it == previous.end()) continue;
-          if (core::isFinite(it->second)) monitor.observeDefenderCommand(it->second);
+        const auto& recorded = commands[step - 1];
+        applied.defenders.assign(before.defenders.size(), core::Vec2::Zero());
+        for (std::size_t slot = 0; slot <= before.defenders.size(); ++slot) {
+          const auto it = recorded.find(core::slotId(slot));
+          const core::Vec2 v = it == recorded.end() ? core::Vec2::Zero() : it->second;
+          (slot == 0 ? applied.attacker : applied.defenders[slot - 1]) = v;
         }
-        int rejected = 0;
-        for (const auto& [id, v] : previous) rejected += core::isFinite(v) ? 0 : 1;
-        monitor.countRejected(rejected);
+        monitor.observeCommands(before, applied);
       }
       monitor.observeState(state);
       trajectory.write(state);

@@ -1,0 +1,49 @@
+#pragma once
+// What every node of a distributed run agrees on: the clock modes, the exit codes and the timing
+// of the run protocol (docs/architecture.md, "Protocol"). One source for each number.
+namespace herding::core {
+
+enum class ClockMode {
+  kLockstep,  // state k+1 only once every live agent answered state k: the same run as herd_sim
+  kRealtime,  // one state per period of wall-clock time; the latest command of each agent applies
+};
+
+// Exit codes of herd_sim and herd_world.
+inline constexpr int kExitSuccess = 0;
+inline constexpr int kExitNotSuccess = 1;
+inline constexpr int kExitBadInput = 2;       // also: agents that never joined
+inline constexpr int kExitAgentsSilent = 3;   // a live agent stopped answering in lockstep
+inline constexpr int kExitInterrupted = 130;  // SIGINT/SIGTERM
+
+// Exit codes of herd_attacker and herd_defender.
+inline constexpr int kAgentExitDone = 0;        // the run ended
+inline constexpr int kAgentExitBadInput = 2;    // unknown or duplicate id, invalid scenario
+inline constexpr int kAgentExitNoWorld = 3;     // no world appeared, or it vanished
+inline constexpr int kAgentExitInterrupted = 130;
+
+// Every node sends at least this often while it runs: the world publishes (or re-publishes) its
+// state, an agent answers or repeats its last command (its join request until it holds its id).
+inline constexpr double kHeartbeatPeriod = 0.15;
+// Silence after which a peer is taken for gone: the world's default --agent-timeout, and the
+// first part of an agent's limit for the world (then --world-timeout more).
+inline constexpr double kSilenceLimit = 0.75;
+// How often the world says FINISHED again while agents are still there, and for how long at most.
+inline constexpr double kEndRepeatPeriod = 0.1;
+inline constexpr double kEndWaitLimit = 2.0;
+// A node that was not itself running for longer than this (descheduled, stopped, blocked) does not
+// count that time as its peers' silence: their samples were waiting for it.
+inline constexpr double kOwnStallAllowance = 0.1;
+// When the world hears no live agent at all for longer than two heartbeats, its own intake has
+// more likely stalled than every agent died at once: a process killed while it held the lock of the
+// world's shared-memory port blocks every writer into that port for about a second (Fast DDS 2.9;
+// docs/reliability.md). Such time counts as the world's own stall, at most this long per episode,
+// after which silence counts again (so agents that all died are lost this much later).
+inline constexpr double kIntakeStallLimit = 2.0;
+// The longest a node waits between two ticks of its protocol, for the conditions it polls
+// (matched readers, acknowledgments).
+inline constexpr double kPollPeriod = 0.05;
+// A process that finds its id held by a live owner keeps asking this long before it gives up: a
+// restarted agent whose predecessor the world has not declared lost yet gets its slot back.
+inline constexpr double kClaimGrace = 2.0;
+
+}  // namespace herding::core

@@ -1,0 +1,124 @@
+// The run protocol under simulated faults: thousands of seeds, each a run of the real world and
+// agent state machines over a network that loses, duplicates, delays and reorders, with processes
+// killed, restarted, paused, duplicated and hostile (tests/protocol_simulator.h).
+//
+// A failing seed prints the command that replays it alone:
+//   HERDING_SIM_SEED=S build/tests/protocol_sim_test --gtest_filter=ProtocolSim.Replay
+// (HERDING_SIM_WHOLE=1 for a whole-run seed), which also prints the world's log.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <map>
+#include <sstream>
+
+#include "common/embedded_simulator.h"
+#include "tests/protocol_simulator.h"
+
+namespace herding::testing {
+namespace {
+
+using core::RunSummary;
+using core::WorldState;
+
+constexpr std::uint64_t kShards = 8;
+constexpr std::uint64_t kSeedsPerShard = 256;  // 2,048 seeds in all
+constexpr std::uint64_t kWholeRunSeeds = 20;
+
+struct Reference {
+  std::vector<WorldState> trajectory;
+  RunSummary summary;
+};
+
+// herd_sim's run of a scenario (the embedded simulator), once per scenario and length.
+const Reference& referenceFor(const core::Scenario& scenario) {
+  static std::map<std::string, Reference> cache;
+  const std::string key = scenario.name + "/" + std::to_string(scenario.stepCount());
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  Reference ref;
+  core::EmbeddedSimulator sim(scenario);
+  sim.run(scenario.stepCount(), [&](const WorldState& s) { ref.trajectory.push_back(s); });
+  ref.summary = sim.summary();
+  return cache.emplace(key, std::move(ref)).first->second;
+}
+
+std::string describeFailure(std::uint64_t seed, bool whole, const SimPlan& plan, const SimResult& result,
+                            const std::vector<std::string>& failures) {
+  std::ostringstream out;
+  out << "seed " << seed << " (" << plan.label << "):\n";
+  for (const std::string& f : failures) out << "  " << f << "\n";
+  out << "  replay: HERDING_SIM_SEED=" << seed << (whole ? " HERDING_SIM_WHOLE=1" : "")
+      << " tests/protocol_sim_test --gtest_filter=ProtocolSim.Replay\n";
+  (void)result;
+  return out.str();
+}
+
+// Runs a seed and returns what failed (nothing when every property holds).
+std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false) {
+  const SimPlan plan = whole ? wholeRunPlan(seed) : planForSeed(seed);
+  const SimResult result = simulate(plan, seed);
+  const Reference& ref = referenceFor(plan.scenario);
+  const std::vector<std::string> failures = checkProperties(plan, result, ref.trajectory, ref.summary);
+  if (verbose) {
+    std::cout << "seed " << seed << ": " << plan.label << "\n";
+    for (const SimEvent& e : result.world_log) std::cout << "  " << e.time << "  world: " << e.text << "\n";
+    for (const ProcessRecord& p : result.processes) {
+      std::cout << "  " << p.id << (p.claimant ? " (claimant)" : "") << " #" << p.instance << " started " << p.started;
+      if (p.killed) std::cout << ", killed " << *p.killed;
+      if (p.exit_code) std::cout << ", exit " << *p.exit_code << " at " << *p.exited;
+      std::cout << ", computed " << p.computed.size() << " steps\n";
+      for (const std::string& line : p.log) std::cout << "      " << line << "\n";
+    }
+  }
+  return failures.empty() ? std::string() : describeFailure(seed, whole, plan, result, failures);
+}
+
+class SeedShard : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(SeedShard, EveryPropertyHolds) {
+  const std::uint64_t first = GetParam() * kSeedsPerShard + 1;
+  int failed = 0;
+  for (std::uint64_t seed = first; seed < first + kSeedsPerShard; ++seed) {
+    const std::string failure = runSeed(seed, false);
+    if (failure.empty()) continue;
+    // The first few in full; then one line each, so a pattern shows.
+    if (++failed <= 5) ADD_FAILURE() << failure;
+    else ADD_FAILURE() << failure.substr(0, failure.find('\n', failure.find('\n') + 1));
+  }
+  EXPECT_EQ(failed, 0) << failed << " of " << kSeedsPerShard << " seeds failed";
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, SeedShard, ::testing::Range<std::uint64_t>(0, kShards));
+
+class WholeRun : public ::testing::TestWithParam<std::uint64_t> {};
+
+// The whole paper run over a faulty network: byte-identical to herd_sim, 20 seeds.
+TEST_P(WholeRun, MatchesHerdSim) {
+  const std::uint64_t first = GetParam() * (kWholeRunSeeds / 4) + 1;
+  for (std::uint64_t seed = first; seed < first + kWholeRunSeeds / 4; ++seed) {
+    const std::string failure = runSeed(seed, true);
+    EXPECT_TRUE(failure.empty()) << failure;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, WholeRun, ::testing::Range<std::uint64_t>(0, 4));
+
+// Seeds that once found a bug; each stays a regression test (docs/reliability.md lists them).
+TEST(ProtocolSim, RegressionSeeds) {
+  for (std::uint64_t seed : std::vector<std::uint64_t>{}) {
+    const std::string failure = runSeed(seed, false);
+    EXPECT_TRUE(failure.empty()) << failure;
+  }
+}
+
+// One seed, with the world's and every process's log: HERDING_SIM_SEED=S [HERDING_SIM_WHOLE=1].
+TEST(ProtocolSim, Replay) {
+  const char* seed = std::getenv("HERDING_SIM_SEED");
+  if (!seed) GTEST_SKIP() << "set HERDING_SIM_SEED to replay a seed";
+  const bool whole = std::getenv("HERDING_SIM_WHOLE") != nullptr;
+  const std::string failure = runSeed(std::strtoull(seed, nullptr, 10), whole, true);
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+}  // namespace
+}  // namespace herding::testing

@@ -1,0 +1,549 @@
+#include "tests/protocol_simulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <queue>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "common/agent_protocol.h"
+#include "common/arc_formation.h"
+#include "common/run_output.h"
+#include "common/scenario_loader.h"
+
+namespace herding::testing {
+
+using namespace herding::core;
+
+core::Scenario loadShippedScenario(const std::string& name) {
+  return loadScenarioFile(std::string(HERDING_SOURCE_DIR) + "/scenarios/" + name);
+}
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kParticipantLease = 20.0;  // Fast DDS's default: a killed process stays matched this long
+constexpr std::uint64_t kGhostRun = 0x6a05;  // the run id of the earlier run's samples
+
+// One simulated process: the world or an agent.
+struct Node {
+  bool is_world = false;
+  std::string id;
+  std::unique_ptr<WorldProtocol> world;
+  std::unique_ptr<AgentProtocol> agent;
+  int world_index = 0;   // worlds: 0 the first, 1 the one started after it
+  int record = -1;       // agents: index into SimResult::processes
+  bool running = false;
+  std::optional<double> killed;
+  double paused_until = 0.0;
+  double deaf_until = 0.0;  // deliveries wait until then; ticks go on
+  std::uint64_t tick_generation = 0;
+  double scheduled_tick = kInfinity;
+  std::uint64_t epoch = 0;            // a fresh participant drops what was sent to the old one
+  std::int64_t computed_seen = 0;
+  std::set<int> saw_finished_from;    // worlds whose FINISHED reached this agent
+};
+
+struct Payload {
+  std::optional<CommandMessage> command;
+  std::optional<WorldStateMessage> state;
+  std::optional<ScenarioAnnouncement> scenario;
+  int from_world = -1;  // the sending world's node, for states
+};
+
+enum class EventType { kDeliver, kTick, kStartWorld, kStartAgent, kGhost };
+
+struct Event {
+  double time = 0.0;
+  std::uint64_t seq = 0;
+  EventType type = EventType::kTick;
+  int node = -1;
+  std::uint64_t tag = 0;  // ticks: the generation; deliveries: the receiver's epoch
+  std::shared_ptr<const Payload> payload;
+  std::string id;         // kStartAgent: which agent
+  bool claimant = false;
+  bool operator>(const Event& o) const { return time != o.time ? time > o.time : seq > o.seq; }
+};
+
+class Simulation {
+ public:
+  Simulation(const SimPlan& plan, std::uint64_t seed) : plan_(plan), rng_(seed) {}
+
+  SimResult run() {
+    const double spread = plan_.start_spread;
+    push(uniform(0.0, spread), EventType::kStartWorld, -1);
+    for (std::size_t slot = 0; slot <= static_cast<std::size_t>(plan_.scenario.defenderCount()); ++slot) {
+      Event e = make(uniform(0.0, spread), EventType::kStartAgent, -1);
+      e.id = slotId(slot);
+      events_.push(e);
+    }
+    const double limit = 900.0 + static_cast<double>(plan_.scenario.stepCount()) * 0.2;
+    std::uint64_t handled = 0;
+    while (!events_.empty()) {
+      Event e = events_.top();
+      events_.pop();
+      if (e.time > limit || ++handled > 400000000ULL) {
+        result_.hung = true;
+        break;
+      }
+      now_ = e.time;
+      handle(e);
+    }
+    for (const Node& n : nodes_) {
+      if (n.running) result_.hung = true;
+    }
+    result_.end_time = now_;
+    return std::move(result_);
+  }
+
+ private:
+  // ---- randomness and events ----
+  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
+  bool chance(double p) { return p > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < p; }
+  std::uint64_t nonce() {
+    std::uint64_t v = 0;
+    while (v == 0 || v == kGhostRun) v = rng_();
+    return v;
+  }
+
+  Event make(double time, EventType type, int node) {
+    Event e;
+    e.time = time;
+    e.seq = next_seq_++;
+    e.type = type;
+    e.node = node;
+    return e;
+  }
+  void push(double time, EventType type, int node) { events_.push(make(time, type, node)); }
+
+  // Sends one sample with the plan's faults. `reliable`: lost samples are repaired (later).
+  void transmit(int to, std::shared_ptr<const Payload> payload, bool reliable, bool may_duplicate = true) {
+    const LinkFaults& f = plan_.faults;
+    const int copies = may_duplicate && chance(f.duplicate) ? 2 : 1;
+    for (int c = 0; c < copies; ++c) {
+      double delay = uniform(f.delay_min, f.delay_max);
+      if (chance(f.spike)) delay += uniform(0.0, f.spike_delay);
+      if (chance(f.loss)) {
+        if (!(reliable || f.repair)) continue;
+        delay += uniform(0.001, std::max(0.002, f.repair_delay));
+      }
+      Event e = make(now_ + delay, EventType::kDeliver, to);
+      e.tag = nodes_[static_cast<std::size_t>(to)].epoch;
+      e.payload = payload;
+      events_.push(std::move(e));
+    }
+  }
+
+  // ---- processes ----
+  int addWorld(int index) {
+    Node n;
+    n.is_world = true;
+    n.id = index == 0 ? "world" : "world2";
+    n.world_index = index;
+    const std::uint64_t run_id = nonce();
+    std::function<void(const WorldState&)> on_state;
+    if (index == 0) on_state = [this](const WorldState& s) { result_.trajectory.push_back(s); };
+    n.world = std::make_unique<WorldProtocol>(plan_.scenario, plan_.world, run_id, std::move(on_state));
+    n.running = true;
+    nodes_.push_back(std::move(n));
+    const int node = static_cast<int>(nodes_.size()) - 1;
+    world_nodes_.push_back(node);
+    nodes_[static_cast<std::size_t>(node)].world->start(now_);
+    afterEvent(node);
+    return node;
+  }
+
+  int addAgent(const std::string& id, bool claimant) {
+    Node n;
+    n.id = id;
+    AgentProtocolConfig config;
+    config.id = id;
+    config.owner = nonce();
+    config.world_timeout = plan_.world_timeout;
+    config.wait_for_world = plan_.wait_for_world;
+    config.where = "on the simulated domain";
+    n.agent = std::make_unique<AgentProtocol>(config);
+    n.running = true;
+    ProcessRecord record;
+    record.id = id;
+    record.claimant = claimant;
+    record.started = now_;
+    for (const ProcessRecord& r : result_.processes) record.instance += r.id == id;
+    result_.processes.push_back(record);
+    n.record = static_cast<int>(result_.processes.size()) - 1;
+    nodes_.push_back(std::move(n));
+    const int node = static_cast<int>(nodes_.size()) - 1;
+    nodes_[static_cast<std::size_t>(node)].agent->start(now_);
+    catchUp(node);
+    afterEvent(node);
+    return node;
+  }
+
+  // Transient-local topics: a new participant gets each world's scenario and latest state.
+  void catchUp(int agent) {
+    for (int w : world_nodes_) {
+      const Node& world = nodes_[static_cast<std::size_t>(w)];
+      if (!world.running || !latest_scenario_.count(w)) continue;
+      auto scenario = std::make_shared<Payload>();
+      scenario->scenario = latest_scenario_[w];
+      const double at = now_ + plan_.discovery_delay * uniform(0.5, 1.5);
+      Event e = make(at, EventType::kDeliver, agent);
+      e.tag = nodes_[static_cast<std::size_t>(agent)].epoch;
+      e.payload = scenario;
+      events_.push(e);
+      if (latest_state_.count(w)) {
+        Event s = make(at + 0.0001, EventType::kDeliver, agent);
+        s.tag = e.tag;
+        s.payload = latest_state_[w];
+        events_.push(s);
+      }
+    }
+  }
+
+  bool isAgent(const Node& n) const { return !n.is_world; }
+
+  WorldLinkStatus linkStatus(int world) const {
+    WorldLinkStatus link;
+    int matched = 0, finished = 0;
+    for (const Node& n : nodes_) {
+      if (!isAgent(n)) continue;
+      if (n.running || (n.killed && now_ - *n.killed < kParticipantLease)) {
+        ++matched;
+        finished += n.saw_finished_from.count(world) ? 1 : 0;
+      }
+    }
+    link.state_readers = matched;
+    link.command_writers = 0;
+    for (const Node& n : nodes_) {
+      if (isAgent(n) && (n.running || (n.killed && now_ - *n.killed < kParticipantLease))) ++link.command_writers;
+    }
+    // Best-effort readers do not acknowledge; reliable ones do once the end reached them.
+    link.end_acknowledged = !plan_.faults.repair || finished == matched;
+    return link;
+  }
+
+  void stop(Node& n) {
+    n.running = false;
+    n.tick_generation++;
+  }
+
+  // ---- event handling ----
+  void handle(const Event& e) {
+    if (e.type == EventType::kStartWorld) {
+      addWorld(static_cast<int>(world_nodes_.size()));
+      return;
+    }
+    if (e.type == EventType::kStartAgent) {
+      addAgent(e.id, e.claimant);
+      return;
+    }
+    if (e.type == EventType::kGhost) {
+      ghost();
+      return;
+    }
+    Node& n = nodes_[static_cast<std::size_t>(e.node)];
+    if (!n.running) return;
+    if (e.type == EventType::kDeliver && n.deaf_until > now_) {
+      Event later = e;
+      later.time = n.deaf_until;
+      later.seq = next_seq_++;
+      events_.push(later);
+      return;
+    }
+    if (n.paused_until > now_) {
+      // What arrived meanwhile waits; the timer goes first when the process runs again (the
+      // harsher order: everyone's samples look late).
+      Event later = e;
+      later.time = n.paused_until + (e.type == EventType::kTick ? 0.0 : 1e-6);
+      later.seq = next_seq_++;
+      events_.push(later);
+      return;
+    }
+    if (e.type == EventType::kTick) {
+      if (e.tag != n.tick_generation) return;
+      n.scheduled_tick = kInfinity;
+      if (n.is_world) n.world->onTick(now_, linkStatus(e.node));
+      else n.agent->onTick(now_);
+    } else {
+      if (e.tag != n.epoch) return;  // sent to a participant this process has since replaced
+      const Payload& p = *e.payload;
+      if (n.is_world) {
+        if (p.command) {
+          n.world->onCommand(*p.command, CommandOrigin::kOwnPartition, now_);
+          const auto slot = agentSlot(p.command->agent_id, plan_.scenario.defenderCount());
+          if (n.world_index == 0 && slot && p.command->run_id == n.world->runId() &&
+              p.command->owner == n.world->ownerOf(*slot)) {
+            last_heard_[p.command->agent_id] = now_;
+          }
+        }
+      } else {
+        if (p.scenario) n.agent->onScenario(*p.scenario, now_);
+        if (p.state) {
+          if (p.state->phase == RunPhase::kFinished && p.from_world >= 0) n.saw_finished_from.insert(p.from_world);
+          n.agent->onWorldState(*p.state, now_);
+        }
+      }
+    }
+    afterEvent(e.node);
+  }
+
+  void afterEvent(int node) {
+    Node& n = nodes_[static_cast<std::size_t>(node)];
+    if (n.is_world) worldActions(node);
+    else agentActions(node);
+    Node& again = nodes_[static_cast<std::size_t>(node)];
+    if (!again.running) return;
+    double next = again.is_world ? again.world->nextTick() : again.agent->nextTick();
+    if (!std::isfinite(next)) return;
+    next = std::max(next, now_ + 1e-6);
+    if (next == again.scheduled_tick) return;
+    again.scheduled_tick = next;
+    Event t = make(next, EventType::kTick, node);
+    t.tag = ++again.tick_generation;
+    events_.push(t);
+  }
+
+  void worldActions(int node) {
+    Node& n = nodes_[static_cast<std::size_t>(node)];
+    const bool first = n.world_index == 0;
+    for (std::vector<WorldAction> batch = n.world->takeActions(); !batch.empty() && n.running;
+         batch = n.world->takeActions()) {
+     for (WorldAction& action : batch) {
+      if (!n.running) break;  // killed by a fault this batch triggered
+      if (auto* a = std::get_if<world_action::PublishScenario>(&action)) {
+        latest_scenario_[node] = a->message;
+        auto payload = std::make_shared<Payload>();
+        payload->scenario = a->message;
+        for (std::size_t i = 0; i < nodes_.size(); ++i) {
+          if (nodes_[i].running && isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, true);
+        }
+      } else if (auto* s = std::get_if<world_action::PublishState>(&action)) {
+        auto payload = std::make_shared<Payload>();
+        payload->state = std::move(s->message);
+        payload->from_world = node;
+        latest_state_[node] = payload;
+        for (std::size_t i = 0; i < nodes_.size(); ++i) {
+          if (nodes_[i].running && isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, false);
+        }
+        if (first && payload->state->phase == RunPhase::kRunning) onWorldStep(payload->state->step);
+      } else if (auto* l = std::get_if<world_action::Log>(&action)) {
+        worldLog(n, l->text);
+      } else if (auto* j = std::get_if<world_action::JoinTimedOut>(&action)) {
+        worldLog(n, j->text);
+      } else if (auto* c = std::get_if<world_action::CommandsTimedOut>(&action)) {
+        worldLog(n, c->text);
+      } else if (auto* r = std::get_if<world_action::RunEnded>(&action)) {
+        worldLog(n, r->line);
+        if (first) {
+          result_.summary = r->summary;
+          result_.run_ended_time = now_;
+        } else {
+          result_.second_summary = r->summary;
+        }
+      } else if (auto* x = std::get_if<world_action::Exit>(&action)) {
+        if (first) {
+          result_.world_exit = x->code;
+          result_.world_exit_time = now_;
+        } else {
+          result_.second_world_exit = x->code;
+          result_.second_world_exit_time = now_;
+        }
+        stop(n);
+      }
+     }
+    }
+    if (first && n.world) noteLosses(*n.world);
+  }
+
+  void worldLog(const Node& n, const std::string& text) {
+    result_.world_log.push_back({now_, (n.world_index == 0 ? "" : "[world2] ") + text});
+  }
+
+  void noteLosses(const WorldProtocol& w) {
+    const WorldState& s = w.state();
+    for (std::size_t slot = 0; slot <= s.defenders.size(); ++slot) {
+      const bool alive = slot == 0 ? s.attacker.alive : s.defenders[slot - 1].alive;
+      const std::string id = slotId(slot);
+      if (!alive && !result_.lost_at.count(id)) {
+        result_.lost_at[id] = now_;
+        result_.silence_at_loss[id] = now_ - last_heard_[id];
+      }
+    }
+  }
+
+  void agentActions(int node) {
+    Node& n = nodes_[static_cast<std::size_t>(node)];
+    ProcessRecord& record = result_.processes[static_cast<std::size_t>(n.record)];
+    const bool hostile = plan_.hostile && plan_.hostile->id == n.id && !record.claimant;
+    for (AgentAction& action : n.agent->takeActions()) {
+      if (auto* c = std::get_if<agent_action::SendCommand>(&action)) {
+        auto payload = std::make_shared<Payload>();
+        payload->command = c->message;
+        if (hostile && c->message.step >= 0) corrupt(*payload->command, node);
+        for (int w : world_nodes_) {
+          if (nodes_[static_cast<std::size_t>(w)].running) transmit(w, payload, false);
+        }
+      } else if (auto* d = std::get_if<agent_action::SendDiagnostics>(&action)) {
+        if (!record.claimant) result_.diagnostics[n.id].push_back(d->message);
+      } else if (auto* l = std::get_if<agent_action::Log>(&action)) {
+        record.log.push_back(l->text);
+      } else if (std::get_if<agent_action::Reconnect>(&action)) {
+        ++n.epoch;
+        catchUp(node);
+      } else if (auto* x = std::get_if<agent_action::Exit>(&action)) {
+        record.exited = now_;
+        record.exit_code = x->code;
+        stop(n);
+      }
+    }
+    if (n.agent && n.agent->computedSteps() != n.computed_seen) {
+      n.computed_seen = n.agent->computedSteps();
+      record.computed.push_back({n.agent->runId(), n.agent->lastComputedStep()});
+    }
+  }
+
+  // The hostile agent: NaN on every nan_every-th step, and once an answer to a step far ahead.
+  void corrupt(CommandMessage& c, int node) {
+    const Hostile& h = *plan_.hostile;
+    if (c.step % h.nan_every == 0) {
+      c.velocity = Vec2(std::numeric_limits<double>::quiet_NaN(), 0.0);
+      if (nan_steps_.insert(c.step).second) result_.nan_steps.push_back(c.step);
+      result_.nan_commands_sent = static_cast<std::int64_t>(nan_steps_.size());
+    }
+    if (c.step == h.future_at && !future_sent_) {
+      future_sent_ = true;
+      result_.future_commands_sent = 1;
+      auto ahead = std::make_shared<Payload>();
+      ahead->command = c;
+      ahead->command->step = c.step + 1000;
+      ahead->command->velocity = Vec2(1.0, 0.0);
+      for (int w : world_nodes_) {
+        if (nodes_[static_cast<std::size_t>(w)].running) transmit(w, ahead, true, false);
+      }
+    }
+    (void)node;
+  }
+
+  // Samples of an earlier run, every 50 ms from the start: states to the agents, and commands to
+  // the worlds from the very processes that hold the ids now (an agent that moved on to a new
+  // world keeps its nonce), for the step under way.
+  void ghost() {
+    auto state = std::make_shared<Payload>();
+    WorldStateMessage m;
+    describeWorldState(initialState(plan_.scenario), kGhostRun, RunPhase::kRunning, -1, {}, m);
+    m.step = static_cast<std::int64_t>(rng_() % 1000);
+    for (AgentStatus& a : m.agents) a.position += Vec2(uniform(-5, 5), uniform(-5, 5));
+    state->state = std::move(m);
+    auto command = std::make_shared<Payload>();
+    CommandMessage c;
+    const std::size_t slot = rng_() % (1 + static_cast<std::size_t>(plan_.scenario.defenderCount()));
+    c.agent_id = slotId(slot);
+    c.run_id = kGhostRun;
+    const Node& world = nodes_[static_cast<std::size_t>(world_nodes_.front())];
+    c.owner = world.world->ownerOf(slot);
+    c.step = world.world->state().step;
+    c.velocity = Vec2(uniform(-3, 3), uniform(-3, 3));
+    command->command = std::move(c);
+    bool anyone = false;
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      if (!nodes_[i].running) continue;
+      anyone = true;
+      transmit(static_cast<int>(i), nodes_[i].is_world ? command : state, false);
+    }
+    if (anyone || now_ < 1.0) push(now_ + 0.05, EventType::kGhost, -1);
+  }
+
+  // Process faults that wait for a step of the first world.
+  void onWorldStep(std::int64_t step) {
+    if (step == 1 && plan_.ghost && !ghost_started_) {
+      ghost_started_ = true;
+      push(now_, EventType::kGhost, -1);
+    }
+    for (std::size_t k = 0; k < plan_.kills.size(); ++k) {
+      const AgentKill& kill = plan_.kills[k];
+      if (fired_kills_.count(k) || step < kill.at_step) continue;
+      fired_kills_.insert(k);
+      for (Node& n : nodes_) {
+        if (!isAgent(n) || !n.running || n.id != kill.id) continue;
+        if (result_.processes[static_cast<std::size_t>(n.record)].claimant) continue;
+        n.killed = now_;
+        result_.processes[static_cast<std::size_t>(n.record)].killed = now_;
+        if (!result_.killed_at.count(n.id)) result_.killed_at[n.id] = now_;
+        stop(n);
+      }
+      if (kill.restart_after) {
+        Event e = make(now_ + *kill.restart_after, EventType::kStartAgent, -1);
+        e.id = kill.id;
+        events_.push(e);
+      }
+    }
+    for (std::size_t k = 0; k < plan_.claimants.size(); ++k) {
+      if (fired_claimants_.count(k) || step < plan_.claimants[k].at_step) continue;
+      fired_claimants_.insert(k);
+      Event e = make(now_, EventType::kStartAgent, -1);
+      e.id = plan_.claimants[k].id;
+      e.claimant = true;
+      events_.push(e);
+    }
+    for (std::size_t k = 0; k < plan_.pauses.size(); ++k) {
+      const Pause& p = plan_.pauses[k];
+      if (fired_pauses_.count(k) || step < p.at_step) continue;
+      fired_pauses_.insert(k);
+      for (Node& n : nodes_) {
+        if (!n.running || n.id != p.who || (n.is_world && n.world_index != 0)) continue;
+        (p.intake_only ? n.deaf_until : n.paused_until) = now_ + p.length;
+      }
+    }
+    if (plan_.kill_all_at && !kill_all_fired_ && step >= *plan_.kill_all_at) {
+      kill_all_fired_ = true;
+      for (Node& n : nodes_) {
+        if (!isAgent(n) || !n.running) continue;
+        n.killed = now_;
+        result_.processes[static_cast<std::size_t>(n.record)].killed = now_;
+        if (!result_.killed_at.count(n.id)) result_.killed_at[n.id] = now_;
+        stop(n);
+      }
+    }
+    if (plan_.world_end && !world_end_fired_ && step >= plan_.world_end->at_step) {
+      world_end_fired_ = true;
+      const int w = world_nodes_.front();
+      Node& world = nodes_[static_cast<std::size_t>(w)];
+      if (plan_.world_end->kill) {
+        world.killed = now_;
+        result_.killed_at["world"] = now_;
+        stop(world);
+      } else {
+        world.world->onStop(now_);  // SIGINT: its actions are taken with this batch's
+      }
+      if (plan_.world_end->second_world_after) push(now_ + *plan_.world_end->second_world_after, EventType::kStartWorld, -1);
+    }
+  }
+
+  const SimPlan& plan_;
+  std::mt19937_64 rng_;
+  std::priority_queue<Event, std::vector<Event>, std::greater<Event>> events_;
+  std::uint64_t next_seq_ = 0;
+  double now_ = 0.0;
+  std::vector<Node> nodes_;
+  std::vector<int> world_nodes_;
+  std::map<std::string, double> last_heard_;  // the first world's last sample of each agent's holder
+  std::map<int, ScenarioAnnouncement> latest_scenario_;
+  std::map<int, std::shared_ptr<const Payload>> latest_state_;
+  SimResult result_;
+  std::set<std::size_t> fired_kills_, fired_claimants_, fired_pauses_;
+  bool world_end_fired_ = false;
+  bool kill_all_fired_ = false;
+  bool ghost_started_ = false;
+  bool future_sent_ = false;
+  std::set<std::int64_t> nan_steps_;
+};
+
+}  // namespace
+
+SimResult simulate(const SimPlan& plan, std::uint64_t seed) { return Simulation(plan, seed).run(); }
+
+}  // namespace herding::testing

@@ -1,0 +1,144 @@
+#pragma once
+// A deterministic simulation of a distributed run: the world's and every agent's protocol state
+// machines (the same classes herd_world, herd_attacker and herd_defender run, with the real
+// controllers) over a simulated network driven by one seed. Time is simulated; every delivery,
+// timer, loss, duplicate, delay spike, process kill, restart, pause and hostile sample comes from
+// the seed, so a seed replays exactly (docs/reliability.md, "The protocol simulator").
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/safety_metrics.h"
+#include "common/scenario.h"
+#include "common/world.h"
+#include "common/world_protocol.h"
+
+namespace herding::testing {
+
+// What the network does to each sample, both ways.
+struct LinkFaults {
+  double loss = 0.0;          // probability a sample is lost
+  double duplicate = 0.0;     // probability it arrives twice
+  double delay_min = 0.0001;  // s; uniform in [min, max]: samples overtake each other
+  double delay_max = 0.002;
+  double spike = 0.0;         // probability of a delay spike on top
+  double spike_delay = 0.2;   // s, at most
+  bool repair = false;        // reliable readers: a lost sample arrives after a repair instead
+  double repair_delay = 0.02; // s, at most
+};
+
+struct AgentKill {
+  std::string id;
+  std::int64_t at_step = 0;                // kill -9 once the world published this step
+  std::optional<double> restart_after;     // s later, a new process with the same id
+};
+
+struct Claimant {
+  std::string id;            // a second process with the id of a live agent
+  std::int64_t at_step = 0;
+};
+
+struct Pause {
+  std::string who;           // "world" or an agent id: the process stops running, then goes on
+  std::int64_t at_step = 0;
+  double length = 0.0;       // s
+  // Only what arrives waits; the process's timers run on (its receiving thread is stuck, as when
+  // a killed process holds the lock of the port it listens on).
+  bool intake_only = false;
+};
+
+struct Hostile {
+  std::string id;            // this agent's commands are corrupted:
+  int nan_every = 3;         // a NaN velocity for every step divisible by this
+  std::int64_t future_at = 10;  // and, once, an answer to step future_at + 1000 when at this step
+};
+
+struct WorldEnd {
+  std::int64_t at_step = 0;
+  bool kill = true;          // kill -9; false: SIGINT (the world ends the run itself)
+  std::optional<double> second_world_after;  // s later a new world (new run id) starts
+};
+
+struct SimPlan {
+  std::string label;         // what the seed chose, for the failure message
+  core::Scenario scenario;
+  core::WorldProtocolConfig world;
+  double world_timeout = 0.5;   // the agents' --world-timeout
+  bool wait_for_world = false;
+  LinkFaults faults;
+  double start_spread = 0.05;   // processes start at random times within this
+  double discovery_delay = 0.01;
+  std::vector<AgentKill> kills;
+  std::vector<Claimant> claimants;
+  std::vector<Pause> pauses;
+  std::optional<Hostile> hostile;
+  std::optional<std::int64_t> kill_all_at;  // every agent process killed with -9 at once
+  bool ghost = false;           // samples of an earlier run keep arriving at every process
+  std::optional<WorldEnd> world_end;
+};
+
+// One agent process, from start to exit.
+struct ProcessRecord {
+  std::string id;
+  int instance = 0;            // 0: the first process of this id; 1.. restarts; claimants too
+  bool claimant = false;
+  double started = 0.0;
+  std::optional<double> exited;
+  std::optional<int> exit_code;
+  std::optional<double> killed;
+  struct Computed {
+    std::uint64_t run_id;
+    std::int64_t step;
+  };
+  std::vector<Computed> computed;  // the steps it computed a command for, in order
+  std::vector<std::string> log;
+};
+
+struct SimEvent {
+  double time = 0.0;
+  std::string text;
+};
+
+struct SimResult {
+  std::vector<core::WorldState> trajectory;  // the first world's states, from step 0
+  std::optional<core::RunSummary> summary;   // as the first world wrote it
+  std::optional<int> world_exit;
+  std::optional<double> world_exit_time;
+  std::optional<double> run_ended_time;      // when the first world ended the run
+  std::optional<int> second_world_exit;
+  std::optional<double> second_world_exit_time;
+  std::optional<core::RunSummary> second_summary;
+  std::vector<ProcessRecord> processes;
+  std::map<std::string, double> lost_at;     // id -> when the world first declared it lost
+  // id -> how long the first world had heard nothing of that agent's process when it declared it
+  // lost (the network's silence; less than --agent-timeout would be the protocol's fault)
+  std::map<std::string, double> silence_at_loss;
+  std::map<std::string, std::vector<core::DiagnosticsMessage>> diagnostics;  // per defender id
+  std::map<std::string, double> killed_at;   // id -> when its first process was killed
+  std::vector<SimEvent> world_log;
+  double end_time = 0.0;                     // when the last process ended
+  bool hung = false;                         // the time limit came first
+  std::int64_t nan_commands_sent = 0;        // distinct steps the hostile agent answered with NaN
+  std::vector<std::int64_t> nan_steps;
+  std::int64_t future_commands_sent = 0;
+};
+
+// The fault mix of a seed: scenario, clock mode, link faults and at most a few process faults.
+SimPlan planForSeed(std::uint64_t seed);
+// Every fault off: the whole scenario over a lossy, reordering, duplicating network.
+SimPlan wholeRunPlan(std::uint64_t seed);
+
+SimResult simulate(const SimPlan& plan, std::uint64_t seed);
+
+// The properties a run must have (docs/reliability.md); empty when it has them all. `reference`
+// is herd_sim's trajectory of the same scenario, `reference_summary` its summary.
+std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& result,
+                                         const std::vector<core::WorldState>& reference,
+                                         const core::RunSummary& reference_summary);
+
+// The scenario files the plans use, from the source tree.
+core::Scenario loadShippedScenario(const std::string& name);
+
+}  // namespace herding::testing
