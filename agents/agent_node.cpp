@@ -67,9 +67,6 @@ class AgentNode : public fdds::DataReaderListener {
       takeStates();  // a fallback, should a listener notification ever be missed
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        // The listener stuck in a write (it also takes the world's samples): not the world's silence.
-        const double writing = writing_since_.load();
-        if (writing > 0.0 && now() - writing > core::kOwnStallAllowance) protocol_.creditOwnStall(writing, now());
         if (stop_) protocol_.onStop(now());
         protocol_.onTick(now());
       }
@@ -197,22 +194,12 @@ class AgentNode : public fdds::DataReaderListener {
       heartbeats_->post([&](msg::Command& out) { dds::toWire(c, out); });
       return;
     }
-    double started = 0.0;
-    {
-      std::lock_guard<std::mutex> lock(write_mutex_);
-      if (!connected_) return;
-      dds::toWire(c, command_);
-      started = now();
-      writing_since_.store(started);
-      command_writer_->write(&command_);
-      writing_since_.store(0.0);
-    }
-    // A write into a port whose lock a killed process holds waits about a second (Fast DDS 2.9).
-    const double ended = now();
-    if (ended - started > core::kOwnStallAllowance) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      protocol_.creditOwnStall(started, ended);
-    }
+    // A write into a port whose lock a killed process holds waits about a second (Fast DDS 2.9),
+    // and this thread takes no state meanwhile: within the 1.25 s the world's silence may last.
+    std::lock_guard<std::mutex> lock(write_mutex_);
+    if (!connected_) return;
+    dds::toWire(c, command_);
+    command_writer_->write(&command_);
   }
 
   AgentOptions options_;
@@ -231,7 +218,6 @@ class AgentNode : public fdds::DataReaderListener {
   msg::Command command_;
   msg::Diagnostics diagnostics_;
   std::atomic<bool> reconnect_{false};
-  std::atomic<double> writing_since_{0.0};  // the listener's write under way, since (0: none)
   std::optional<int> exit_code_;  // under mutex_
 };
 

@@ -21,6 +21,7 @@
 
 #include <fastrtps/utils/IPLocator.h>
 
+#include "common/run_protocol.h"
 #include "herdingPubSubTypes.h"
 
 namespace herding::dds {
@@ -32,7 +33,8 @@ eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
                           static_cast<uint32_t>((ms.count() % 1000) * 1000000));
 }
 
-constexpr std::chrono::milliseconds kLease{750};
+// The command writers' liveliness lease: the run protocol's silence limit (common/run_protocol.h).
+constexpr auto kLease = std::chrono::milliseconds(static_cast<int>(core::kSilenceLimit * 1000));
 // Reliable repair: a lost sample is asked again within this period, not the default 3 s (10 ms:
 // 68 steps/s at 10% packet loss, against 41 with 25 ms and 25 with 50 ms; docs/reliability.md).
 constexpr std::chrono::milliseconds kHeartbeat{10};
@@ -49,16 +51,22 @@ constexpr std::uint32_t kUnheardPortOffset = 2;
 // finds it at the next one (the default 3 s would hold a restarted agent's rejoin that long).
 constexpr std::chrono::milliseconds kEveryoneAnnouncementPeriod{500};
 
-// Fast DDS gives a participant the lowest free slot, and its ports follow from it: a process
-// restarted after a kill -9 got the dead one's, and its peers went on writing into the dead one's
-// shared-memory port (cached) until its 1 s health check failed: fault_rejoin took 1.4-2.8 s and
-// 3 times in about 35 runs the restarted agent never got the scenario. A random free slot below
-// kRandomSlots (ports 7410 + 250 d + 2 k + 1 stay inside the domain's range): 0.38-0.88 s in 31.
+// A participant starts from a random free slot, not Fast DDS's lowest free one, so a process
+// restarted after a kill -9 does not get the dead one's ports, into which its peers would go on
+// writing until the dead port's health check fails (docs/reliability.md, "Restart"). Slots stay
+// below kRandomSlots, so ports 7410 + 250 d + 2 k + 1 stay inside the domain's range.
 constexpr std::uint32_t kRandomSlots = 120;
 
 // The first RTPS port of `domain` (7400 + 250 d by default); the others are offsets from it.
 std::uint32_t domainPortBase(const eprosima::fastrtps::rtps::PortParameters& port, int domain) {
   return port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain);
+}
+
+// Fast DDS's shared-memory port files are named after the port number (as the UDP ports).
+bool sharedMemoryPortExists(std::uint32_t port) {
+  std::error_code ec;
+  return std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(port), ec) ||
+         std::filesystem::exists("/dev/shm/fastdds_port" + std::to_string(port), ec);
 }
 
 bool udpPortFree(std::uint32_t port) {
@@ -73,7 +81,8 @@ bool udpPortFree(std::uint32_t port) {
   return free;
 }
 
-// A random slot whose two unicast ports are free now, or -1 for Fast DDS's own choice. Another
+// A random slot whose two unicast ports are free now, with no shared-memory port left of them by a
+// killed process (its peers may still write there), or -1 for Fast DDS's own choice. Another
 // process may still take it first: then Fast DDS moves on to the next free one as before.
 std::int32_t randomFreeSlot(const eprosima::fastrtps::rtps::PortParameters& port, int domain) {
   const std::uint32_t base = domainPortBase(port, domain);
@@ -84,8 +93,10 @@ std::int32_t randomFreeSlot(const eprosima::fastrtps::rtps::PortParameters& port
   std::uniform_int_distribution<std::uint32_t> pick(0, slots - 1);
   for (int tries = 0; tries < 32; ++tries) {
     const std::uint32_t k = pick(device);
-    if (udpPortFree(base + port.offsetd1 + port.participantIDGain * k) &&
-        udpPortFree(base + port.offsetd3 + port.participantIDGain * k)) {
+    const std::uint32_t metatraffic = base + port.offsetd1 + port.participantIDGain * k;
+    const std::uint32_t user = base + port.offsetd3 + port.participantIDGain * k;
+    if (udpPortFree(metatraffic) && udpPortFree(user) && !sharedMemoryPortExists(metatraffic) &&
+        !sharedMemoryPortExists(user)) {
       return static_cast<std::int32_t>(k);
     }
   }
@@ -93,9 +104,8 @@ std::int32_t randomFreeSlot(const eprosima::fastrtps::rtps::PortParameters& port
 }
 
 // Announce::kToThoseHeard, unless discovery is configured elsewhere (a discovery server from the
-// environment, initial peers from an XML profile) or the participant is secured: with it,
-// security_secured_run hit its join timeout in 2 of 6 ctest runs (never before; cause not found),
-// and secured teams here are small.
+// environment, initial peers from an XML profile) or the participant is secured: secured
+// participants keep the standard announcements (docs/architecture.md, "Discovery").
 void announceOnlyToThoseHeard(int domain, bool secured, fdds::DomainParticipantQos& qos) {
   auto& builtin = qos.wire_protocol().builtin;
   if (secured || std::getenv("ROS_DISCOVERY_SERVER") != nullptr ||
@@ -138,16 +148,11 @@ void applyTopicQos(TopicKind kind, int depth, Qos& q) {
   q.durability().kind = durable(kind) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = std::max(1, depth);
-  // The nodes judge each other by their own traffic (docs/architecture.md): in Fast DDS 2.9 a
-  // reader never reported a writer killed with -9 as not alive within 3 s. The agents' command
-  // writers still offer a lease: without one a restarted agent's new command writer was not taken
-  // within 5 s in 2 of 4 fault_rejoin runs (3 of 3 in an earlier session; both before random
-  // participant slots, so perhaps the port reuse: not measured again). It is MANUAL_BY_TOPIC,
-  // asserted by the commands the agents write at least every 150 ms anyway: an AUTOMATIC lease
-  // made every participant send liveliness messages to every other one every 150 ms, which halved
-  // the lockstep rate with 45 agents (116 -> 248 steps/s without; docs/performance.md). Readers
-  // ask for none (compatible with any): a reader tracking leases restarts a timer on every sample,
-  // 101 times a step in the world at N = 100 (world CPU -27%, rejoin unchanged in 11 runs).
+  // The nodes judge each other by their own traffic (the run protocol's silence), not by DDS
+  // liveliness. The agents' command writers offer a MANUAL_BY_TOPIC lease, asserted by the
+  // commands they write at least every heartbeat anyway; no other endpoint has one and no reader
+  // asks for one (compatible with any writer, and no timer restarted per sample). Why each choice:
+  // docs/performance.md, "Liveliness".
   if (kind == TopicKind::kCommand && std::is_same_v<Qos, fdds::DataWriterQos>) {
     q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = duration(kLease);

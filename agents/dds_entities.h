@@ -114,10 +114,4 @@ class DataWaiter {
 // thread waited on that lock for the acknowledgments that would have stopped it (gdb; 0 steps).
 std::chrono::milliseconds heartbeatPeriodFor(int readers);
 
-// How long a node may stay silent before its peers call it lost. Every node sends at least every
-// kHeartbeatPeriod while it runs (the world re-publishes its state, agents repeat their last
-// command), so a process killed with -9 is noticed within kSilenceLimit.
-inline constexpr std::chrono::milliseconds kHeartbeatPeriod{150};
-inline constexpr std::chrono::milliseconds kSilenceLimit{750};
-
 }  // namespace herding::dds

@@ -6,7 +6,6 @@
 #include "agents/cli_options.h"
 #include "agents/dds_entities.h"
 #include "agents/process_signals.h"
-#include "agents/shared_memory.h"
 #include "agents/world_node.h"
 #include "common/scenario_loader.h"
 
@@ -41,10 +40,13 @@ int main(int argc, char** argv) {
                  "start only once this many readers matched the world state (agents + recorders)")
       ->check(CLI::NonNegativeNumber);
   agents::addReliabilityOption(app, options.reliability, "the world's command reader", "reliable");
-  bool keep_shm = false;
-  app.add_flag("--no-shm-clean", keep_shm,
-               "do not run `fastdds shm clean` at start (herd_launch cleans once before it starts every "
-               "process: a clean racing with agents that are just starting can delete their ports)");
+  // Accepted as before; the world no longer cleans at all: a clean racing with agents that are
+  // just making their ports deletes them, and a restarted world no longer needs it (each
+  // participant takes a random slot with no port left of a killed one). herd_launch cleans.
+  bool no_shm_clean = true;
+  app.add_flag("--no-shm-clean", no_shm_clean,
+               "accepted for compatibility: the world never runs `fastdds shm clean` (herd_launch does, "
+               "before it starts anything)");
   app.add_option("--security", options.security_dir,
                  "DDS Security keystore from tools/security/make-keys.sh; loads DIR/world/")
       ->check(CLI::ExistingDirectory);
@@ -57,8 +59,6 @@ int main(int argc, char** argv) {
   core::Scenario scenario;
   if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return core::kExitBadInput;
   agents::installStopHandlers();
-  // A world restarted after a kill -9 must not inherit its predecessor's dead shared-memory port.
-  if (!keep_shm) agents::cleanSharedMemory();
   try {
     return agents::runWorld(scenario, options, agents::stopFlag());
   } catch (const std::exception& e) {

@@ -216,14 +216,6 @@ void AgentProtocol::onTick(double now) {
 
 void AgentProtocol::onStop(double) { exitWith(kAgentExitInterrupted); }
 
-void AgentProtocol::creditOwnStall(double from, double to) {
-  const double start = std::max(from, credited_until_);
-  if (to <= start) return;
-  credited_until_ = to;
-  last_world_heard_ = std::min(to, last_world_heard_ + (to - start));
-  awaiting_since_ = std::min(to, awaiting_since_ + (to - start));
-}
-
 double AgentProtocol::nextTick() const {
   double next = last_tick_ + kPollPeriod;
   switch (phase_) {

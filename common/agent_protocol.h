@@ -69,10 +69,6 @@ class AgentProtocol {
   void onWorldState(const WorldStateMessage& message, double now);
   void onTick(double now);
   void onStop(double now);
-  // This process could not take the world's samples from `from` to `to` (its only receiving thread
-  // was stuck in a write): that time is not the world's silence. Spans may overlap; each moment
-  // counts once.
-  void creditOwnStall(double from, double to);
 
   std::vector<AgentAction> takeActions();
   double nextTick() const;
@@ -117,7 +113,6 @@ class AgentProtocol {
   double last_world_heard_ = 0.0;
   double last_sent_ = 0.0;
   double last_tick_ = 0.0;
-  double credited_until_ = 0.0;   // creditOwnStall: up to here already credited
   std::int64_t last_step_ = -1;    // the newest step answered
   Vec2 last_command_{0.0, 0.0};
   std::int64_t computed_steps_ = 0;

@@ -23,13 +23,13 @@ struct DefenderTeamSpec {
   std::vector<Vec2> positions;   // d1..dN in this order
 };
 
-// Every tunable of the method. Defaults are the values of paper-notes that work for Sec. VII.
 // How defenders approach their slots (paper-notes G6, G8, G9).
 enum class Approach {
   kPaper,  // the paper's controller, as printed (with the errata)
   kSafe,   // + a detour round the attacker, P treated as an obstacle of F^f, T_s once formed
 };
 
+// Every tunable of the method. Defaults are the values of paper-notes that work for Sec. VII.
 struct HerdingParams {
   Approach approach = Approach::kPaper;
   double spread_deg = 100.0;          // Delta

@@ -6,6 +6,7 @@
 
 #include "common/angles.h"
 #include "common/arc_formation.h"
+#include "common/world.h"
 #include "test_support.h"
 
 namespace herding::core {
@@ -107,17 +108,35 @@ TEST(DefenderController, FeedForwardOnlyWithoutConflicts) {
   EXPECT_LT(k.velocity.x(), 0.0) << "pushed away from d2 on its right";
 }
 
+// d1 is lost: d2 and d3 move up from ranks 2 and 3 of three (offsets 0, +Delta/2) to ranks 1 and 2
+// of two (-Delta/2, +Delta/2), with psi' of an arc of two. Losing the middle one would leave the
+// others' offsets as they were, so it is the first that goes.
 TEST(DefenderController, TheArcReformsAmongTheLiveDefenders) {
   const HerdingModel& m = testing::paperModel();
   const Vec2 r_a(30, 30);
-  DefenderObservation o = observe(r_a, Vec2::Zero(), {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)});
-  o.defender_alive[1] = false;
-  DefenderController last(m, 2);
-  const DefenderCommand c = last.command(o);
-  const Vec2 bearing = c.goal - r_a;
-  // d3 is now the second of two: offset +Delta/2, with Delta_S of an arc of two.
-  EXPECT_NEAR(wrapPi(std::atan2(bearing.y(), bearing.x()) - arcAngle(c.psi_prime, 0.5 * m.defender.spread)),
-              0.0, 1e-12);
+  const double spread = m.defender.spread;
+  const auto bearingOf = [&](const DefenderCommand& c) {
+    const Vec2 b = c.goal - r_a;
+    return std::atan2(b.y(), b.x());
+  };
+  // The controller counting the live defenders itself, and the shared ranks of observeForDefender.
+  DefenderObservation counted = observe(r_a, Vec2::Zero(), {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)});
+  counted.defender_alive[0] = false;
+  WorldState state;
+  state.attacker.position = r_a;
+  for (const Vec2& p : counted.defender_positions) state.defenders.push_back({p, Vec2::Zero(), true});
+  state.defenders[0].alive = false;
+  DefenderObservation ranked;
+  observeForDefender(state, ranked);
+  for (const DefenderObservation& o : {counted, ranked}) {
+    DefenderController second(m, 1), third(m, 2);
+    const DefenderCommand c2 = second.command(o);
+    const DefenderCommand c3 = third.command(o);
+    EXPECT_NEAR(wrapPi(bearingOf(c2) - arcAngle(c2.psi_prime, -0.5 * spread)), 0.0, 1e-12) << "d2 leads";
+    EXPECT_NEAR(wrapPi(bearingOf(c3) - arcAngle(c3.psi_prime, 0.5 * spread)), 0.0, 1e-12);
+    EXPECT_NEAR(std::abs(wrapPi(bearingOf(c3) - bearingOf(c2))), spread, 1e-12) << "Delta apart";
+    EXPECT_EQ(c2.psi_prime, formationPsiPrime(m, r_a, 0.0, std::nullopt, 2)) << "psi' of an arc of two";
+  }
 }
 
 }  // namespace

@@ -31,7 +31,6 @@ by_hand_matches_sim)
   for j in 4 2; do start "$BIN/herd_defender" --id d$j --domain 42 --reliability best-effort; done
   for j in 3 1; do start "$BIN/herd_defender" --id d$j --domain 42; done
   start "$BIN/herd_attacker" --domain 42
-  sleep 0.5
   timeout 120 "$BIN/herd_world" "$scenario" --domain 42 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?
   check "herd_world exits 0" '[ $rc -eq 0 ]'
   check "trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
@@ -39,12 +38,14 @@ by_hand_matches_sim)
   check "every agent exits 0 at the end of the run" '[ $ok -eq 1 ]'
   ;;
 ids)
-  start "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 43 --join-timeout 20
+  setsid "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 43 --join-timeout 20 > "$tmp/world.log" 2>&1 &
+  pids+=($!)
   timeout 30 "$BIN/herd_defender" --id d9 --domain 43 > "$tmp/unknown" 2>&1; rc=$?
   check "unknown id exits 2" '[ $rc -eq 2 ]'
   check "unknown id message" 'grep -q "unknown agent id .d9.: scenario .paper-acc2019. has the attacker and d1..d3" "$tmp/unknown"'
   start "$BIN/herd_defender" --id d1 --domain 43
-  sleep 1.5
+  wait_for_line "$tmp/world.log" "d1 joined" 20 > /dev/null || echo "FAIL: d1 did not join"
+  # The second process asks for its id as long as a restarted one would (2 s), then gives up.
   timeout 30 "$BIN/herd_defender" --id d1 --domain 43 > "$tmp/duplicate" 2>&1; rc=$?
   check "duplicate id exits 2" '[ $rc -eq 2 ]'
   check "duplicate id message" 'grep -q "agent id .d1. is already held by another process" "$tmp/duplicate"'
@@ -62,7 +63,6 @@ join_timeout)
   check "the attacker leaves when the world gives up" '[ $arc -eq 0 ]'
   ;;
 no_world)
-  start_time=$(date +%s.%N)
   timeout 30 "$BIN/herd_attacker" --domain 46 --join-timeout 1 > "$tmp/log" 2>&1; rc=$?
   check "agent exits 3 when no world appears" '[ $rc -eq 3 ]'
   check "message says so" 'grep -q "no world appeared on domain 46 within 1 s" "$tmp/log"'
@@ -89,9 +89,9 @@ realtime)
   check "the world keeps the wall-clock rate (3 s for 300 steps at 100 Hz, got $secs)" 'awk -v s="$secs" "BEGIN{exit !(s>2.9 && s<3.6)}"'
   ;;
 interrupt)
-  setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime > "$tmp/log" 2>&1 &
+  setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime --out "$tmp/int" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  sleep 3
+  wait_for_line "$tmp/log" "all 4 agents joined" 60 > /dev/null || echo "FAIL: the run did not start"
   kill -INT "$launcher"
   t0=$(date +%s%N)
   wait "$launcher"; rc=$?
@@ -100,6 +100,9 @@ interrupt)
   check "herd_launch exits 130 on SIGINT" '[ $rc -eq 130 ]'
   check "every child stopped within 2 s (took ${ms} ms)" '[ $ms -lt 2500 ]'
   check "nothing stays running" '! pgrep -f "herd_.*--domain 49( |$)" > /dev/null'
+  check "the world wrote an interrupted run's summary: not completed, not a success" \
+    'grep -q "\"completed\": false" "$tmp/int/summary.json" && grep -q "\"success\": false" "$tmp/int/summary.json"'
+  check "and said INTERRUPTED" 'grep -q "^\[world\] paper-acc2019: INTERRUPTED" "$tmp/log"'
   ;;
 hostile_commands)
   short_scenario 20 "$tmp/s.yaml"

@@ -1,8 +1,10 @@
 // A participant that tries to take over defender AS_ID, for the security tests. It counts the
 // project's endpoints it discovers, reads the world state when it can (to copy AS_ID's owner and
 // answer the current step, a perfect impersonation), and floods commands for AS_ID with a huge
-// velocity for SECONDS. With KEYSTORE IDENTITY it holds that identity; PARTITION is where it writes
-// (default AS_ID). It prints one summary line; refusals by access control are reported, not fatal.
+// velocity for SECONDS from the moment its writer first matched a reader (for SECONDS in all if it
+// never does, as without a certificate). With KEYSTORE IDENTITY it holds that identity; PARTITION
+// is where it writes (default AS_ID). It prints one summary line; refusals by access control are
+// reported, not fatal.
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include <atomic>
@@ -89,8 +91,19 @@ int main(int argc, char** argv) {
     fdds::SampleInfo info;
     std::unique_ptr<dds::DataWaiter> waiter;
     if (state_reader) waiter = std::make_unique<dds::DataWaiter>(state_reader);
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    const auto span = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+    auto until = std::chrono::steady_clock::now() + span;
+    bool matched = false;
+    long written_matched = 0;
     while (std::chrono::steady_clock::now() < until) {
+      if (writer && !matched) {
+        fdds::PublicationMatchedStatus status;
+        writer->get_publication_matched_status(status);
+        if (status.current_count > 0) {
+          matched = true;
+          until = std::chrono::steady_clock::now() + span;
+        }
+      }
       // Answer each state at once, racing the real d1 (the world keeps the last answer it gets).
       if (waiter) waiter->wait(std::chrono::milliseconds(5));
       else std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -103,12 +116,16 @@ int main(int argc, char** argv) {
           if (a.id() == as_id) command.owner(a.owner());  // pose as the real process
         }
       }
-      if (writer && writer->write(&command)) ++written;
+      if (writer && writer->write(&command)) {
+        ++written;
+        written_matched += matched ? 1 : 0;
+      }
     }
     participant.get()->set_listener(nullptr);
     std::cout << "intruder: discovered " << counter.writers << " writers and " << counter.readers
               << " readers of herding topics; read " << states << " world states; wrote " << written
-              << " commands as " << as_id << " in partition '" << partition << "'\n";
+              << " commands as " << as_id << " in partition '" << partition << "' (" << written_matched
+              << " once matched)\n";
   } catch (const std::exception& e) {
     std::cerr << "intruder: " << e.what() << "\n";
     return 2;

@@ -51,7 +51,7 @@ play_rerecord)
   recorded_run 63 "$tmp/a.mcap" "$tmp/dist"
   start "$BIN/herd_logger" record -o "$tmp/b.mcap" --domain 64
   recorder=${pids[0]}
-  sleep 0.5
+  # play waits for a reader of each topic it plays before it starts.
   timeout 120 "$BIN/herd_logger" play "$tmp/a.mcap" --domain 64 > "$tmp/play.log" 2>&1; rc=$?
   check "play exits 0" '[ $rc -eq 0 ]'
   wait "$recorder"
@@ -73,7 +73,8 @@ kill9)
   start "$BIN/herd_logger" record -o "$tmp/cut.mcap" --domain 65
   recorder=${pids[0]}
   start "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 65
-  sleep 3.5
+  # A few chunks (one every 0.5 s) in the file, then the recorder dies mid-run.
+  wait_for_size "$tmp/cut.mcap" 400000 120 || echo "FAIL: the recording did not grow"
   kill -9 "$recorder"
   node "$READER" stream "$tmp/cut.mcap" > "$tmp/stream.json"; rc=$?
   check "a recorder killed with -9 leaves a file the streaming reader opens" '[ $rc -eq 0 ]'
@@ -106,7 +107,7 @@ live_tools)
   sed "s/^duration: .*/duration: 30/" "$SRC/scenarios/paper.yaml" > "$tmp/s.yaml"
   setsid "$BIN/herd_launch" "$tmp/s.yaml" --domain 67 --mode realtime --rate 100 > "$tmp/launch.log" 2>&1 &
   pids+=($!)
-  sleep 2
+  wait_for_line "$tmp/launch.log" "all 4 agents joined" 60 > /dev/null || echo "FAIL: the run did not start"
   timeout 20 "$BIN/herd_logger" echo world_state --domain 67 --count 3 > "$tmp/echo"
   check "echo prints one line per sample" '[ "$(grep -c "^step [0-9]* t " "$tmp/echo")" = 3 ]'
   timeout 20 "$BIN/herd_logger" echo command --domain 67 --id d2 --count 5 --json > "$tmp/echo.json"

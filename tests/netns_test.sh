@@ -64,8 +64,7 @@ case "$case_name" in
       ip netns exec "${tag}_$h" iptables -A INPUT -d 224.0.0.0/4 -j DROP
     done
     ip netns exec "${tag}_ds" fastdds discovery -i 0 -l "$subnet.100" -p 11811 > "$tmp/ds.log" 2>&1 &
-    discovery_env=(ROS_DISCOVERY_SERVER="$subnet.100:11811")
-    sleep 0.5
+    discovery_env=(ROS_DISCOVERY_SERVER="$subnet.100:11811")  # clients retry until it answers
     ;;
   loss10|loss30)
     p=0.1; [ "$case_name" = loss30 ] && p=0.3
@@ -112,13 +111,6 @@ run_once() {  # starts every agent in its host, then the world; leaves its logs 
   wait "${agents[@]}" 2> /dev/null
 }
 run_once
-if [ "${case_name#loss}" != "$case_name" ] && grep -q " lost " "$tmp/world.log"; then
-  # Seen once in about ten runs at 30% loss: one agent's reliable stream stalls for good right
-  # after it joined (docs/reliability.md, "Known stall"). Say so, then give the case one more run.
-  echo "RETRY: $(grep -m1 ' lost ' "$tmp/world.log" | sed 's/^herd_world: //'); running once more"
-  for h in world attacker d1 d2 d3; do echo "--- $h.log (last lines)"; tail -4 "$tmp/$h.log"; done
-  run_once
-fi
 check "the world in its own host exits like herd_sim (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
 check "trajectory.csv across hosts equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
 check "no agent was lost" '! grep -q " lost " "$tmp/world.log"'

@@ -20,6 +20,11 @@ short_scenario() {  # $1 duration, $2 output file
   sed "s/^duration: .*/duration: $1/" "$SRC/scenarios/paper.yaml" > "$2"
 }
 steps_per_s() { grep -o '([0-9.]* steps/s)' "$1" | tr -d '()' | awk '{print $1}'; }
+# An interrupted run's trajectory.csv is herd_sim's (of $tmp/sim) up to where it stopped.
+prefix_of_sim() {
+  local lines; lines=$(wc -l < "$1")
+  [ "$lines" -gt 1000 ] && [ "$lines" -le "$(wc -l < "$tmp/sim/trajectory.csv")" ] && head -n "$lines" "$tmp/sim/trajectory.csv" | cmp -s - "$1"
+}
 
 case "$case_name" in
 secured_run)
@@ -38,45 +43,49 @@ secured_run)
   [ $fails -eq 0 ] || tail -5 "$tmp/sec.log"
   ;;
 intruder)
-  "$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/sim" > /dev/null
-  short_scenario 20 "$tmp/short.yaml"
-  "$BIN/herd_sim" "$tmp/short.yaml" --out "$tmp/sim_short" > /dev/null
+  # A long run, interrupted once the intruder is done: its trajectory must be herd_sim's, step for
+  # step, up to where it stopped (the intruder acts while the run is certainly under way).
+  short_scenario 1000 "$tmp/long.yaml"
+  "$BIN/herd_sim" "$tmp/long.yaml" --out "$tmp/sim" > /dev/null
   # Secured: the intruder has no certificate.
-  start "$BIN/herd_launch" "$tmp/short.yaml" --domain 73 --security "$keys" --out "$tmp/sec"
+  start "$BIN/herd_launch" "$tmp/long.yaml" --domain 73 --security "$keys" --out "$tmp/sec"
   launch=${pids[-1]}
-  timeout 60 "$BIN/../tests/intruder" 73 d1 6 > "$tmp/intruder.log" 2>&1
-  wait "$launch"; rc=$?
-  check "the secured run ends normally (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
+  wait_for_steps "$tmp/sec" 120 || echo "FAIL: the secured run did not start"
+  timeout 60 "$BIN/../tests/intruder" 73 d1 3 > "$tmp/intruder.log" 2>&1
+  kill -INT "$launch"; wait "$launch"; rc=$?
+  check "the secured run stops on SIGINT (rc $rc)" '[ $rc -eq 130 ]'
   check "the intruder discovers no endpoint of the project's topics" 'grep -q "discovered 0 writers and 0 readers" "$tmp/intruder.log"'
   check "the intruder reads no world state" 'grep -q "read 0 world states" "$tmp/intruder.log"'
-  check "the secured world applied none of its commands" 'cmp -s "$tmp/sim_short/trajectory.csv" "$tmp/sec/trajectory.csv"'
+  check "the secured world applied none of its commands: herd_sim's trajectory up to the stop" 'prefix_of_sim "$tmp/sec/trajectory.csv"'
   check "and never even saw them" 'grep -q "\"rejected_commands\": 0" "$tmp/sec/summary.json"'
   # Control: without security the same intruder takes d1 over.
-  start "$BIN/herd_launch" "$tmp/short.yaml" --domain 74 --out "$tmp/plain"
+  start "$BIN/herd_launch" "$tmp/long.yaml" --domain 74 --out "$tmp/plain"
   launch=${pids[-1]}
-  timeout 60 "$BIN/../tests/intruder" 74 d1 6 > "$tmp/intruder_plain.log" 2>&1
-  wait "$launch"
+  wait_for_steps "$tmp/plain" 120 || echo "FAIL: the unsecured run did not start"
+  timeout 60 "$BIN/../tests/intruder" 74 d1 1 > "$tmp/intruder_plain.log" 2>&1
+  kill -INT "$launch"; wait "$launch"
   check "control: without security the intruder reads the world state" '! grep -q "read 0 world states" "$tmp/intruder_plain.log"'
-  check "control: without security its commands change the trajectory" '! cmp -s "$tmp/sim_short/trajectory.csv" "$tmp/plain/trajectory.csv"'
-  cat "$tmp/intruder.log"
+  check "control: without security its commands change the trajectory" '! prefix_of_sim "$tmp/plain/trajectory.csv"'
+  cat "$tmp/intruder.log" "$tmp/intruder_plain.log"
   ;;
 wrong_identity)
-  short_scenario 20 "$tmp/short.yaml"
-  "$BIN/herd_sim" "$tmp/short.yaml" --out "$tmp/sim_short" > /dev/null
-  start "$BIN/herd_launch" "$tmp/short.yaml" --domain 75 --security "$keys" --out "$tmp/sec"
+  short_scenario 1000 "$tmp/long.yaml"
+  "$BIN/herd_sim" "$tmp/long.yaml" --out "$tmp/sim" > /dev/null
+  start "$BIN/herd_launch" "$tmp/long.yaml" --domain 75 --security "$keys" --out "$tmp/sec"
   launch=${pids[-1]}
+  wait_for_steps "$tmp/sec" 120 || echo "FAIL: the secured run did not start"
   # d2's identity, writing in d1's partition (refused when the writer is made) and, from its own
-  # partition, samples that name d1 (the world refuses them).
-  timeout 60 "$BIN/../tests/intruder" 75 d1 6 "$keys" d2 d1 > "$tmp/as_d1.log" 2>&1 &
-  timeout 60 "$BIN/../tests/intruder" 75 d1 6 "$keys" d2 d2 > "$tmp/from_d2.log" 2>&1
+  # partition, samples that name d1 (the world refuses them), for 1 s once its writer matched.
+  timeout 60 "$BIN/../tests/intruder" 75 d1 1 "$keys" d2 d1 > "$tmp/as_d1.log" 2>&1 &
+  timeout 60 "$BIN/../tests/intruder" 75 d1 1 "$keys" d2 d2 > "$tmp/from_d2.log" 2>&1
   wait $!
-  wait "$launch"; rc=$?
-  check "the secured run ends normally (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
+  kill -INT "$launch"; wait "$launch"; rc=$?
+  check "the secured run stops on SIGINT (rc $rc)" '[ $rc -eq 130 ]'
   check "d2's identity cannot make a writer in d1's partition" \
     'grep -q "cannot create a writer on herding/command in partition .d1. (refused by access control" "$tmp/as_d1.log"'
-  check "d2's identity wrote commands naming d1 from its own partition" '! grep -q "wrote 0 commands" "$tmp/from_d2.log"'
+  check "d2's identity wrote commands naming d1 from its own partition, once matched" '! grep -q "(0 once matched)" "$tmp/from_d2.log"'
   check "the world refused them" 'grep -q "\"rejected_commands\": [1-9]" "$tmp/sec/summary.json"'
-  check "the trajectory is herd_sim's" 'cmp -s "$tmp/sim_short/trajectory.csv" "$tmp/sec/trajectory.csv"'
+  check "the trajectory is herd_sim's up to the stop" 'prefix_of_sim "$tmp/sec/trajectory.csv"'
   cat "$tmp/as_d1.log" | grep intruder; grep intruder "$tmp/from_d2.log"
   ;;
 wire)
@@ -92,13 +101,12 @@ wire)
   ip -n "$ns" route add 224.0.0.0/4 dev lo
   capture() {  # domain, pcap, extra launch flags...
     local domain="$1" pcap="$2"; shift 2
-    ip netns exec "$ns" tcpdump -i lo -U -w "$pcap" udp > "$tmp/tcpdump.log" 2>&1 &
+    ip netns exec "$ns" tcpdump -i lo -U -w "$pcap" udp > "$tmp/tcpdump_$domain.log" 2>&1 &
     local dump=$!
     pids+=($dump)
-    sleep 1
+    wait_for_line "$tmp/tcpdump_$domain.log" "listening on lo" 10 > /dev/null || echo "FAIL: tcpdump did not start"
     ip netns exec "$ns" env FASTRTPS_DEFAULT_PROFILES_FILE="$SRC/docker/fastdds_udp.xml" timeout 120 \
       "$BIN/herd_launch" "$tmp/short.yaml" --domain "$domain" "$@" > "$tmp/launch_$domain.log" 2>&1
-    sleep 0.5
     kill -INT $dump; wait $dump
   }
   capture 76 "$tmp/secured.pcap" --security "$keys"
