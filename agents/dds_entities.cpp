@@ -152,7 +152,7 @@ void applyTopicQos(TopicKind kind, int depth, Qos& q) {
   // liveliness. The agents' command writers offer a MANUAL_BY_TOPIC lease, asserted by the
   // commands they write at least every heartbeat anyway; no other endpoint has one and no reader
   // asks for one (compatible with any writer, and no timer restarted per sample). Why each choice:
-  // docs/performance.md, "Liveliness".
+  // docs/performance.md ("Liveliness traffic", "Best-effort readers").
   if (kind == TopicKind::kCommand && std::is_same_v<Qos, fdds::DataWriterQos>) {
     q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = duration(kLease);

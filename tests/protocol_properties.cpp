@@ -160,6 +160,14 @@ SimPlan planForSeed(std::uint64_t seed) {
   return p;
 }
 
+SimPlan plainPlan(const std::string& scenario_file, double duration, const std::string& label) {
+  SimPlan p;
+  p.scenario = shipped(scenario_file);
+  p.scenario.duration = duration;
+  p.label = label;
+  return p;
+}
+
 SimPlan wholeRunPlan(std::uint64_t seed) {
   std::mt19937_64 rng(seed * 0xD1B54A32D192ED03ULL + 7);
   SimPlan p;

@@ -53,9 +53,8 @@ std::string describeFailure(std::uint64_t seed, bool whole, const SimPlan& plan,
   return out.str();
 }
 
-// Runs a seed and returns what failed (nothing when every property holds).
-std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false) {
-  const SimPlan plan = whole ? wholeRunPlan(seed) : planForSeed(seed);
+// Runs a plan with a seed and returns what failed (nothing when every property holds).
+std::string runPlan(const SimPlan& plan, std::uint64_t seed, bool whole, bool verbose = false) {
   const SimResult result = simulate(plan, seed);
   const Reference& ref = referenceFor(plan.scenario);
   const std::vector<std::string> failures = checkProperties(plan, result, ref.trajectory, ref.summary);
@@ -71,6 +70,10 @@ std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false) {
     }
   }
   return failures.empty() ? std::string() : describeFailure(seed, whole, plan, result, failures);
+}
+
+std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false) {
+  return runPlan(whole ? wholeRunPlan(seed) : planForSeed(seed), seed, whole, verbose);
 }
 
 class SeedShard : public ::testing::TestWithParam<std::uint64_t> {};
@@ -103,12 +106,54 @@ TEST_P(WholeRun, MatchesHerdSim) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, WholeRun, ::testing::Range<std::uint64_t>(0, 4));
 
-// Seeds that once found a bug; each stays a regression test (docs/reliability.md lists them).
-TEST(ProtocolSim, RegressionSeeds) {
-  for (std::uint64_t seed : std::vector<std::uint64_t>{}) {
-    const std::string failure = runSeed(seed, false);
-    EXPECT_TRUE(failure.empty()) << failure;
+// What the seeds found, each kept as the plan and seed that showed it (docs/reliability.md, "What
+// the simulator found"), so that it stays a test whatever becomes of the seeds' fault mix.
+TEST(ProtocolSim, EveryAgentKilledAtOnceIsLostOnceTheIntakeLimitIsOver) {
+  // Seed 50 of the first mix: the world credited its hearing nobody to its own intake stall, but
+  // the credit moved the agents' last-heard times forward, which ended the episode and restarted
+  // it: nobody was ever lost and the run stopped with 3 after --command-timeout.
+  SimPlan plan = plainPlan("four_defenders.yaml", 2.0, "kill -9 every agent at step 178");
+  plan.faults.spike = 0.001;
+  plan.faults.spike_delay = 0.228;
+  plan.kill_all_at = 178;
+  EXPECT_EQ(runPlan(plan, 50, false), "");
+  plan.kill_all_at = 18;  // seed 599: the same, early in the run
+  EXPECT_EQ(runPlan(plan, 599, false), "");
+}
+
+TEST(ProtocolSim, AWorldThatHearsNothingForASecondLosesNobody) {
+  // What herd_launch showed (docs/reliability.md, "A killed process holding the world's port"):
+  // after a kill -9, nothing reached the world for 1.0 s and it declared every agent lost.
+  for (double stall : {1.0, 1.5, 2.2}) {
+    SimPlan plan = plainPlan("paper.yaml", 3.0, "the world hears nothing for " + std::to_string(stall) + " s");
+    Pause deaf;
+    deaf.who = "world";
+    deaf.intake_only = true;
+    deaf.at_step = 100;
+    deaf.length = stall;
+    plan.pauses.push_back(deaf);
+    EXPECT_EQ(runPlan(plan, 7, false), "");
   }
+}
+
+TEST(ProtocolSim, ASecondClaimantIsRefusedAndARestartedAgentIsNot) {
+  // Seed 68 of the first mix: a run that ended within the claimant's grace made it exit 2 though
+  // nobody had refused it for certain; now 0 then, 2 once the holder stayed live for the grace.
+  SimPlan plan = plainPlan("paper.yaml", 10.0, "a second process claims d1 at step 9");
+  plan.claimants.push_back({"d1", 9});
+  EXPECT_EQ(runPlan(plan, 68, false), "");
+  SimPlan restart = plainPlan("paper.yaml", 10.0, "kill -9 d1 at step 50, restarted 0.2 s later");
+  restart.kills.push_back({"d1", 50, 0.2});  // before the world declares it lost: it waits
+  EXPECT_EQ(runPlan(restart, 68, false), "");
+}
+
+TEST(ProtocolSim, SamplesOfAnEarlierRunFromTheHoldersOwnNonceAreIgnored) {
+  // The first ghost sent commands with a stranger's nonce, which the owner check refused anyway:
+  // the run-id check went untested until the ghost used the holder's own nonce.
+  SimPlan plan = plainPlan("paper.yaml", 3.0, "samples of an earlier run");
+  plan.ghost = true;
+  plan.faults.loss = 0.05;
+  EXPECT_EQ(runPlan(plan, 3, false), "");
 }
 
 // One seed, with the world's and every process's log: HERDING_SIM_SEED=S [HERDING_SIM_WHOLE=1].

@@ -129,6 +129,8 @@ struct SimResult {
 SimPlan planForSeed(std::uint64_t seed);
 // Every fault off: the whole scenario over a lossy, reordering, duplicating network.
 SimPlan wholeRunPlan(std::uint64_t seed);
+// A shipped scenario cut to `duration` s, no fault at all (the regression tests add theirs).
+SimPlan plainPlan(const std::string& scenario_file, double duration, const std::string& label);
 
 SimResult simulate(const SimPlan& plan, std::uint64_t seed);
 
