@@ -119,7 +119,13 @@ SimPlan planForSeed(std::uint64_t seed) {
     Pause pause;
     pause.who = "world";
     pause.at_step = pick(1, steps - 20);
-    pause.length = 0.1 + 0.8 * u(rng);  // below the agents' 1.25 s limit
+    if (u(rng) < 0.6) {
+      pause.length = 0.1 + 0.8 * u(rng);  // below the agents' 1.25 s limit
+    } else {
+      // Longer than its intake-stall limit, with agents that wait for it (--world-timeout 5).
+      pause.length = 2.5 + 1.5 * u(rng);
+      p.world_timeout = 5.0;
+    }
     label << "; the world paused " << format(pause.length) << " s at step " << pause.at_step;
     p.pauses.push_back(pause);
   } else if (fault < 0.81) {
