@@ -134,16 +134,17 @@ class AgentNode : public fdds::DataReaderListener {
   // Takes what has arrived (without our lock: the middleware locks the reader itself) and gives
   // the protocol the newest state of each batch (older ones are overtaken).
   void takeStates() {
-    thread_local msg::WorldState message;
+    thread_local msg::WorldState message, newest_message;
     thread_local core::WorldStateMessage newest;
     fdds::SampleInfo info;
     bool have = false;
     while (state_reader_ && state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      dds::fromWire(message, newest);
+      std::swap(newest_message, message);
       have = true;
     }
     if (!have) return;
+    dds::fromWire(newest_message, newest);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       protocol_.onWorldState(newest, now());

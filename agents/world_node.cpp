@@ -214,13 +214,14 @@ class WorldNode : public fdds::DataReaderListener {
 
   WorldOptions options_;
   const std::atomic<bool>& stop_;
-  dds::WriterPartitions writer_partitions_{dds::kCommandTopic};  // before participant_: its listener
-  dds::Participant participant_;
-  std::unique_ptr<core::TrajectoryWriter> trajectory_;
+  // Before the participant, so they outlive its threads: a callback may still be under way.
   std::mutex mutex_;  // guards protocol_ (and trajectory_, written from its events) and exit_code_
   std::condition_variable wake_;
+  std::unique_ptr<core::TrajectoryWriter> trajectory_;
   std::unique_ptr<core::WorldProtocol> protocol_;
   std::optional<int> exit_code_;
+  dds::WriterPartitions writer_partitions_{dds::kCommandTopic};  // before participant_: its listener
+  dds::Participant participant_;
   fdds::DataWriter* scenario_writer_ = nullptr;
   fdds::DataWriter* state_writer_ = nullptr;
   fdds::DataReader* command_reader_ = nullptr;
