@@ -55,7 +55,11 @@ class AgentNode : public fdds::DataReaderListener {
 
   ~AgentNode() override { disconnect(); }
 
-  void on_data_available(fdds::DataReader*) override { takeStates(); }
+  void on_data_available(fdds::DataReader*) override {
+    listening_ = true;
+    takeStates();
+    listening_ = false;
+  }
 
   int run() {
     {
@@ -64,7 +68,9 @@ class AgentNode : public fdds::DataReaderListener {
     }
     while (true) {
       takeScenarios();
-      takeStates();  // a fallback, should a listener notification ever be missed
+      // A fallback, should a listener notification ever be missed; not while the listener is at
+      // work: it may be stuck in a write (a dead world's port), and Fast DDS holds the reader for it.
+      if (!listening_) takeStates();
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (stop_) protocol_.onStop(now());
@@ -219,6 +225,7 @@ class AgentNode : public fdds::DataReaderListener {
   msg::Command command_;
   msg::Diagnostics diagnostics_;
   std::atomic<bool> reconnect_{false};
+  std::atomic<bool> listening_{false};  // the listener is in a callback
   std::optional<int> exit_code_;  // under mutex_
 };
 

@@ -1,8 +1,9 @@
 // A participant that tries to take over defender AS_ID, for the security tests. It counts the
 // project's endpoints it discovers, reads the world state when it can (to copy AS_ID's owner and
 // answer the current step, a perfect impersonation), and floods commands for AS_ID with a huge
-// velocity for SECONDS from the moment its writer first matched a reader (for SECONDS in all if it
-// never does, as without a certificate). With KEYSTORE IDENTITY it holds that identity; PARTITION
+// velocity for SECONDS from the moment its writer first matched a reader. It waits for that match
+// 20 s at most with an identity (secured handshakes take seconds on a loaded machine), SECONDS
+// without one (it never matches a secured run) or without a writer (access control refused it). With KEYSTORE IDENTITY it holds that identity; PARTITION
 // is where it writes (default AS_ID). It prints one summary line; refusals by access control are
 // reported, not fatal.
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -92,7 +93,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<dds::DataWaiter> waiter;
     if (state_reader) waiter = std::make_unique<dds::DataWaiter>(state_reader);
     const auto span = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
-    auto until = std::chrono::steady_clock::now() + span;
+    auto until = std::chrono::steady_clock::now() + (keystore.empty() || !writer ? span : std::chrono::seconds(20));
     bool matched = false;
     long written_matched = 0;
     while (std::chrono::steady_clock::now() < until) {
