@@ -245,7 +245,8 @@ std::chrono::milliseconds heartbeatPeriodFor(int readers) {
   return std::max(kHeartbeat, std::chrono::milliseconds(std::max(0, readers)));
 }
 
-fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& partition, int depth, int readers) {
+fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& partition, int depth, int readers,
+                                            History history) {
   fdds::PublisherQos pqos = fdds::PUBLISHER_QOS_DEFAULT;
   if (!partition.empty()) pqos.partition().push_back(partition.c_str());
   fdds::Publisher* publisher = participant_->create_publisher(pqos);
@@ -253,6 +254,14 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   applyTopicQos(kind, depth, q);
   q.reliable_writer_qos().times.heartbeatPeriod = duration(heartbeatPeriodFor(readers));
+  if (history == History::kKeepAll) {
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_instances = 1;  // one instance: a player writes each agent from its own partition
+    q.resource_limits().max_samples = std::max(1, depth);
+    q.resource_limits().max_samples_per_instance = std::max(1, depth);
+    q.resource_limits().allocated_samples = std::min(64, std::max(1, depth));
+    q.reliability().max_blocking_time = duration(kBlockingWrite);
+  }
   fdds::DataWriter* writer = publisher->create_datawriter(topic(kind), q);
   if (!writer) {
     throw DdsError(std::string("cannot create a writer on ") + topic(kind)->get_name() +

@@ -71,8 +71,13 @@ class Participant {
   // A writer on the topic with the project's QoS for it, in `partition` ("" for the default one).
   // `depth` > 1 keeps more samples for repair (a recorder or player under load). `readers`: how
   // many readers it will have, for its heartbeat period (see heartbeatPeriodFor).
+  // `History::kKeepAll` (a player): nothing unacknowledged is ever dropped; at `depth`
+  // unacknowledged samples a write blocks up to kBlockingWrite and then fails, for the caller to retry.
+  // A keep-all writer holds one instance (one agent on keyed topics).
+  enum class History { kKeepLast, kKeepAll };
+  static constexpr std::chrono::milliseconds kBlockingWrite{200};
   fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "", int depth = 1,
-                                 int readers = 1);
+                                 int readers = 1, History history = History::kKeepLast);
   // A reader on the topic; `partitions` empty means the default partition. `capacity` bounds the
   // instances of keyed topics (Fast DDS 2.9 defaults to 10, which silently drops an 11th agent).
   // `keep_all` is for recorders: every sample is kept until taken (bounded by 100,000).

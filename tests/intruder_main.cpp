@@ -105,9 +105,12 @@ int main(int argc, char** argv) {
           until = std::chrono::steady_clock::now() + span;
         }
       }
-      // Answer each state at once, racing the real d1 (the world keeps the last answer it gets).
-      if (waiter) waiter->wait(std::chrono::milliseconds(5));
-      else std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      // Once matched, answer the current state again and again, racing the real d1: the world
+      // keeps the last answer it gets before the step's last agent answers. One answer per state
+      // (5 ms pacing) lost every race in a CI run; a flood wins a good share of them.
+      const auto pace = matched ? std::chrono::microseconds(100) : std::chrono::microseconds(5000);
+      if (waiter) waiter->wait(pace);
+      else std::this_thread::sleep_for(pace);
       while (state_reader && state_reader->take_next_sample(&state, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         ++states;

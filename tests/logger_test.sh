@@ -54,19 +54,25 @@ play_rerecord)
   # play waits for a reader of each topic it plays before it starts.
   timeout 120 "$BIN/herd_logger" play "$tmp/a.mcap" --domain 64 > "$tmp/play.log" 2>&1; rc=$?
   check "play exits 0" '[ $rc -eq 0 ]'
+  [ $rc -eq 0 ] || kill -INT "$recorder"  # no end of run will come
   wait "$recorder"
   "$BIN/herd_logger" info "$tmp/a.mcap" | grep "^  channel" | sed 's/^ *//' > "$tmp/a.info"
   "$BIN/herd_logger" info "$tmp/b.mcap" | grep "^  channel" | sed 's/^ *//' > "$tmp/b.info"
-  # Diagnostics are best effort on the wire: a replay may lose one now and then (1 of 45,000 in
-  # one CI run). The reliable topics must match exactly; diagnostics within 0.1%.
+  # Diagnostics are best effort on the wire: a replay loses some when the recorder falls behind
+  # (1 of 45,000 in one CI run; 2,372 of 45,000 with two busy loops beside the test, as play
+  # catches up after a blocked reliable write). The reliable topics must match exactly;
+  # diagnostics must be there, 90% of them at least.
   check "the second recording has the same channels, and the same counts on reliable topics" \
     'diff <(grep -v diagnostics "$tmp/a.info") <(grep -v diagnostics "$tmp/b.info")'
-  check "diagnostics counts within 0.1%" \
-    'paste <(grep diagnostics "$tmp/a.info" | grep -o "[0-9]* messages") <(grep diagnostics "$tmp/b.info" | grep -o "[0-9]* messages") | awk "{exit !(\$1 > 0 && \$3 >= 0.999 * \$1 && \$3 <= \$1)}"'
+  echo "  diagnostics: $(grep diagnostics "$tmp/a.info" | grep -o "[0-9]* messages") recorded, $(grep diagnostics "$tmp/b.info" | grep -o "[0-9]* messages") re-recorded"
+  check "diagnostics counts within 10%" \
+    'paste <(grep diagnostics "$tmp/a.info" | grep -o "[0-9]* messages") <(grep diagnostics "$tmp/b.info" | grep -o "[0-9]* messages") | awk "{exit !(\$1 > 0 && \$3 >= 0.9 * \$1 && \$3 <= \$1)}"'
   "$BIN/herd_logger" export "$tmp/a.mcap" --out "$tmp/ea" > /dev/null
   "$BIN/herd_logger" export "$tmp/b.mcap" --out "$tmp/eb" > /dev/null
   grep -h "steps/s" "$tmp"/launch_*.log | sed 's/^/  /'
   check "and the same run" 'cmp -s "$tmp/ea/trajectory.csv" "$tmp/eb/trajectory.csv" && cmp -s "$tmp/ea/summary.json" "$tmp/eb/summary.json"'
+  cmp -s "$tmp/ea/summary.json" "$tmp/eb/summary.json" || diff "$tmp/ea/summary.json" "$tmp/eb/summary.json" | head -20
+  cmp "$tmp/ea/trajectory.csv" "$tmp/eb/trajectory.csv" | head -3
   ;;
 kill9)
   need_reader

@@ -43,6 +43,8 @@ constexpr int kBadInput = 2;
 constexpr std::chrono::seconds kCommandWritersWait{10};
 // How long play waits for a reader of each topic it plays before it starts anyway.
 constexpr std::chrono::seconds kReadersWait{5};
+// How long play retries a sample its readers do not acknowledge before it drops it.
+constexpr std::chrono::seconds kUndeliverableAfter{10};
 
 // --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none).
 std::string security_dir;
@@ -392,7 +394,11 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
   std::map<std::pair<dds::TopicKind, std::string>, fdds::DataWriter*> writers;
   const auto writerFor = [&](dds::TopicKind kind, const std::string& partition) {
     auto& w = writers[{kind, partition}];
-    if (!w) w = participant.createWriter(kind, partition, 1000);
+    // Keep-all on the reliable topics: a recorder that falls behind slows the replay down instead
+    // of losing samples (a 1000-deep keep-last writer lost 15% of them in one loaded CI run).
+    const auto history = kind == dds::TopicKind::kDiagnostics ? dds::Participant::History::kKeepLast
+                                                              : dds::Participant::History::kKeepAll;
+    if (!w) w = participant.createWriter(kind, partition, 1000, 1, history);
     return w;
   };
   // Every writer first (one per topic and agent partition), then until each has a reader (at most
@@ -416,7 +422,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
   }
   const auto start = Clock::now();
   const std::uint64_t first = file.messages.empty() ? 0 : file.messages.front().log_time;
-  long written = 0, skipped = 0;
+  long written = 0, skipped = 0, undelivered = 0;
   for (const mcap::Message& m : file.messages) {
     if (agents::stopFlag()) break;
     const auto kind = channelKind(file.channels[m.channel_id]);
@@ -426,12 +432,22 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
                                                 static_cast<double>(m.log_time - first) / rate)));
     }
     const bool keyed = *kind == dds::TopicKind::kCommand || *kind == dds::TopicKind::kDiagnostics;
-    if (logger::writeRaw(writerFor(*kind, keyed ? logger::agentOf(*kind, m.data) : ""), *kind, m.data)) ++written;
-    else ++skipped;
+    fdds::DataWriter* w = writerFor(*kind, keyed ? logger::agentOf(*kind, m.data) : "");
+    // A full keep-all history: wait for the readers to acknowledge, a while at most.
+    auto result = logger::writeRaw(w, *kind, m.data);
+    for (const auto until = Clock::now() + kUndeliverableAfter;
+         result == logger::WriteResult::kNotWritten && Clock::now() < until && !agents::stopFlag();) {
+      result = logger::writeRaw(w, *kind, m.data);
+    }
+    if (result == logger::WriteResult::kWritten) ++written;
+    else if (result == logger::WriteResult::kUndecodable) ++skipped;
+    else ++undelivered;
   }
   for (auto& [key, w] : writers) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   std::cout << "herd_logger: played " << written << " messages from " << path
-            << (skipped ? ", " + std::to_string(skipped) + " undecodable skipped" : "") << std::endl;
+            << (skipped ? ", " + std::to_string(skipped) + " undecodable skipped" : "")
+            << (undelivered ? ", " + std::to_string(undelivered) + " not delivered (a reader stopped acknowledging)" : "")
+            << std::endl;
   return kOk;
 }
 

@@ -56,10 +56,10 @@ void takeTyped(dds::fdds::DataReader* reader, dds::TopicKind kind, std::vector<R
 }
 
 template <typename PubSub, typename Msg>
-bool writeTyped(dds::fdds::DataWriter* writer, const std::vector<std::uint8_t>& cdr) {
+WriteResult writeTyped(dds::fdds::DataWriter* writer, const std::vector<std::uint8_t>& cdr) {
   Msg m;
-  if (!deserialize<PubSub>(cdr, m)) return false;
-  return writer->write(&m);
+  if (!deserialize<PubSub>(cdr, m)) return WriteResult::kUndecodable;
+  return writer->write(&m) ? WriteResult::kWritten : WriteResult::kNotWritten;
 }
 
 const char* phaseName(msg::RunPhase p) {
@@ -107,14 +107,14 @@ void takeRaw(dds::fdds::DataReader* reader, dds::TopicKind kind, std::vector<Raw
   }
 }
 
-bool writeRaw(dds::fdds::DataWriter* writer, dds::TopicKind kind, const std::vector<std::uint8_t>& cdr) {
+WriteResult writeRaw(dds::fdds::DataWriter* writer, dds::TopicKind kind, const std::vector<std::uint8_t>& cdr) {
   switch (kind) {
     case dds::TopicKind::kScenario: return writeTyped<msg::ScenarioDescriptionPubSubType, msg::ScenarioDescription>(writer, cdr);
     case dds::TopicKind::kWorldState: return writeTyped<msg::WorldStatePubSubType, msg::WorldState>(writer, cdr);
     case dds::TopicKind::kCommand: return writeTyped<msg::CommandPubSubType, msg::Command>(writer, cdr);
     case dds::TopicKind::kDiagnostics: return writeTyped<msg::DiagnosticsPubSubType, msg::Diagnostics>(writer, cdr);
   }
-  return false;
+  return WriteResult::kUndecodable;
 }
 
 bool decode(const std::vector<std::uint8_t>& cdr, msg::WorldState& out) {

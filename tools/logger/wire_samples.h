@@ -37,8 +37,9 @@ struct RawSample {
 void takeRaw(dds::fdds::DataReader* reader, dds::TopicKind kind, std::vector<RawSample>& out);
 
 // Writes a recorded payload back on the wire with `writer` (its topic must be `kind`).
-// False if the bytes do not decode as that type.
-bool writeRaw(dds::fdds::DataWriter* writer, dds::TopicKind kind, const std::vector<std::uint8_t>& cdr);
+// kNotWritten: the writer refused it for now (a keep-all writer whose history is full); retry.
+enum class WriteResult { kWritten, kUndecodable, kNotWritten };
+WriteResult writeRaw(dds::fdds::DataWriter* writer, dds::TopicKind kind, const std::vector<std::uint8_t>& cdr);
 
 // The agent id of a keyed sample (command, diagnostics); "" otherwise or if it does not decode.
 std::string agentOf(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr);
