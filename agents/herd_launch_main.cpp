@@ -35,6 +35,7 @@ struct Child {
   std::string name;
   std::vector<std::string> argv;
   bool agent = false;     // the attacker or a defender (what --respawn restarts)
+  bool world = false;     // the world or its standby: the launch lasts until every world ended
   pid_t pid = -1;
   int output = -1;        // read end of the child's stdout+stderr
   std::string pending;    // a partial line
@@ -182,7 +183,7 @@ int main(int argc, char** argv) {
   double rate = 0.0, join_timeout = 30.0, agent_timeout = 0.0, world_timeout = 0.0;
   bool print_only = false;
   std::string record_path, security_dir;
-  bool resources = false, respawn = false;
+  bool resources = false, respawn = false, standby = false;
   double respawn_delay = -1.0;
   dds::Reliability reliability = dds::Reliability::kBestEffort;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
@@ -203,6 +204,9 @@ int main(int argc, char** argv) {
   CLI::Option* reliability_option =
       agents::addReliabilityOption(app, reliability, "the world's command reader and the agents' world-state readers",
                                    "best-effort; reliable with --print");
+  app.add_flag("--standby", standby,
+               "start a standby world beside the primary (herd_world --standby): it takes the run over "
+               "if the primary dies; the launch ends with whichever world ends the run");
   app.add_flag("--respawn", respawn,
                "start an agent that dies (killed, crashed; not one that ended or was refused) again with "
                "the same id; it rejoins the run");
@@ -231,10 +235,19 @@ int main(int argc, char** argv) {
   if (agent_timeout > 0.0) world.argv.insert(world.argv.end(), {"--agent-timeout", core::formatDouble(agent_timeout)});
   if (!out_dir.empty()) world.argv.insert(world.argv.end(), {"--out", out_dir});
   if (!record_path.empty()) {
-    // The world starts only once the recorder reads the world state too: it sees the whole run.
-    world.argv.insert(world.argv.end(), {"--wait-readers", std::to_string(scenario.defenderCount() + 2)});
+    // The world starts only once the recorder reads the world state too: it sees the whole run
+    // (the agents, the recorder, and a standby's reader).
+    world.argv.insert(world.argv.end(),
+                      {"--wait-readers", std::to_string(scenario.defenderCount() + 2 + (standby ? 1 : 0))});
   }
+  world.world = true;
   children.push_back(world);
+  if (standby) {
+    Child second = world;
+    second.name = "standby";
+    second.argv.push_back("--standby");
+    children.push_back(second);
+  }
   // Agents wait for the world as long as the world waits for them (discovery of 100 processes
   // on 2 cores takes longer than the agents' default 30 s).
   const std::string join = core::formatDouble(join_timeout);
@@ -253,7 +266,7 @@ int main(int argc, char** argv) {
   }
   if (world_timeout > 0.0) {
     for (std::size_t i = 1; i < children.size(); ++i) {
-      if (children[i].name == "recorder") continue;
+      if (!children[i].agent) continue;
       children[i].argv.insert(children[i].argv.end(), {"--world-timeout", core::formatDouble(world_timeout)});
     }
   }
@@ -302,15 +315,23 @@ int main(int argc, char** argv) {
       if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
       return core::kExitInterrupted;
     }
-    if (!children[0].running) {
-      code = children[0].exit_code;
-      break;
-    }
+    bool worlds_running = false;
+    for (const Child& c : children) worlds_running |= c.world && c.running;
     // The world handles an agent's loss (it goes on without it): say so, and maybe restart it.
-    for (std::size_t i = 1; i < children.size(); ++i) {
+    for (std::size_t i = 0; i < children.size(); ++i) {
       Child& c = children[i];
       if (c.running || reported[i]) continue;
       reported[i] = true;
+      if (c.world) {
+        // The code of the last world that exited of itself: the one that ended the run (a killed
+        // world's is 128 + the signal).
+        if (c.exit_code < 128 || code < 0) code = c.exit_code;
+        if (c.exit_code >= 128 && worlds_running) {
+          std::cerr << "herd_launch: " << c.name << " exited with code " << c.exit_code << "; the other world carries on"
+                    << std::endl;
+        }
+        continue;
+      }
       if (c.exit_code == 0) continue;
       // Ended runs (0) and refusals (2: a duplicate id, a bad scenario) would only repeat.
       const bool again = respawn && c.agent && c.exit_code != core::kAgentExitBadInput;
@@ -335,6 +356,8 @@ int main(int argc, char** argv) {
       reported[i] = false;
       std::cerr << "herd_launch: started " << c.name << " again (pid " << c.pid << ")" << std::endl;
     }
+    // The launch ends with the run: once every world has ended.
+    if (!worlds_running) break;
   }
   // The world is done; the agents saw the end of the run and are leaving.
   const auto until = Clock::now() + std::chrono::seconds(3);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -23,6 +24,11 @@ namespace {
 
 namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
+
+// A standby writes its copy of the trajectory beside the primary's; the world that ends the run
+// makes its own the run's trajectory.csv.
+constexpr const char* kTrajectoryFile = "trajectory.csv";
+constexpr const char* kStandbyTrajectoryFile = "trajectory.standby.csv";
 
 double now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
@@ -50,11 +56,13 @@ class WorldNode : public fdds::DataReaderListener {
   WorldNode(const core::Scenario& scenario, const WorldOptions& options, const std::atomic<bool>& stop)
       : options_(options),
         stop_(stop),
-        participant_(options.domain, "herd_world", dds::securityFilesIn(options.security_dir, "world"),
-                     &writer_partitions_) {
+        standby_(options.protocol.standby),
+        participant_(options.domain, standby_ ? dds::kStandbyParticipantName : dds::kWorldParticipantName,
+                     dds::securityFilesIn(options.security_dir, standby_ ? "standby" : "world"), &writer_partitions_) {
     if (!options_.out_dir.empty()) {
       core::makeDirectories(options_.out_dir);
-      trajectory_ = std::make_unique<core::TrajectoryWriter>(options_.out_dir + "/trajectory.csv");
+      trajectory_path_ = options_.out_dir + "/" + (standby_ ? kStandbyTrajectoryFile : kTrajectoryFile);
+      trajectory_ = std::make_unique<core::TrajectoryWriter>(trajectory_path_);
     }
     core::WorldProtocolConfig config = options_.protocol;
     config.where = "on domain " + std::to_string(options_.domain);
@@ -69,19 +77,28 @@ class WorldNode : public fdds::DataReaderListener {
     // recorder must see the whole run (--wait-readers; docs/reliability.md).
     state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", config.wait_readers > 0 ? 1024 : 64,
                                               readers);
-    // Each agent writes in the partition named after it; the world listens to all of them.
+    // Each agent writes in the partition named after it; the world listens to all of them. A
+    // standby reads reliably whatever the choice: its copy of the run must miss nothing.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()), false,
-                                                options_.reliability);
+                                                standby_ ? dds::Reliability::kReliable : options_.reliability);
+    // Other worlds' states (a standby follows them; a primary steps down for a world ahead of it),
+    // and for a standby the primary's scenario.
+    state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, false, dds::Reliability::kReliable);
+    if (standby_) scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
     scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
     state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);
   }
 
   ~WorldNode() override {
-    command_reader_->set_listener(nullptr);
+    stopListening();
     participant_.get()->set_listener(nullptr);
   }
 
-  void on_data_available(fdds::DataReader*) override { takeCommands(); }
+  void on_data_available(fdds::DataReader* reader) override {
+    if (reader == command_reader_) takeCommands();
+    else if (reader == state_reader_) takeStates();
+    else if (reader == scenario_reader_) takeScenarios();
+  }
 
   int run() {
     {
@@ -89,9 +106,13 @@ class WorldNode : public fdds::DataReaderListener {
       protocol_->start(now());
     }
     dispatch();
-    command_reader_->set_listener(this);
+    for (fdds::DataReader* r : {command_reader_, state_reader_, scenario_reader_}) {
+      if (r) r->set_listener(this);
+    }
     while (true) {
       takeCommands();  // a fallback, should a listener notification ever be missed
+      takeStates();
+      takeScenarios();
       const core::WorldLinkStatus link = linkStatus();
       {
         std::unique_lock<std::mutex> lock(mutex_);
@@ -105,7 +126,7 @@ class WorldNode : public fdds::DataReaderListener {
       const double wait = std::min(protocol_->nextTick(), now() + core::kPollPeriod) - now();
       if (wait > 0) wake_.wait_for(lock, std::chrono::duration<double>(wait), [this] { return exit_code_.has_value(); });
     }
-    command_reader_->set_listener(nullptr);
+    stopListening();
     state_out_.reset();  // the last states (FINISHED) are written before we go
     scenario_out_.reset();
     return *exit_code_;
@@ -118,6 +139,46 @@ class WorldNode : public fdds::DataReaderListener {
       ids.push_back(core::slotId(slot));
     }
     return ids;
+  }
+
+  void stopListening() {
+    for (fdds::DataReader* r : {command_reader_, state_reader_, scenario_reader_}) {
+      if (r) r->set_listener(nullptr);
+    }
+  }
+
+  // Other worlds' states: ours come back too (a local reader gets its participant's samples).
+  void takeStates() {
+    thread_local msg::WorldState message;
+    thread_local core::WorldStateMessage plain;
+    fdds::SampleInfo info;
+    const eprosima::fastrtps::rtps::GUID_t own = state_writer_->guid();
+    while (state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
+      const eprosima::fastrtps::rtps::GUID_t writer = info.sample_identity.writer_guid();
+      if (!info.valid_data || writer == own) continue;
+      dds::fromWire(message, plain);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        protocol_->onWorldState(plain, own < writer, now());
+      }
+      dispatch();
+    }
+  }
+
+  void takeScenarios() {
+    if (!scenario_reader_) return;
+    msg::ScenarioDescription description;
+    core::ScenarioAnnouncement announcement;
+    fdds::SampleInfo info;
+    while (scenario_reader_->take_next_sample(&description, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || info.sample_identity.writer_guid() == scenario_writer_->guid()) continue;
+      dds::fromWire(description, announcement);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        protocol_->onScenario(announcement, now());
+      }
+      dispatch();
+    }
   }
 
   // Takes what has arrived (without our lock: the middleware locks the reader itself), then hands
@@ -183,10 +244,21 @@ class WorldNode : public fdds::DataReaderListener {
       } else if (const auto* c = std::get_if<core::world_action::CommandsTimedOut>(&action)) {
         log(c->text + " (" + commandReaderStatus() + ")");
       } else if (const auto* r = std::get_if<core::world_action::RunEnded>(&action)) {
-        // No state comes after the end: the trajectory is complete.
-        if (trajectory_) trajectory_->close();
+        // No state comes after the end: the trajectory is complete, and this world's is the run's.
+        if (trajectory_) {
+          trajectory_->close();
+          const std::string run_file = options_.out_dir + "/" + kTrajectoryFile;
+          if (trajectory_path_ != run_file) std::filesystem::rename(trajectory_path_, run_file);
+        }
         if (!options_.out_dir.empty()) core::writeSummaryFile(options_.out_dir + "/summary.json", r->summary);
         std::cout << r->line << std::endl;
+      } else if (std::get_if<core::world_action::FollowedToTheEnd>(&action)) {
+        // The other world ended the run and wrote its files; a standby's own copy goes.
+        if (trajectory_) {
+          trajectory_->close();
+          std::error_code ec;
+          if (trajectory_path_ != options_.out_dir + "/" + kTrajectoryFile) std::filesystem::remove(trajectory_path_, ec);
+        }
       } else if (const auto* x = std::get_if<core::world_action::Exit>(&action)) {
         {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -214,6 +286,8 @@ class WorldNode : public fdds::DataReaderListener {
 
   WorldOptions options_;
   const std::atomic<bool>& stop_;
+  bool standby_;
+  std::string trajectory_path_;
   // Before the participant, so they outlive its threads: a callback may still be under way.
   std::mutex mutex_;  // guards protocol_ (and trajectory_, written from its events) and exit_code_
   std::condition_variable wake_;
@@ -225,6 +299,8 @@ class WorldNode : public fdds::DataReaderListener {
   fdds::DataWriter* scenario_writer_ = nullptr;
   fdds::DataWriter* state_writer_ = nullptr;
   fdds::DataReader* command_reader_ = nullptr;
+  fdds::DataReader* state_reader_ = nullptr;
+  fdds::DataReader* scenario_reader_ = nullptr;
   std::unique_ptr<dds::LatestSampleWriter<msg::ScenarioDescription>> scenario_out_;
   std::unique_ptr<dds::LatestSampleWriter<msg::WorldState>> state_out_;
 };

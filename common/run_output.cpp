@@ -82,6 +82,11 @@ std::string summaryJson(const RunSummary& s) {
   };
   j["lost_agents"] = events(s.lost_agents);
   j["rejoined_agents"] = events(s.rejoined_agents);
+  nlohmann::ordered_json takeovers = nlohmann::ordered_json::array();
+  for (const WorldTakeover& w : s.world_takeovers) {
+    takeovers.push_back({{"t", w.time}, {"step", w.step}, {"wall_s", w.wall_s}});
+  }
+  j["world_takeovers"] = takeovers;
   return j.dump(2) + "\n";
 }
 

@@ -39,6 +39,16 @@ inline constexpr double kOwnStallAllowance = 0.1;
 // docs/reliability.md). Such time counts as the world's own stall, at most this long per episode,
 // after which silence counts again (so agents that all died are lost this much later).
 inline constexpr double kIntakeStallLimit = 2.0;
+// A standby world takes the run over when, for this long, neither the primary's states nor any
+// sign that the run goes on (an agent answering a newer step) reached it: two heartbeats and a
+// half, well under the 1.25 s after which agents take the world for gone (herd_world
+// --takeover-after). While the run is still joining, the primary gets kJoiningTakeoverAfter.
+inline constexpr double kTakeoverAfter = 0.4;
+inline constexpr double kJoiningTakeoverAfter = 2.0;
+// A standby following the run from the agents' answers (the primary's states do not reach it)
+// waits this long for a live agent's missing answer before it takes it for lost, as the
+// primary did: an answer can come after another agent's answer to the next step.
+inline constexpr double kAnswerGrace = 0.25;
 // The longest a node waits between two ticks of its protocol, for the conditions it polls
 // (matched readers, acknowledgments).
 inline constexpr double kPollPeriod = 0.05;

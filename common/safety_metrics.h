@@ -37,6 +37,13 @@ struct AgentEvent {
   double time = 0.0;  // simulated time of the state in which it changed
 };
 
+// A standby world took the run over from a primary that went silent.
+struct WorldTakeover {
+  double time = 0.0;      // simulated time of the state it took over at
+  std::int64_t step = 0;
+  double wall_s = 0.0;    // wall-clock s from the old world's last state to the new one's first
+};
+
 struct RunSummary {
   std::string name;
   bool success = false;
@@ -55,6 +62,7 @@ struct RunSummary {
   std::int64_t missing_commands = 0;   // real-time runs: no command yet, the agent held still
   std::vector<AgentEvent> lost_agents;      // agents that died during the run, in order
   std::vector<AgentEvent> rejoined_agents;  // agents that came back with the same id
+  std::vector<WorldTakeover> world_takeovers;  // standby worlds that took the run over, in order
 };
 
 // Accumulates the metrics over a run. Feed it every state, from the initial one on, and before
@@ -74,6 +82,7 @@ class RunMonitor {
   void countMissing(std::int64_t missing) { summary_.missing_commands += missing; }
   void loseAgent(const std::string& id, double time) { summary_.lost_agents.push_back({id, time}); }
   void rejoinAgent(const std::string& id, double time) { summary_.rejoined_agents.push_back({id, time}); }
+  void takeOver(const WorldTakeover& takeover) { summary_.world_takeovers.push_back(takeover); }
 
   // The summary so far, with success decided on what was seen.
   RunSummary summary() const;

@@ -28,8 +28,13 @@ WorldProtocol::WorldProtocol(const Scenario& scenario, const WorldProtocolConfig
   owners_.assign(slots, 0);
   for (std::size_t slot = 0; slot < slots; ++slot) agents_[slot].id = slotId(slot);
   commands_.defenders.assign(slots - 1, Vec2::Zero());
+  newest_by_slot_.assign(slots, -1);
   const double rate = config_.rate_hz > 0.0 ? config_.rate_hz : 1.0 / scenario_.dt;
   period_ = 1.0 / rate;
+  if (config_.standby) {
+    role_ = WorldRole::kStandby;
+    own_yaml_ = toYaml(scenario_);
+  }
   step_seconds_.reserve(static_cast<std::size_t>(std::min<std::int64_t>(scenario_.stepCount(), 1 << 20)));
 }
 
@@ -76,6 +81,12 @@ void WorldProtocol::start(double now) {
   phase_ = WorldPhase::kJoining;
   started_ = now;
   last_tick_ = now;
+  if (role_ == WorldRole::kStandby) {
+    primary_heard_ = progress_at_ = now;
+    log("standby for scenario '" + scenario_.name + "'" + (config_.where.empty() ? "" : " " + config_.where) +
+        ": waiting for its primary world");
+    return;
+  }
   ScenarioAnnouncement announcement;
   announcement.run_id = run_id_;
   announcement.name = scenario_.name;
@@ -98,7 +109,7 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
             "refused commands written outside the partition of the agent they name (counted as rejected)");
     return;
   }
-  if (command.run_id != run_id_) return;  // an agent still answering an earlier world
+  if (command.run_id != run_id_ || run_id_ == 0) return;  // an agent still answering an earlier world
   const std::optional<std::size_t> found = agentSlot(command.agent_id, scenario_.defenderCount());
   if (!found) {
     monitor_.countRejected(1);
@@ -107,6 +118,24 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
   }
   const std::size_t slot = *found;
   Agent& agent = agents_[slot];
+  recordAnswer(slot, command, now);
+  if (role_ == WorldRole::kStandby) {
+    // Owners and liveness come from the primary's states and the agents' answers (followStep).
+    if (command.owner == agent.owner) {
+      agent.last_heard = last_sample_ = now;
+      intake_stall_credit_ = 0.0;
+    }
+    if (config_.mode != ClockMode::kLockstep || command.step < 0) return;
+    // An answer to step 0 says the primary started the run; one to a newer step than ours, that it
+    // published that step: follow it there.
+    if (phase_ == WorldPhase::kJoining) {
+      WorldStateMessage start;
+      describeWorldState(state_, run_id_, RunPhase::kRunning, -1, owners_, start);
+      startFollowing(start, now);
+    }
+    if (phase_ == WorldPhase::kRunning) followTo(newest_answer_, now);
+    return;
+  }
   bool publish_now = false;
   if (agent.owner == 0) {
     agent.owner = command.owner;
@@ -150,8 +179,11 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
   }
   if (publish_now) publish(RunPhase::kRunning, now);  // a rejoined agent needs the state at once
   if (command.step == kJoinRequestStep) return;      // a join request or an early heartbeat
-  if (command.step > state_.step || command.step < kJoinRequestStep) {
-    monitor_.countRejected(1);  // an answer to a state never published: malformed
+  // An answer to the next step: the world this one took over from had published it. It counts
+  // once this world gets there (advance). Further ahead than that, it answers nothing published.
+  if (command.step == state_.step + 1) return;
+  if (command.step > state_.step + 1 || command.step < kJoinRequestStep) {
+    monitor_.countRejected(1);
     return;
   }
   if (agent.answered && command.step < *agent.answered) return;  // stale
@@ -164,9 +196,14 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
 }
 
 void WorldProtocol::onTick(double now, const WorldLinkStatus& link) {
+  if (role_ == WorldRole::kStandby && (phase_ == WorldPhase::kJoining || phase_ == WorldPhase::kRunning)) {
+    tickStandby(now, link);
+    last_tick_ = now;
+    return;
+  }
   switch (phase_) {
     case WorldPhase::kJoining: tickJoining(now, link); break;
-    case WorldPhase::kRunning: tickRunning(now); break;
+    case WorldPhase::kRunning: tickRunning(now, link); break;
     case WorldPhase::kEnding: tickEnding(now, link); break;
     case WorldPhase::kCreated:
     case WorldPhase::kDone: break;
@@ -175,6 +212,10 @@ void WorldProtocol::onTick(double now, const WorldLinkStatus& link) {
 }
 
 void WorldProtocol::onStop(double now) {
+  if (role_ == WorldRole::kStandby && phase_ != WorldPhase::kDone) {
+    exitWith(kExitInterrupted);  // it writes nothing: nothing to end
+    return;
+  }
   switch (phase_) {
     case WorldPhase::kCreated: exitWith(kExitInterrupted); break;
     case WorldPhase::kJoining:
@@ -248,7 +289,8 @@ void WorldProtocol::creditStalls(double now) {
   for (Agent& a : agents_) a.last_heard = std::min(now, a.last_heard + credit);
 }
 
-void WorldProtocol::tickRunning(double now) {
+void WorldProtocol::tickRunning(double now, const WorldLinkStatus& link) {
+  (void)link;
   creditStalls(now);
   declareSilentAgentsLost(now);
   if (config_.mode == ClockMode::kLockstep) {
@@ -304,6 +346,14 @@ void WorldProtocol::advance(double now) {
     finish(kExitSuccess, now);
     return;
   }
+  // Answers that came ahead of this state (after a takeover: the previous world published it).
+  for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
+    Agent& a = agents_[slot];
+    if (const Answer* early = answerFor(slot, state_.step); early && early->owner == a.owner) {
+      a.answered = state_.step;
+      a.command = early->velocity;
+    }
+  }
   if (config_.mode == ClockMode::kRealtime) {
     // How far this period between two published states is from the nominal one.
     step_seconds_.push_back(std::abs(now - step_started_ - period_));
@@ -351,8 +401,349 @@ void WorldProtocol::exitWith(int code) {
   actions_.emplace_back(std::in_place_type<world_action::Exit>, world_action::Exit{code});
 }
 
+// ---- the standby ----
+
+void WorldProtocol::recordAnswer(std::size_t slot, const CommandMessage& command, double now) {
+  if (command.step < 0) return;
+  std::vector<Answer>& recent = agents_[slot].recent;
+  for (Answer& a : recent) {
+    if (a.step == command.step && a.owner == command.owner) return;  // a repeat: the same answer
+  }
+  if (recent.size() == kRecentAnswers) recent.erase(recent.begin());
+  recent.push_back({command.step, command.velocity, command.owner});
+  if (command.step <= newest_by_slot_[slot]) return;
+  newest_by_slot_[slot] = command.step;
+  // The run went at least as far as the second newest of the agents' newest answers: a single
+  // agent's claim (a hostile one's answer to a step far ahead) proves nothing.
+  std::int64_t first = -1, second = -1;
+  for (std::int64_t s : newest_by_slot_) {
+    if (s > first) {
+      second = first;
+      first = s;
+    } else if (s > second) {
+      second = s;
+    }
+  }
+  if (second > newest_answer_) {
+    newest_answer_ = second;
+    progress_at_ = now;
+  }
+}
+
+const WorldProtocol::Answer* WorldProtocol::answerFor(std::size_t slot, std::int64_t step) const {
+  const Agent& a = agents_[slot];
+  const Answer* other = nullptr;
+  for (const Answer& r : a.recent) {
+    if (r.step != step) continue;
+    if (r.owner == a.owner) return &r;
+    if (!other) other = &r;
+  }
+  return other;
+}
+
+void WorldProtocol::onScenario(const ScenarioAnnouncement& announcement, double now) {
+  if (role_ != WorldRole::kStandby || following_ || phase_ != WorldPhase::kJoining) return;
+  if (announcement.yaml != own_yaml_) {
+    logOnce("#other-scenario " + std::to_string(announcement.run_id),
+            "a world publishes another scenario ('" + announcement.name + "') than this standby's: not following it");
+    return;
+  }
+  run_id_ = announcement.run_id;
+  following_ = true;
+  primary_heard_ = progress_at_ = now;
+  log("following the primary world's run of scenario '" + scenario_.name + "'");
+}
+
+void WorldProtocol::onWorldState(const WorldStateMessage& message, bool outranks_us, double now) {
+  if (run_id_ == 0 || message.run_id != run_id_) return;
+  if (phase_ != WorldPhase::kJoining && phase_ != WorldPhase::kRunning) return;
+  if (role_ == WorldRole::kPrimary) {
+    // Another world writes this run: the one further ahead goes on (the writers' ids break a tie).
+    const bool other_ahead = message.step > state_.step || (message.step == state_.step && outranks_us);
+    if (!other_ahead) {
+      logOnce("#second-writer", "another world writes this run too (at step " + std::to_string(message.step) +
+                                    ", this one at " + std::to_string(state_.step) + "): it is to step down");
+      return;
+    }
+    stepDown("another world writes this run, at step " + std::to_string(message.step) + " (this one at " +
+                 std::to_string(state_.step) + ")",
+             now);
+  }
+  adoptPrimaryState(message, now);
+}
+
+void WorldProtocol::startFollowing(const WorldStateMessage& first, double now) {
+  phase_ = WorldPhase::kRunning;
+  run_started_ = step_started_ = now;
+  for (Agent& a : agents_) a.last_heard = now;
+  last_sample_ = now;
+  reconcileAgents(first);
+  if (first.step > 0) {
+    std::string why;
+    if (!readWorldState(first, scenario_.defenderCount(), state_, why)) return;
+    log("following from step " + std::to_string(first.step) + ": this standby's copy of the run begins there");
+  }
+  monitor_.observeState(state_);
+  if (on_state_) on_state_(state_);
+}
+
+void WorldProtocol::adoptPrimaryState(const WorldStateMessage& message, double now) {
+  primary_heard_ = now;
+  if (message.step > primary_step_) {
+    primary_step_ = message.step;
+    progress_at_ = now;
+  }
+  if (message.phase == RunPhase::kFinished) {
+    // Its last state comes with it: this copy of the trajectory is whole too.
+    if (phase_ == WorldPhase::kRunning && message.step > state_.step) {
+      primary_states_[message.step] = message;
+      followTo(message.step, now);
+    }
+    log("the primary world ended the run (exit code " + std::to_string(message.outcome) + "); the standby leaves");
+    actions_.push_back(world_action::FollowedToTheEnd{message.outcome});
+    exitWith(message.outcome);
+    return;
+  }
+  if (message.phase == RunPhase::kJoining) {
+    if (phase_ == WorldPhase::kJoining) reconcileAgents(message);
+    return;
+  }
+  if (phase_ == WorldPhase::kJoining) {
+    startFollowing(message, now);
+    if (message.step <= state_.step) return;
+  }
+  if (message.step < state_.step) return;  // overtaken
+  if (message.step == state_.step) {
+    // The same step said again (with a loss or a rejoin maybe), or one this copy inferred first.
+    WorldState theirs;
+    std::string why;
+    if (readWorldState(message, scenario_.defenderCount(), theirs, why)) {
+      bool same = theirs.attacker.position == state_.attacker.position;
+      for (std::size_t j = 0; same && j < theirs.defenders.size(); ++j) {
+        same = theirs.defenders[j].position == state_.defenders[j].position;
+      }
+      if (!same) {
+        logOnce("#diverged", "this standby's copy differed from the primary's at step " + std::to_string(message.step) +
+                                 ": it takes the primary's");
+        state_ = theirs;
+      }
+    }
+    reconcileAgents(message);
+    return;
+  }
+  primary_states_[message.step] = message;
+  while (primary_states_.size() > kRecentAnswers) primary_states_.erase(primary_states_.begin());
+  followTo(message.step, now);
+}
+
+// Owners and liveness as the primary's state says; each change is recorded at this copy's step,
+// as the primary recorded it at its own (it publishes a change at once, or with the next step).
+void WorldProtocol::reconcileAgents(const WorldStateMessage& message) {
+  if (message.agents.size() != agents_.size()) return;
+  for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
+    const AgentStatus& theirs = message.agents[slot];
+    Agent& a = agents_[slot];
+    if (theirs.owner != 0 && theirs.owner != a.owner) {
+      const bool rejoin = a.owner != 0 && phase_ == WorldPhase::kRunning;
+      a.owner = theirs.owner;
+      a.answered.reset();
+      if (rejoin && theirs.alive) {
+        setAlive(slot, true);
+        monitor_.rejoinAgent(a.id, state_.time);
+      }
+    }
+    if (phase_ != WorldPhase::kRunning || theirs.alive == alive(slot)) continue;
+    setAlive(slot, theirs.alive);
+    if (theirs.alive) monitor_.rejoinAgent(a.id, state_.time);
+    else monitor_.loseAgent(a.id, state_.time);
+  }
+}
+
+// Up to `step` (the run showed it got there), and further while every live agent answered the
+// step this copy is at: in lockstep the primary goes on at once then.
+void WorldProtocol::followTo(std::int64_t step, double now, bool force) {
+  const auto answered = [this] {
+    for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
+      const Answer* answer = answerFor(slot, state_.step);
+      if (alive(slot) && !(answer && answer->owner == agents_[slot].owner)) return false;
+    }
+    return true;
+  };
+  while (phase_ == WorldPhase::kRunning && state_.step < scenario_.stepCount() &&
+         (state_.step < step || (config_.mode == ClockMode::kLockstep && answered())) && followStep(now, force)) {
+  }
+}
+
+// The step after this one, with the primary's decisions: its flags (a loss or a rejoin it
+// decided at this step), the answers to this step as the commands it applied, its positions.
+void WorldProtocol::adoptStep(const WorldStateMessage& next) {
+  WorldState theirs;
+  std::string why;
+  if (!readWorldState(next, scenario_.defenderCount(), theirs, why)) {
+    logOnce("#bad-primary-state", "refused a state of the primary: " + why);
+    return;
+  }
+  reconcileAgents(next);
+  for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
+    const Answer* a = answerFor(slot, state_.step);
+    const AgentState& applied = slot == 0 ? theirs.attacker : theirs.defenders[slot - 1];
+    const Vec2 v = a && a->owner == agents_[slot].owner ? a->velocity : applied.velocity;
+    if (slot == 0) commands_.attacker = v;
+    else commands_.defenders[slot - 1] = v;
+  }
+  const bool next_step = next.step == state_.step + 1;
+  if (next_step) monitor_.observeCommands(state_, commands_);
+  else logOnce("#gap", "this standby missed the primary's states " + std::to_string(state_.step + 1) + ".." +
+                           std::to_string(next.step - 1) + ": its copy lacks them");
+  state_ = theirs;
+  monitor_.observeState(state_);
+  if (on_state_) on_state_(state_);
+}
+
+// One step further, if the run shows it went there. From the primary's state when it came;
+// otherwise (lockstep) from the answers: the primary published the next step, so every live agent
+// had answered this one, those with none it declared lost here, a new nonce's answer is a process
+// that took a lost agent's slot, and the answers are the commands it applied. A missing answer is
+// waited for kAnswerGrace (it may come after another agent's answer to the next step).
+bool WorldProtocol::followStep(double now, bool force) {
+  const auto next = primary_states_.find(state_.step + 1);
+  if (next == primary_states_.end() && !primary_states_.empty() && primary_states_.begin()->first <= state_.step + 1) {
+    primary_states_.erase(primary_states_.begin(), primary_states_.upper_bound(state_.step));
+  }
+  if (next != primary_states_.end() || (config_.mode != ClockMode::kLockstep && !primary_states_.empty())) {
+    const WorldStateMessage message = next != primary_states_.end() ? next->second : primary_states_.begin()->second;
+    primary_states_.erase(primary_states_.begin(), primary_states_.upper_bound(message.step));
+    adoptStep(message);
+    waiting_.reset();
+    return true;
+  }
+  if (config_.mode != ClockMode::kLockstep) return false;
+  // A live agent's missing answer: if it answered a later step, it was alive and its command is
+  // only late (wait for it, or for the primary's state). If it answered nothing since, it is lost
+  // (the primary cannot have gone on without it otherwise), once the primary's states are not
+  // coming and the grace is over: a late answer is the likelier while they come.
+  bool complete = true, lost_only = true;
+  for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
+    const Answer* answer = answerFor(slot, state_.step);
+    if (!alive(slot) || (answer && answer->owner == agents_[slot].owner)) continue;
+    complete = false;
+    lost_only &= newest_by_slot_[slot] < state_.step;
+  }
+  if (!complete) {
+    if (!lost_only) return false;
+    if (!force) {
+      if (!waiting_ || waiting_->first != state_.step) waiting_ = std::make_pair(state_.step, now);
+      if (now - waiting_->second < kAnswerGrace || now - primary_heard_ < kAnswerGrace) return false;
+    }
+  }
+  waiting_.reset();
+  for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
+    Agent& a = agents_[slot];
+    const Answer* answer = answerFor(slot, state_.step);
+    Vec2 v = Vec2::Zero();
+    if (answer && (answer->owner == a.owner || !alive(slot))) {
+      if (!alive(slot)) {
+        a.owner = answer->owner;
+        setAlive(slot, true);
+        monitor_.rejoinAgent(a.id, state_.time);
+        log(a.id + " rejoined at step " + std::to_string(state_.step) + " (followed)");
+      }
+      v = answer->velocity;
+    } else if (alive(slot)) {
+      setAlive(slot, false);
+      monitor_.loseAgent(a.id, state_.time);
+      log(a.id + " lost at step " + std::to_string(state_.step) + " (followed)");
+    }
+    if (slot == 0) commands_.attacker = v;
+    else commands_.defenders[slot - 1] = v;
+  }
+  stepWorld(state_, commands_, scenario_, monitor_);
+  if (on_state_) on_state_(state_);
+  return true;
+}
+
+void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
+  // Time this standby itself did not run is not the primary's silence.
+  const double stalled = now - last_tick_ - kOwnStallAllowance;
+  if (stalled > 0.0) {
+    primary_heard_ = std::min(now, primary_heard_ + stalled);
+    progress_at_ = std::min(now, progress_at_ + stalled);
+  }
+  if (!following_) {
+    if (now - started_ >= config_.join_timeout) {
+      log("no primary world of scenario '" + scenario_.name + "' appeared within " +
+          formatDouble(config_.join_timeout) + " s");
+      exitWith(kExitBadInput);
+    }
+    return;
+  }
+  if (phase_ == WorldPhase::kRunning) followTo(std::max(newest_answer_, primary_step_), now);
+  const double limit = phase_ == WorldPhase::kJoining ? std::max(config_.takeover_after, kJoiningTakeoverAfter)
+                                                       : config_.takeover_after;
+  if (now - primary_heard_ < limit || now - progress_at_ < limit) return;
+  // Every agent gone too: the primary ended the run and its end did not reach this standby (or
+  // everyone died): there is nothing to take over. It leaves with its copy's outcome if that
+  // copy reached the end, otherwise with 0 (a standby that took nothing over failed nothing).
+  if (link.command_writers == 0) {
+    const bool at_end = state_.step >= scenario_.stepCount();
+    const int outcome = !at_end ? kExitSuccess : monitor_.summary().success ? kExitSuccess : kExitNotSuccess;
+    log(std::string(at_end ? "the run reached its end" : "the primary fell silent") +
+        " and every agent left; the standby leaves (exit code " + std::to_string(outcome) + ")");
+    actions_.push_back(world_action::FollowedToTheEnd{outcome});
+    exitWith(outcome);
+    return;
+  }
+  takeOver(now);
+}
+
+void WorldProtocol::takeOver(double now) {
+  // Catch up on what the agents answered: the primary may have published steps this copy missed.
+  if (phase_ == WorldPhase::kRunning && config_.mode == ClockMode::kLockstep) followTo(newest_answer_, now, true);
+  role_ = WorldRole::kPrimary;
+  const double silent = now - primary_heard_;
+  monitor_.takeOver({state_.time, state_.step, silent});
+  log("the primary world went silent " + milliseconds(silent) + " ms ago at step " + std::to_string(state_.step) +
+      "; this standby takes the run over");
+  ScenarioAnnouncement announcement;
+  announcement.run_id = run_id_;
+  announcement.name = scenario_.name;
+  announcement.yaml = own_yaml_;
+  announcement.defender_count = static_cast<std::uint32_t>(scenario_.defenderCount());
+  actions_.push_back(world_action::PublishScenario{std::move(announcement)});
+  for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
+    Agent& a = agents_[slot];
+    a.answered.reset();
+    if (const Answer* answer = answerFor(slot, state_.step); answer && answer->owner == a.owner) {
+      a.answered = state_.step;
+      a.command = answer->velocity;
+    }
+  }
+  if (phase_ == WorldPhase::kJoining) {
+    publish(RunPhase::kJoining, now);
+    return;
+  }
+  step_started_ = now;
+  next_deadline_ = now + period_;
+  if (config_.mode == ClockMode::kLockstep) {
+    while (phase_ == WorldPhase::kRunning && allAnswered()) advance(now);
+  }
+  if (phase_ == WorldPhase::kRunning) publish(RunPhase::kRunning, now);
+}
+
+void WorldProtocol::stepDown(const std::string& why, double now) {
+  role_ = WorldRole::kStandby;
+  following_ = true;
+  if (own_yaml_.empty()) own_yaml_ = toYaml(scenario_);
+  primary_heard_ = progress_at_ = now;
+  log("stepping down: " + why + "; following the run as a standby");
+}
+
 double WorldProtocol::nextTick() const {
   double next = last_tick_ + kPollPeriod;
+  if (role_ == WorldRole::kStandby && (phase_ == WorldPhase::kJoining || phase_ == WorldPhase::kRunning)) {
+    if (!following_) return std::min(next, started_ + config_.join_timeout);
+    return std::min(next, std::max(primary_heard_, progress_at_) + config_.takeover_after);
+  }
   switch (phase_) {
     case WorldPhase::kJoining:
       next = std::min({next, last_publish_ + kHeartbeatPeriod, started_ + config_.join_timeout});

@@ -6,6 +6,7 @@
 // tests drives the same class over a simulated network.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -29,6 +30,8 @@ struct WorldProtocolConfig {
   double agent_timeout = kSilenceLimit; // s of silence (not even a heartbeat) before an agent is lost
   int wait_readers = 0;                 // start only once this many readers matched the world state
   std::string where;                    // where the scenario is published, for messages ("on domain 4")
+  bool standby = false;                 // follow a primary world's run; take it over if it goes silent
+  double takeover_after = kTakeoverAfter;  // s of the primary's silence (standby)
 };
 
 // Where a command came from, as the middleware knows it (discovery of the writer's partitions).
@@ -69,6 +72,10 @@ struct RunEnded {
   RunSummary summary;
   std::string line;
 };
+// A standby saw the primary end the run: it writes no files of its own.
+struct FollowedToTheEnd {
+  int outcome;
+};
 struct Exit {
   int code;
 };
@@ -76,7 +83,12 @@ struct Exit {
 
 using WorldAction = std::variant<world_action::PublishScenario, world_action::PublishState, world_action::Log,
                                  world_action::JoinTimedOut, world_action::CommandsTimedOut,
-                                 world_action::RunEnded, world_action::Exit>;
+                                 world_action::RunEnded, world_action::FollowedToTheEnd, world_action::Exit>;
+
+enum class WorldRole {
+  kPrimary,  // writes the scenario and the states
+  kStandby,  // writes nothing: follows the primary's run (its states, or the agents' answers)
+};
 
 enum class WorldPhase {
   kCreated,  // before start()
@@ -98,6 +110,10 @@ class WorldProtocol {
   void onCommand(const CommandMessage& command, CommandOrigin origin, double now);
   void onTick(double now, const WorldLinkStatus& link);
   void onStop(double now);
+  // A scenario or a state on the topic from another world (the adapter drops its own).
+  // `outranks_us`: the other writer wins a tie (the adapter compares the writers' ids).
+  void onScenario(const ScenarioAnnouncement& announcement, double now);
+  void onWorldState(const WorldStateMessage& message, bool outranks_us, double now);
 
   // The actions since the last call, in order.
   std::vector<WorldAction> takeActions();
@@ -105,6 +121,7 @@ class WorldProtocol {
   double nextTick() const;
 
   WorldPhase phase() const { return phase_; }
+  WorldRole role() const { return role_; }
   std::optional<int> exitCode() const { return exit_code_; }
   const WorldState& state() const { return state_; }
   RunSummary summary() const { return monitor_.summary(); }
@@ -113,13 +130,20 @@ class WorldProtocol {
   std::uint64_t ownerOf(std::size_t slot) const { return agents_[slot].owner; }
 
  private:
+  struct Answer {
+    std::int64_t step;
+    Vec2 velocity;
+    std::uint64_t owner;
+  };
   struct Agent {
     std::string id;
     std::uint64_t owner = 0;
     std::optional<std::int64_t> answered;  // the newest step this owner answered since it (re)joined
     Vec2 command{0.0, 0.0};
     double last_heard = 0.0;
+    std::vector<Answer> recent;  // the latest answers by step (kRecentAnswers), from any nonce
   };
+  static constexpr std::size_t kRecentAnswers = 64;
 
   bool alive(std::size_t slot) const;
   void setAlive(std::size_t slot, bool value);
@@ -130,7 +154,20 @@ class WorldProtocol {
   void publish(RunPhase phase, double now, std::int32_t outcome = -1);
 
   void tickJoining(double now, const WorldLinkStatus& link);
-  void tickRunning(double now);
+  void tickRunning(double now, const WorldLinkStatus& link);
+  void tickStandby(double now, const WorldLinkStatus& link);
+  void recordAnswer(std::size_t slot, const CommandMessage& command, double now);
+  const Answer* answerFor(std::size_t slot, std::int64_t step) const;
+  // Standby: follow the run up to `step`, from the primary's states where they came, otherwise from
+  // the answers (lockstep; `force`: without waiting for a missing one).
+  void followTo(std::int64_t step, double now, bool force = false);
+  bool followStep(double now, bool force);
+  void adoptStep(const WorldStateMessage& next);
+  void adoptPrimaryState(const WorldStateMessage& message, double now);
+  void reconcileAgents(const WorldStateMessage& message);
+  void startFollowing(const WorldStateMessage& first, double now);
+  void takeOver(double now);
+  void stepDown(const std::string& why, double now);
   void tickEnding(double now, const WorldLinkStatus& link);
   void startRun(double now);
   void creditStalls(double now);
@@ -156,6 +193,17 @@ class WorldProtocol {
   std::set<std::string> logged_once_;
 
   WorldPhase phase_ = WorldPhase::kCreated;
+  WorldRole role_ = WorldRole::kPrimary;
+  // Standby: whose run it follows, and when the run last showed it goes on.
+  bool following_ = false;
+  std::string own_yaml_;
+  double primary_heard_ = 0.0;      // the primary's newest state (or scenario) arrived
+  double progress_at_ = 0.0;        // a new primary state, or an answer to a newer step, arrived
+  std::int64_t newest_answer_ = -1;  // the newest step two agents answered (one alone may lie)
+  std::vector<std::int64_t> newest_by_slot_;  // each slot's newest answered step
+  std::int64_t primary_step_ = -1;  // the newest step of the primary's states
+  std::map<std::int64_t, WorldStateMessage> primary_states_;  // received, ahead of this copy
+  std::optional<std::pair<std::int64_t, double>> waiting_;   // for a missing answer to this step, since
   std::optional<int> exit_code_;
   int outcome_ = kExitSuccess;
   double period_ = 0.01;        // real time: s per step

@@ -75,8 +75,15 @@ foreach(case agent_loss rejoin world_loss)
   set_tests_properties(fault_${case}_best_effort PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
 
+# A standby world taking the run over (kill -9 of the primary at three points, SIGSTOP, a recording).
+foreach(case kill_early kill_approach kill_after_ts sigstop record)
+  add_test(NAME standby_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/standby_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(standby_${case} PROPERTIES TIMEOUT 180 LABELS dds)
+endforeach()
+
 # Hosts in network namespaces (root; exit 77 means skipped where namespaces cannot be made).
-foreach(case multicast discovery_server loss10 loss30)
+foreach(case multicast discovery_server loss10 loss30 standby_partition standby_kill)
   add_test(NAME netns_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(netns_${case} PROPERTIES TIMEOUT 420 LABELS dds SKIP_RETURN_CODE 77)

@@ -5,6 +5,10 @@
 #   multicast          multicast discovery
 #   discovery_server   multicast off on every link, a `fastdds discovery` server in its own host
 #   loss10 / loss30    multicast discovery, 10% / 30% of packets dropped on every host (iptables)
+#   standby_partition  a standby world in a host of its own; the two worlds cannot reach each other
+#                      for 2 s mid-run (iptables), then can again: no takeover, one writer, the run
+#                      herd_sim's
+#   standby_kill       the same standby; kill -9 of the primary: the standby ends the run, herd_sim's
 # Usage: netns_test.sh CASE BUILD_DIR SOURCE_DIR. Needs root; namespaces are removed on any exit.
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
@@ -12,8 +16,8 @@ BIN="$BUILD/bin"
 tmp=$(mktemp -d)
 if [ "$(id -u)" -ne 0 ] || ! command -v ip > /dev/null; then echo "needs root and iproute2"; exit 77; fi
 tag="hd$$"
-hosts=(world attacker d1 d2 d3 ds)
-declare -A index=([world]=10 [attacker]=11 [d1]=12 [d2]=13 [d3]=14 [ds]=100)
+hosts=(world attacker d1 d2 d3 ds standby)
+declare -A index=([world]=10 [attacker]=11 [d1]=12 [d2]=13 [d3]=14 [ds]=100 [standby]=15)
 subnet="10.251.$(( $$ % 200 + 20 ))"
 cleanup() {
   for h in "${hosts[@]}"; do
@@ -80,6 +84,7 @@ case "$case_name" in
     agent_flags=(--world-timeout 5)
     world_flags=(--agent-timeout 5)
     ;;
+  standby_partition|standby_kill) ;;
   *) echo "unknown case $case_name"; exit 2 ;;
 esac
 
@@ -110,6 +115,46 @@ run_once() {  # starts every agent in its host, then the world; leaves its logs 
   done
   wait "${agents[@]}" 2> /dev/null
 }
+if [ "${case_name#standby}" != "$case_name" ]; then
+  command -v iptables > /dev/null || die "iptables is not installed (tools/setup.sh installs it)"
+  "$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
+  run_in standby "$BIN/herd_world" "$scenario" --standby --domain 3 --out "$tmp/standby" --join-timeout 60 \
+    > "$tmp/standby.log" 2>&1 &
+  standby=$!
+  agents=()
+  run_in attacker "$BIN/herd_attacker" --domain 3 --join-timeout 60 > "$tmp/attacker.log" 2>&1 & agents+=($!)
+  for j in 1 2 3; do
+    run_in d$j "$BIN/herd_defender" --id d$j --domain 3 --join-timeout 60 > "$tmp/d$j.log" 2>&1 & agents+=($!)
+  done
+  run_in world "$BIN/herd_world" "$scenario" --domain 3 --out "$tmp/dist" --join-timeout 60 > "$tmp/world.log" 2>&1 &
+  world=$!
+  wait_size() { local t0=$SECONDS; while [ "$(stat -c %s "$1" 2>/dev/null || echo 0)" -lt "$2" ]; do
+    [ $((SECONDS - t0)) -gt 120 ] && return 1; sleep 0.05; done; }
+  wait_size "$tmp/dist/trajectory.csv" 440000 || echo "FAIL: the run did not reach step 2000"
+  if [ "$case_name" = standby_partition ]; then
+    # Both ways, on the standby's host: it neither hears the primary nor is heard by it.
+    ip netns exec "${tag}_standby" iptables -A INPUT -s "$subnet.${index[world]}" -j DROP
+    ip netns exec "${tag}_standby" iptables -A OUTPUT -d "$subnet.${index[world]}" -j DROP
+    sleep 2  # the fault itself: two seconds of partition
+    ip netns exec "${tag}_standby" iptables -F
+    wait "$world"; rc=$?
+    wait "$standby"; src=$?
+    check "the primary ends the run (rc $rc)" '[ $rc -eq 0 ]'
+    check "no takeover: summary.json says world_takeovers [] and the standby never wrote" \
+      'grep -q "\"world_takeovers\": \[\]" "$tmp/dist/summary.json" && ! grep -q "takes the run over" "$tmp/standby.log"'
+    check "the standby followed to the end with the run's code (rc $src)" '[ $src -eq 0 ] && grep -q "the standby leaves" "$tmp/standby.log"'
+    check "trajectory.csv across hosts equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+  else
+    for p in $(ip netns pids "${tag}_world" 2>/dev/null); do kill -9 "$p"; done
+    wait "$standby"; rc=$?
+    check "the standby in its own host ends the run (rc $rc)" '[ $rc -eq 0 ] && grep -q "takes the run over" "$tmp/standby.log"'
+    check "its trajectory.csv equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/standby/trajectory.csv"'
+    check "one takeover in its summary.json" 'grep -q "\"wall_s\"" "$tmp/standby/summary.json"'
+  fi
+  for p in "${agents[@]}"; do wait "$p"; done
+  grep -h "takes the run over\|stepping down\|standby leaves" "$tmp/standby.log" "$tmp/world.log" | sed 's/^/  /'
+  finish
+fi
 run_once
 check "the world in its own host exits like herd_sim (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
 check "trajectory.csv across hosts equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'

@@ -78,6 +78,8 @@ SimPlan planForSeed(std::uint64_t seed) {
   label << ", ";
   p.faults = randomFaults(rng, label);
   p.start_spread = 0.5 * u(rng);
+  p.standby = u(rng) < 0.25;
+  if (p.standby) label << "; a standby world";
   const std::string last = defenderId(n - 1);
   const double fault = u(rng);
   if (fault < 0.28) {
@@ -144,7 +146,7 @@ SimPlan planForSeed(std::uint64_t seed) {
   } else if (fault < 0.93) {
     WorldEnd end;
     end.at_step = pick(1, steps - 1);
-    if (u(rng) < 0.5) {
+    if (!p.standby && u(rng) < 0.5) {  // with a standby, the agents never see the world go
       p.wait_for_world = true;
       end.second_world_after = 0.5 + 2.5 * u(rng);
     }
@@ -157,6 +159,14 @@ SimPlan planForSeed(std::uint64_t seed) {
     end.at_step = pick(1, steps - 1);
     label << "; SIGINT to the world at step " << end.at_step;
     p.world_end = end;
+  }
+  if (p.standby && u(rng) < 0.3) {
+    WorldPartition partition;
+    partition.at_step = pick(1, steps - 20);
+    partition.length = 0.2 + 1.8 * u(rng);
+    label << "; the two worlds cannot reach each other for " << format(partition.length) << " s from step "
+          << partition.at_step;
+    p.world_partition = partition;
   }
   if (u(rng) < 0.15) {
     p.ghost = true;
@@ -216,7 +226,9 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
   const auto fail = [&](const std::string& text) { failures.push_back(text); };
   const std::int64_t steps = plan.scenario.stepCount();
   const bool lockstep = plan.world.mode == ClockMode::kLockstep;
-  const bool world_killed = plan.world_end && plan.world_end->kill;
+  // With a standby, the run survives its primary's death: the standby ends it.
+  const bool world_killed = plan.world_end && plan.world_end->kill && !plan.standby;
+  const bool primary_killed = plan.world_end && plan.world_end->kill && plan.standby;
   const bool world_stopped = plan.world_end && !plan.world_end->kill;
   const double max_delay = plan.faults.delay_max + (plan.faults.spike > 0 ? plan.faults.spike_delay : 0.0) +
                            std::max(0.03, plan.faults.repair_delay) + 0.002;
@@ -235,7 +247,7 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
       if (world_stopped && *r.world_exit != kExitInterrupted) {
         fail("the world exited " + std::to_string(*r.world_exit) + " after SIGINT, not 130");
       }
-      if (!plan.world_end && *r.world_exit != kExitSuccess && *r.world_exit != kExitNotSuccess) {
+      if ((!plan.world_end || primary_killed) && *r.world_exit != kExitSuccess && *r.world_exit != kExitNotSuccess) {
         fail("the run did not end normally: world exit " + std::to_string(*r.world_exit));
       }
       if (r.run_ended_time && *r.world_exit_time - *r.run_ended_time > kEndWaitLimit + kPollPeriod + 1e-6) {
@@ -243,7 +255,26 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
       }
     }
   }
-  if (!plan.world_end) {
+  for (const auto& [name, code] : r.world_exits) {
+    if (!world_codes.count(code)) fail(name + " exited with undocumented code " + std::to_string(code));
+  }
+  // (In real time a standby that missed the primary's newest state decides that step anew: the
+  // commands a real-time step applies depend on when they arrived.)
+  if (lockstep) {
+    for (const std::string& conflict : r.conflicting_states) fail("two different states for one step: " + conflict);
+  }
+  if (plan.standby && r.summary) {
+    const std::size_t takeovers = r.summary->world_takeovers.size();
+    if (primary_killed && takeovers != 1) fail(std::to_string(takeovers) + " takeovers after the primary's death, not 1");
+    if (primary_killed && r.ended_by != "standby") fail("the run was ended by " + r.ended_by + ", not the standby");
+    const bool world_paused = std::any_of(plan.pauses.begin(), plan.pauses.end(), [](const Pause& p) {
+      return p.who == "world" && !p.intake_only;
+    });
+    if (!primary_killed && !world_paused && takeovers != 0) {
+      fail(std::to_string(takeovers) + " takeovers with a primary that never stopped");
+    }
+  }
+  if (!plan.world_end || primary_killed) {
     if (!r.summary) {
       fail("no summary");
     } else {
@@ -266,10 +297,10 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
   }
 
   // Agents: documented exit codes, in time; each step computed at most once.
-  // The world an agent last heard: the second one where agents waited for it.
+  // The world an agent last heard: the second one where agents waited for it, or the standby.
   const double world_gone = r.second_world_exit_time ? *r.second_world_exit_time
-                            : r.killed_at.count("world") ? r.killed_at.at("world")
-                                                         : r.world_exit_time.value_or(r.end_time);
+                            : (r.killed_at.count("world") && !plan.standby) ? r.killed_at.at("world")
+                                                                             : r.world_exit_time.value_or(r.end_time);
   const double agent_bound = kSilenceLimit + plan.world_timeout + kPollPeriod + max_delay;
   std::map<std::string, int> processes_of;
   for (const ProcessRecord& p : r.processes) processes_of[p.id] += p.claimant ? 0 : 1;
@@ -456,7 +487,8 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
   if (plan.kills.empty() && !plan.kill_all_at && !long_pause && plan.faults.loss == 0.0 && !r.lost_at.empty()) {
     fail("loss without a fault: " + r.lost_at.begin()->first + " declared lost at t = " + format(r.lost_at.begin()->second) + " s");
   }
-  if (lockstep && !plan.world_end && !plan.hostile && plan.kills.empty() && !plan.kill_all_at && r.lost_at.empty() && r.summary) {
+  if (lockstep && (!plan.world_end || primary_killed) && !plan.hostile && plan.kills.empty() && !plan.kill_all_at &&
+      r.lost_at.empty() && r.summary) {
     if (r.trajectory.size() != reference.size()) {
       fail("the trajectory has " + std::to_string(r.trajectory.size()) + " states, herd_sim's " + std::to_string(reference.size()));
     } else {
@@ -467,7 +499,9 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
         }
       }
     }
-    if (summaryJson(*r.summary) != summaryJson(reference_summary)) fail("summary.json differs from herd_sim's");
+    RunSummary without_takeovers = *r.summary;  // summary.json less world_takeovers
+    without_takeovers.world_takeovers.clear();
+    if (summaryJson(without_takeovers) != summaryJson(reference_summary)) fail("summary.json differs from herd_sim's");
   }
   return failures;
 }

@@ -35,7 +35,7 @@ struct Node {
   std::string id;
   std::unique_ptr<WorldProtocol> world;
   std::unique_ptr<AgentProtocol> agent;
-  int world_index = 0;   // worlds: 0 the first, 1 the one started after it
+  int world_index = 0;   // worlds: 0 the first, 1 the one started after it, 2 the first's standby
   int record = -1;       // agents: index into SimResult::processes
   bool running = false;
   std::optional<double> killed;
@@ -53,6 +53,7 @@ struct Payload {
   std::optional<WorldStateMessage> state;
   std::optional<ScenarioAnnouncement> scenario;
   int from_world = -1;  // the sending world's node, for states
+  int from_node = -1;   // the sender (a world or an agent), for the order of reliable links
 };
 
 enum class EventType { kDeliver, kTick, kStartWorld, kStartAgent, kGhost };
@@ -76,6 +77,11 @@ class Simulation {
   SimResult run() {
     const double spread = plan_.start_spread;
     push(uniform(0.0, spread), EventType::kStartWorld, -1);
+    if (plan_.standby) {
+      Event e = make(uniform(0.0, spread), EventType::kStartWorld, -1);
+      e.id = "standby";
+      events_.push(e);
+    }
     for (std::size_t slot = 0; slot <= static_cast<std::size_t>(plan_.scenario.defenderCount()); ++slot) {
       Event e = make(uniform(0.0, spread), EventType::kStartAgent, -1);
       e.id = slotId(slot);
@@ -96,6 +102,7 @@ class Simulation {
     for (const Node& n : nodes_) {
       if (n.running) result_.hung = true;
     }
+    if (result_.ended_by.empty()) result_.trajectory = trajectories_[0];
     result_.end_time = now_;
     return std::move(result_);
   }
@@ -131,7 +138,14 @@ class Simulation {
         if (!(reliable || f.repair)) continue;
         delay += uniform(0.001, std::max(0.002, f.repair_delay));
       }
-      Event e = make(now_ + delay, EventType::kDeliver, to);
+      double at = now_ + delay;
+      // A reliable reader gets a writer's samples in order (a lost one is repaired first).
+      if (reliable || f.repair) {
+        double& last = fifo_[{payload->from_world >= 0 ? payload->from_world : payload->from_node, to}];
+        at = std::max(at, last + 1e-7);
+        last = at;
+      }
+      Event e = make(at, EventType::kDeliver, to);
       e.tag = nodes_[static_cast<std::size_t>(to)].epoch;
       e.payload = payload;
       events_.push(std::move(e));
@@ -142,17 +156,20 @@ class Simulation {
   int addWorld(int index) {
     Node n;
     n.is_world = true;
-    n.id = index == 0 ? "world" : "world2";
+    n.id = index == 0 ? "world" : index == 1 ? "world2" : "standby";
     n.world_index = index;
     const std::uint64_t run_id = nonce();
     std::function<void(const WorldState&)> on_state;
-    if (index == 0) on_state = [this](const WorldState& s) { result_.trajectory.push_back(s); };
-    n.world = std::make_unique<WorldProtocol>(plan_.scenario, plan_.world, run_id, std::move(on_state));
+    if (index != 1) on_state = [this, index](const WorldState& s) { trajectories_[index].push_back(s); };
+    WorldProtocolConfig config = plan_.world;
+    config.standby = index == 2;
+    n.world = std::make_unique<WorldProtocol>(plan_.scenario, config, run_id, std::move(on_state));
     n.running = true;
     nodes_.push_back(std::move(n));
     const int node = static_cast<int>(nodes_.size()) - 1;
     world_nodes_.push_back(node);
     nodes_[static_cast<std::size_t>(node)].world->start(now_);
+    if (index == 2) catchUp(node);  // a standby gets the primary's scenario and state as agents do
     afterEvent(node);
     return node;
   }
@@ -183,13 +200,14 @@ class Simulation {
     return node;
   }
 
-  // Transient-local topics: a new participant gets each world's scenario and latest state.
+  // Transient-local topics: a new participant gets each (other) world's scenario and latest state.
   void catchUp(int agent) {
     for (int w : world_nodes_) {
       const Node& world = nodes_[static_cast<std::size_t>(w)];
-      if (!world.running || !latest_scenario_.count(w)) continue;
+      if (w == agent || !world.running || !latest_scenario_.count(w)) continue;
       auto scenario = std::make_shared<Payload>();
       scenario->scenario = latest_scenario_[w];
+      scenario->from_world = w;
       const double at = now_ + plan_.discovery_delay * uniform(0.5, 1.5);
       Event e = make(at, EventType::kDeliver, agent);
       e.tag = nodes_[static_cast<std::size_t>(agent)].epoch;
@@ -205,6 +223,12 @@ class Simulation {
   }
 
   bool isAgent(const Node& n) const { return !n.is_world; }
+  int firstWorld() const {
+    for (int w : world_nodes_) {
+      if (nodes_[static_cast<std::size_t>(w)].world_index == 0) return w;
+    }
+    return world_nodes_.front();
+  }
 
   WorldLinkStatus linkStatus(int world) const {
     WorldLinkStatus link;
@@ -234,7 +258,8 @@ class Simulation {
   // ---- event handling ----
   void handle(const Event& e) {
     if (e.type == EventType::kStartWorld) {
-      addWorld(static_cast<int>(world_nodes_.size()));
+      addWorld(e.id == "standby" ? 2 : first_world_started_ ? 1 : 0);
+      if (e.id != "standby") first_world_started_ = true;
       return;
     }
     if (e.type == EventType::kStartAgent) {
@@ -272,12 +297,17 @@ class Simulation {
       if (e.tag != n.epoch) return;  // sent to a participant this process has since replaced
       const Payload& p = *e.payload;
       if (n.is_world) {
+        if (p.state) {
+          const bool outranks = p.from_world > e.node;  // ties: the later node wins
+          n.world->onWorldState(*p.state, outranks, now_);
+        }
+        if (p.scenario) n.world->onScenario(*p.scenario, now_);
         if (p.command) {
           n.world->onCommand(*p.command, CommandOrigin::kOwnPartition, now_);
           const auto slot = agentSlot(p.command->agent_id, plan_.scenario.defenderCount());
-          if (n.world_index == 0 && slot && p.command->run_id == n.world->runId() &&
+          if (n.world_index != 1 && slot && p.command->run_id == n.world->runId() &&
               p.command->owner == n.world->ownerOf(*slot)) {
-            last_heard_[p.command->agent_id] = now_;
+            last_heard_[e.node][p.command->agent_id] = now_;
           }
         }
       } else {
@@ -309,7 +339,6 @@ class Simulation {
 
   void worldActions(int node) {
     Node& n = nodes_[static_cast<std::size_t>(node)];
-    const bool first = n.world_index == 0;
     for (std::vector<WorldAction> batch = n.world->takeActions(); !batch.empty() && n.running;
          batch = n.world->takeActions()) {
      for (WorldAction& action : batch) {
@@ -318,18 +347,24 @@ class Simulation {
         latest_scenario_[node] = a->message;
         auto payload = std::make_shared<Payload>();
         payload->scenario = a->message;
+        payload->from_world = node;
         for (std::size_t i = 0; i < nodes_.size(); ++i) {
-          if (nodes_[i].running && isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, true);
+          if (!nodes_[i].running || static_cast<int>(i) == node) continue;
+          if (isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, true);
+          else if (worldsReach(node, static_cast<int>(i))) transmit(static_cast<int>(i), payload, true);
         }
       } else if (auto* s = std::get_if<world_action::PublishState>(&action)) {
         auto payload = std::make_shared<Payload>();
         payload->state = std::move(s->message);
         payload->from_world = node;
         latest_state_[node] = payload;
+        noteStatePublished(n, *payload->state);
         for (std::size_t i = 0; i < nodes_.size(); ++i) {
-          if (nodes_[i].running && isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, false);
+          if (!nodes_[i].running || static_cast<int>(i) == node) continue;
+          if (isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, false);
+          else if (worldsReach(node, static_cast<int>(i))) transmit(static_cast<int>(i), payload, true);
         }
-        if (first && payload->state->phase == RunPhase::kRunning) onWorldStep(payload->state->step);
+        if (n.world_index != 1 && payload->state->phase == RunPhase::kRunning) onWorldStep(payload->state->step);
       } else if (auto* l = std::get_if<world_action::Log>(&action)) {
         worldLog(n, l->text);
       } else if (auto* j = std::get_if<world_action::JoinTimedOut>(&action)) {
@@ -338,39 +373,64 @@ class Simulation {
         worldLog(n, c->text);
       } else if (auto* r = std::get_if<world_action::RunEnded>(&action)) {
         worldLog(n, r->line);
-        if (first) {
+        if (n.world_index != 1) {
           result_.summary = r->summary;
           result_.run_ended_time = now_;
+          result_.ended_by = n.id;
+          result_.trajectory = trajectories_[n.world_index];
         } else {
           result_.second_summary = r->summary;
         }
+      } else if (std::get_if<world_action::FollowedToTheEnd>(&action)) {
+        worldLog(n, "(followed the run to its end)");
       } else if (auto* x = std::get_if<world_action::Exit>(&action)) {
-        if (first) {
-          result_.world_exit = x->code;
-          result_.world_exit_time = now_;
-        } else {
+        result_.world_exits[n.id] = x->code;
+        if (n.world_index == 1) {
           result_.second_world_exit = x->code;
           result_.second_world_exit_time = now_;
+        } else if (result_.ended_by.empty() || result_.ended_by == n.id) {
+          result_.world_exit = x->code;
+          result_.world_exit_time = now_;
         }
         stop(n);
       }
      }
     }
-    if (first && n.world) noteLosses(*n.world);
+    if (n.world_index != 1 && n.world && n.world->role() == WorldRole::kPrimary) noteLosses(node);
+  }
+
+  // The primary and its standby reach each other, unless a partition keeps them apart.
+  bool worldsReach(int a, int b) const {
+    if (nodes_[static_cast<std::size_t>(a)].world_index == 1 || nodes_[static_cast<std::size_t>(b)].world_index == 1) return true;
+    return !(partition_until_ > now_);
+  }
+
+  // No step published twice with different positions: what an agent computes from is the same.
+  void noteStatePublished(const Node& world, const WorldStateMessage& m) {
+    if (m.phase != RunPhase::kRunning || world.world_index == 1) return;
+    std::vector<double> positions;
+    for (const AgentStatus& a : m.agents) {
+      positions.push_back(a.position.x());
+      positions.push_back(a.position.y());
+    }
+    auto [it, fresh] = published_.emplace(m.step, std::make_pair(world.id, positions));
+    if (!fresh && it->second.second != positions && result_.conflicting_states.size() < 5) {
+      result_.conflicting_states.push_back("step " + std::to_string(m.step) + ": " + it->second.first + " / " + world.id);
+    }
   }
 
   void worldLog(const Node& n, const std::string& text) {
-    result_.world_log.push_back({now_, (n.world_index == 0 ? "" : "[world2] ") + text});
+    result_.world_log.push_back({now_, (n.world_index == 0 ? "" : "[" + n.id + "] ") + text});
   }
 
-  void noteLosses(const WorldProtocol& w) {
-    const WorldState& s = w.state();
+  void noteLosses(int node) {
+    const WorldState& s = nodes_[static_cast<std::size_t>(node)].world->state();
     for (std::size_t slot = 0; slot <= s.defenders.size(); ++slot) {
       const bool alive = slot == 0 ? s.attacker.alive : s.defenders[slot - 1].alive;
       const std::string id = slotId(slot);
       if (!alive && !result_.lost_at.count(id)) {
         result_.lost_at[id] = now_;
-        result_.silence_at_loss[id] = now_ - last_heard_[id];
+        result_.silence_at_loss[id] = now_ - last_heard_[node][id];
       }
     }
   }
@@ -383,6 +443,7 @@ class Simulation {
       if (auto* c = std::get_if<agent_action::SendCommand>(&action)) {
         auto payload = std::make_shared<Payload>();
         payload->command = c->message;
+        payload->from_node = node;
         if (hostile && c->message.step >= 0) corrupt(*payload->command, node);
         for (int w : world_nodes_) {
           if (nodes_[static_cast<std::size_t>(w)].running) transmit(w, payload, false);
@@ -443,7 +504,7 @@ class Simulation {
     const std::size_t slot = rng_() % (1 + static_cast<std::size_t>(plan_.scenario.defenderCount()));
     c.agent_id = slotId(slot);
     c.run_id = kGhostRun;
-    const Node& world = nodes_[static_cast<std::size_t>(world_nodes_.front())];
+    const Node& world = nodes_[static_cast<std::size_t>(firstWorld())];
     c.owner = world.world->ownerOf(slot);
     c.step = world.world->state().step;
     c.velocity = Vec2(uniform(-3, 3), uniform(-3, 3));
@@ -508,10 +569,13 @@ class Simulation {
         stop(n);
       }
     }
+    if (plan_.world_partition && !partition_fired_ && step >= plan_.world_partition->at_step) {
+      partition_fired_ = true;
+      partition_until_ = now_ + plan_.world_partition->length;
+    }
     if (plan_.world_end && !world_end_fired_ && step >= plan_.world_end->at_step) {
       world_end_fired_ = true;
-      const int w = world_nodes_.front();
-      Node& world = nodes_[static_cast<std::size_t>(w)];
+      Node& world = nodes_[static_cast<std::size_t>(firstWorld())];
       if (plan_.world_end->kill) {
         world.killed = now_;
         result_.killed_at["world"] = now_;
@@ -530,13 +594,19 @@ class Simulation {
   double now_ = 0.0;
   std::vector<Node> nodes_;
   std::vector<int> world_nodes_;
-  std::map<std::string, double> last_heard_;  // the first world's last sample of each agent's holder
+  std::map<std::pair<int, int>, double> fifo_;  // reliable links: the last delivery time
+  std::map<int, std::map<std::string, double>> last_heard_;  // per world: its last sample of each holder
   std::map<int, ScenarioAnnouncement> latest_scenario_;
   std::map<int, std::shared_ptr<const Payload>> latest_state_;
   SimResult result_;
   std::set<std::size_t> fired_kills_, fired_claimants_, fired_pauses_;
   bool world_end_fired_ = false;
   bool kill_all_fired_ = false;
+  bool partition_fired_ = false;
+  double partition_until_ = 0.0;
+  bool first_world_started_ = false;
+  std::map<int, std::vector<WorldState>> trajectories_;  // by world index
+  std::map<std::int64_t, std::pair<std::string, std::vector<double>>> published_;  // step -> first publisher
   bool ghost_started_ = false;
   bool future_sent_ = false;
   std::set<std::int64_t> nan_steps_;

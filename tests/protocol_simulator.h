@@ -61,6 +61,12 @@ struct WorldEnd {
   std::optional<double> second_world_after;  // s later a new world (new run id) starts
 };
 
+// The primary and its standby cannot reach each other for a while (the agents reach both).
+struct WorldPartition {
+  std::int64_t at_step = 0;
+  double length = 0.0;  // s
+};
+
 struct SimPlan {
   std::string label;         // what the seed chose, for the failure message
   core::Scenario scenario;
@@ -75,6 +81,8 @@ struct SimPlan {
   std::vector<Pause> pauses;
   std::optional<Hostile> hostile;
   std::optional<std::int64_t> kill_all_at;  // every agent process killed with -9 at once
+  bool standby = false;                      // a standby world follows the primary
+  std::optional<WorldPartition> world_partition;
   bool ghost = false;           // samples of an earlier run keep arriving at every process
   std::optional<WorldEnd> world_end;
 };
@@ -102,11 +110,17 @@ struct SimEvent {
 };
 
 struct SimResult {
-  std::vector<core::WorldState> trajectory;  // the first world's states, from step 0
-  std::optional<core::RunSummary> summary;   // as the first world wrote it
+  // Of the world that ended the run (the first world's run: the primary or its standby); before
+  // anyone ended it, of the first world.
+  std::vector<core::WorldState> trajectory;  // its states, from step 0
+  std::optional<core::RunSummary> summary;   // as it wrote it
   std::optional<int> world_exit;
   std::optional<double> world_exit_time;
-  std::optional<double> run_ended_time;      // when the first world ended the run
+  std::optional<double> run_ended_time;      // when it ended the run
+  std::string ended_by;                      // "world" or "standby"
+  std::map<std::string, int> world_exits;    // every world process that exited, by name
+  // A step published twice with different positions (by two worlds): "step k: world / standby".
+  std::vector<std::string> conflicting_states;
   std::optional<int> second_world_exit;
   std::optional<double> second_world_exit_time;
   std::optional<core::RunSummary> second_summary;

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "test_support.h"
 
@@ -347,6 +349,222 @@ TEST_F(WorldProtocolTest, RealTimePublishesOneStatePerPeriodAndCountsLateAndMiss
   EXPECT_EQ(world_->state().step, 2);
   EXPECT_EQ(world_->summary().late_commands, 2) << "d2 and d3 applied their step-0 commands";
   EXPECT_EQ(world_->summary().missing_commands, 0);
+}
+
+
+// ---- a primary and its standby, wired by hand ----
+
+class StandbyTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Scenario s = testing::paperScenario();
+    s.duration = 1.0;
+    WorldProtocolConfig primary_config;
+    WorldProtocolConfig standby_config;
+    standby_config.standby = true;
+    primary_ = std::make_unique<WorldProtocol>(s, primary_config, kRun, [this](const WorldState& w) { primary_states_.push_back(w); });
+    standby_ = std::make_unique<WorldProtocol>(s, standby_config, 7, [this](const WorldState& w) { standby_states_.push_back(w); });
+    standby_->start(t_);
+    primary_->start(t_);
+    relay();
+  }
+
+  // Every action of both; what the primary publishes reaches the standby, unless `cut`.
+  void relay(bool cut = false) {
+    for (WorldAction& a : primary_->takeActions()) {
+      if (auto* s = std::get_if<world_action::PublishState>(&a)) {
+        primary_published_.push_back(s->message);
+        if (!cut) standby_->onWorldState(s->message, false, t_);
+      }
+      if (auto* s = std::get_if<world_action::PublishScenario>(&a); s && !cut) standby_->onScenario(s->message, t_);
+      if (auto* l = std::get_if<world_action::Log>(&a)) logs_.push_back("primary: " + l->text);
+    }
+    for (WorldAction& a : standby_->takeActions()) {
+      if (auto* s = std::get_if<world_action::PublishState>(&a)) standby_published_.push_back(s->message);
+      if (std::get_if<world_action::PublishScenario>(&a)) ++standby_scenarios_;
+      if (auto* l = std::get_if<world_action::Log>(&a)) logs_.push_back("standby: " + l->text);
+      if (auto* x = std::get_if<world_action::Exit>(&a)) standby_exit_ = x->code;
+      if (std::get_if<world_action::FollowedToTheEnd>(&a)) followed_to_end_ = true;
+    }
+  }
+  CommandMessage command(const std::string& id, std::int64_t step) const {
+    CommandMessage c;
+    c.agent_id = id;
+    c.run_id = kRun;
+    c.owner = owners_.at(id);
+    c.step = step;
+    c.velocity = Vec2(0.1 * static_cast<double>(step + 1), 0.05);
+    return c;
+  }
+  // An agent's command reaches both worlds (`to_primary` false: only the standby).
+  void send(const CommandMessage& c, bool to_primary = true) {
+    if (to_primary) primary_->onCommand(c, CommandOrigin::kOwnPartition, t_);
+    standby_->onCommand(c, CommandOrigin::kOwnPartition, t_);
+    relay();
+  }
+  void answerAll(std::int64_t step, bool to_primary = true) {
+    for (const auto& [id, owner] : owners_) send(command(id, step), to_primary);
+  }
+  void tick(double dt, bool primary_alive = true, bool cut = false) {
+    t_ += dt;
+    WorldLinkStatus link;
+    link.command_writers = 4;  // the agents are there
+    if (primary_alive) primary_->onTick(t_, link);
+    standby_->onTick(t_, link);
+    relay(cut);
+  }
+  bool logged(const std::string& text) const {
+    return std::any_of(logs_.begin(), logs_.end(), [&](const std::string& l) { return l.find(text) != std::string::npos; });
+  }
+
+  static constexpr double kStep = 1.0 / 32.0;
+  double t_ = 64.0;
+  std::map<std::string, std::uint64_t> owners_{{"attacker", 11}, {"d1", 12}, {"d2", 13}, {"d3", 14}};
+  std::unique_ptr<WorldProtocol> primary_, standby_;
+  std::vector<WorldState> primary_states_, standby_states_;
+  std::vector<WorldStateMessage> primary_published_, standby_published_;
+  std::vector<std::string> logs_;
+  int standby_scenarios_ = 0;
+  std::optional<int> standby_exit_;
+  bool followed_to_end_ = false;
+};
+
+TEST_F(StandbyTest, FollowsThePrimaryStepForStepAndWritesNothing) {
+  EXPECT_TRUE(logged("standby: following the primary world's run"));
+  for (std::int64_t k = 0; k < 10; ++k) {
+    if (k == 0) answerAll(-1);  // join requests
+    answerAll(k);
+  }
+  EXPECT_EQ(primary_->state().step, 10);
+  EXPECT_TRUE(standby_published_.empty()) << "a standby writes nothing";
+  ASSERT_EQ(standby_states_.size(), primary_states_.size());
+  for (std::size_t i = 0; i < primary_states_.size(); ++i) {
+    EXPECT_EQ(standby_states_[i].attacker.position, primary_states_[i].attacker.position) << i;
+    EXPECT_EQ(standby_states_[i].defenders[2].position, primary_states_[i].defenders[2].position) << i;
+  }
+  EXPECT_EQ(standby_->role(), WorldRole::kStandby);
+}
+
+TEST_F(StandbyTest, TakesTheRunOverWhenThePrimaryFallsSilent) {
+  answerAll(-1);
+  for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
+  // The answers to step 5 reach both; the primary's state 6 reaches nobody: it dies at once.
+  for (const auto& [id, owner] : owners_) {
+    primary_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+    standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+  }
+  relay(true);
+  for (int k = 0; k < 12; ++k) tick(kStep, false);  // 0.375 s
+  EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "not before --takeover-after";
+  tick(kStep, false);
+  EXPECT_EQ(standby_->role(), WorldRole::kPrimary);
+  EXPECT_EQ(standby_scenarios_, 1) << "it announces the run again, for late agents";
+  ASSERT_FALSE(standby_published_.empty());
+  EXPECT_EQ(standby_published_.back().run_id, kRun) << "under the same run id";
+  EXPECT_EQ(standby_published_.back().step, 6) << "it goes on from 6";
+  EXPECT_EQ(standby_->state().attacker.position, primary_->state().attacker.position);
+  ASSERT_EQ(standby_->summary().world_takeovers.size(), 1u);
+  EXPECT_EQ(standby_->summary().world_takeovers[0].step, 6) << "every agent had answered 5: the primary had gone to 6";
+  EXPECT_TRUE(logged("this standby takes the run over"));
+}
+
+TEST_F(StandbyTest, FollowsFromTheAnswersWhenThePrimarysStatesDoNotReachIt) {
+  answerAll(-1);
+  answerAll(0);
+  // A partition between the two worlds: the agents reach both and go on with the primary.
+  for (std::int64_t k = 1; k < 20; ++k) {
+    for (const auto& [id, owner] : owners_) {
+      primary_->onCommand(command(id, k), CommandOrigin::kOwnPartition, t_);
+      standby_->onCommand(command(id, k), CommandOrigin::kOwnPartition, t_);
+    }
+    t_ += kStep;
+    WorldLinkStatus link;
+    primary_->onTick(t_, link);
+    standby_->onTick(t_, link);
+    relay(true);
+  }
+  EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "the run goes on: no takeover";
+  EXPECT_TRUE(standby_published_.empty());
+  EXPECT_EQ(standby_->state().step, primary_->state().step) << "with every answer to a step, the primary went on";
+  EXPECT_EQ(standby_states_[15].attacker.position, primary_states_[15].attacker.position);
+}
+
+TEST_F(StandbyTest, InfersALossFromTheAnswersAsThePrimaryDecidedIt) {
+  answerAll(-1);
+  answerAll(0);
+  // d2 dies after step 0; the primary declares it lost at step 1 and goes on; its states do not
+  // reach the standby, the others' answers to step 2 do.
+  for (const std::string id : {"attacker", "d1", "d3"}) send(command(id, 1));
+  for (int k = 0; k < 26; ++k) {
+    t_ += kStep;
+    WorldLinkStatus link;
+    primary_->onTick(t_, link);
+    relay(true);
+    for (const std::string id : {"attacker", "d1", "d3"}) {
+      primary_->onCommand(command(id, 1), CommandOrigin::kOwnPartition, t_);
+    }
+    relay(true);
+  }
+  ASSERT_EQ(primary_->state().step, 2);
+  ASSERT_FALSE(primary_->state().defenders[1].alive);
+  for (const std::string id : {"attacker", "d1", "d3"}) send(command(id, 2), true);
+  relay(true);
+  EXPECT_EQ(standby_->state().step, 1) << "waits kAnswerGrace for d2's answer to step 1";
+  for (double waited = 0.0; waited <= kAnswerGrace; waited += kStep) {
+    t_ += kStep;
+    standby_->onTick(t_, {});
+    relay(true);
+  }
+  // Then the primary's state 3 (after the answers to 2) is taken as it comes.
+  EXPECT_EQ(standby_->state().step, primary_->state().step);
+  EXPECT_FALSE(standby_->state().defenders[1].alive);
+  ASSERT_EQ(standby_->summary().lost_agents.size(), 1u);
+  EXPECT_EQ(standby_->summary().lost_agents[0].time, primary_->summary().lost_agents[0].time);
+  EXPECT_EQ(standby_->state().attacker.position, primary_->state().attacker.position);
+}
+
+TEST_F(StandbyTest, APrimaryStepsDownForAWorldAheadOfIt) {
+  answerAll(-1);
+  answerAll(0);
+  WorldStateMessage ahead = primary_published_.back();
+  ahead.step += 3;
+  ahead.time = stepTime(ahead.step, 0.01);
+  primary_->onWorldState(ahead, false, t_);
+  relay();
+  EXPECT_EQ(primary_->role(), WorldRole::kStandby);
+  EXPECT_TRUE(logged("primary: stepping down: another world writes this run, at step 4"));
+  const std::size_t published = primary_published_.size();
+  tick(0.5);
+  EXPECT_EQ(primary_published_.size(), published) << "a world that stepped down writes nothing";
+}
+
+TEST_F(StandbyTest, LeavesWhenThePrimaryEndsTheRun) {
+  answerAll(-1);
+  for (std::int64_t k = 0; k < 100; ++k) answerAll(k);
+  ASSERT_EQ(primary_published_.back().phase, RunPhase::kFinished);
+  EXPECT_TRUE(followed_to_end_);
+  EXPECT_EQ(standby_exit_, kExitNotSuccess) << "the primary's outcome";
+  EXPECT_EQ(standby_states_.size(), primary_states_.size());
+}
+
+TEST_F(StandbyTest, DoesNotFollowAnotherScenario) {
+  Scenario other = testing::paperScenario();
+  other.name = "another";
+  WorldProtocolConfig config;
+  config.standby = true;
+  WorldProtocol standby(other, config, 9);
+  standby.start(t_);
+  ScenarioAnnouncement a;
+  a.run_id = kRun;
+  a.name = testing::paperScenario().name;
+  a.yaml = toYaml(testing::paperScenario());
+  standby.onScenario(a, t_);
+  bool refused = false;
+  for (WorldAction& action : standby.takeActions()) {
+    if (auto* l = std::get_if<world_action::Log>(&action)) refused |= l->text.find("not following it") != std::string::npos;
+  }
+  EXPECT_TRUE(refused);
+  EXPECT_EQ(standby.runId(), 9u);
 }
 
 }  // namespace

@@ -3,15 +3,16 @@
 #   DIR/identity_ca.pem, DIR/permissions_ca.pem   the two CA certificates every process trusts
 #   DIR/governance.p7s                             discovery, liveliness and every topic encrypted
 #   DIR/<id>/cert.pem, key.pem, permissions.p7s    one identity per process: world, attacker,
-#                                                  d1..dN, logger
+#                                                  d1..dN, logger (and standby, for a standby world)
 #   DIR/private/                                   the CA keys: keep them off the robots
 # Every document is signed (S/MIME) by the permissions CA. Needs only openssl.
 set -euo pipefail
 usage() {
   cat <<'TXT'
-usage: tools/security/make-keys.sh DIR [--defenders N] [--days D] [--domains MIN-MAX]
+usage: tools/security/make-keys.sh DIR [--defenders N] [--standby] [--days D] [--domains MIN-MAX]
   DIR            keystore folder (made if missing; an existing keystore is refused)
   --defenders N  identities d1..dN (default 3)
+  --standby      an identity for a standby world (herd_world --standby), with the world's rights
   --days D       certificates and permissions valid for D days from now (default 3650)
   --domains A-B  DDS domain ids the governance and permissions cover (default 0-232)
 Then run any executable with --security DIR; each loads DIR/<its id>/.
@@ -20,10 +21,11 @@ TXT
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 dir="$1"; shift
-defenders=3; days=3650; domains="0-232"
+defenders=3; days=3650; domains="0-232"; standby=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --defenders) defenders="${2:-}"; shift 2 ;;
+    --standby) standby=(standby); shift ;;
     --days) days="${2:-}"; shift 2 ;;
     --domains) domains="${2:-}"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -93,14 +95,15 @@ not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
 topics() { for t in "$@"; do printf '<topic>herding/%s</topic>' "$t"; done; }
 partitions() { printf '<partitions>'; for p in "$@"; do printf '<partition>%s</partition>' "$p"; done; printf '</partitions>'; }
 
-# Who may do what (docs/security.md): the world alone writes the scenario and the world state and
-# reads every agent's commands; an agent writes commands and diagnostics only in the partition named
-# after it; the logger reads everything and writes nothing.
+# Who may do what (docs/security.md): the worlds (the world, a standby) alone write the scenario and
+# the world state, read every agent's commands and each other's states; an agent writes commands
+# and diagnostics only in the partition named after it; the logger reads everything, writes nothing.
 agent_ids=(attacker); for j in $(seq 1 "$defenders"); do agent_ids+=("d$j"); done
 rules_for() {
   case "$1" in
-    world)
+    world|standby)
       printf '<publish><topics>%s</topics></publish>' "$(topics scenario world_state)"
+      printf '<subscribe><topics>%s</topics></subscribe>' "$(topics scenario world_state)"
       printf '<subscribe><topics>%s</topics>%s</subscribe>' "$(topics command)" "$(partitions "${agent_ids[@]}")"
       ;;
     logger)
@@ -113,7 +116,7 @@ rules_for() {
       ;;
   esac
 }
-for id in world "${agent_ids[@]}" logger; do
+for id in world "${standby[@]}" "${agent_ids[@]}" logger; do
   mkdir -p "$dir/$id"
   newkey "$dir/$id/key.pem"
   openssl req -new -key "$dir/$id/key.pem" -subj "/CN=$id" -out "$work/$id.csr" 2> /dev/null
@@ -138,4 +141,4 @@ for id in world "${agent_ids[@]}" logger; do
 XML
   sign "$dir/$id/permissions.xml" "$dir/$id/permissions.p7s"
 done
-echo "make-keys.sh: keystore in $dir for world, ${agent_ids[*]}, logger (valid $days days, domains $dmin-$dmax)"
+echo "make-keys.sh: keystore in $dir for world, ${standby[*]:+standby, }${agent_ids[*]}, logger (valid $days days, domains $dmin-$dmax)"
