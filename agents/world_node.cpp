@@ -83,7 +83,9 @@ class WorldNode : public fdds::DataReaderListener {
                                                 standby_ ? dds::Reliability::kReliable : options_.reliability);
     // Other worlds' states (a standby follows them; a primary steps down for a world ahead of it),
     // and for a standby the primary's scenario.
-    state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, false, dds::Reliability::kReliable);
+    // Keep-all: a standby gets the primary's history (its last 64 states) when it joins, and every
+    // state after, even while it falls behind for a moment.
+    state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
     if (standby_) scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
     scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
     state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);

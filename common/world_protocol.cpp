@@ -109,6 +109,10 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
             "refused commands written outside the partition of the agent they name (counted as rejected)");
     return;
   }
+  if (role_ == WorldRole::kStandby && !following_ && command.run_id != 0) {
+    if (early_commands_.size() < kEarlySamples * agents_.size()) early_commands_.emplace_back(command, now);
+    return;
+  }
   if (command.run_id != run_id_ || run_id_ == 0) return;  // an agent still answering an earlier world
   const std::optional<std::size_t> found = agentSlot(command.agent_id, scenario_.defenderCount());
   if (!found) {
@@ -119,6 +123,7 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
   const std::size_t slot = *found;
   Agent& agent = agents_[slot];
   recordAnswer(slot, command, now);
+  agent_heard_ = now;
   if (role_ == WorldRole::kStandby) {
     // Owners and liveness come from the primary's states and the agents' answers (followStep).
     if (command.owner == agent.owner) {
@@ -179,10 +184,14 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
   }
   if (publish_now) publish(RunPhase::kRunning, now);  // a rejoined agent needs the state at once
   if (command.step == kJoinRequestStep) return;      // a join request or an early heartbeat
-  // An answer to the next step: the world this one took over from had published it. It counts
-  // once this world gets there (advance). Further ahead than that, it answers nothing published.
-  if (command.step == state_.step + 1) return;
-  if (command.step > state_.step + 1 || command.step < kJoinRequestStep) {
+  // An answer to a step ahead: another world published it (the one this one took over from, or
+  // one that took over from this one while they could not reach each other). It counts once this
+  // world gets there (advance). Further ahead than the answers kept, or past the run's end, it
+  // answers nothing any world can have published: malformed.
+  const bool plausible_ahead = command.step <= std::min<std::int64_t>(state_.step + static_cast<std::int64_t>(kRecentAnswers),
+                                                                      scenario_.stepCount());
+  if (command.step > state_.step && plausible_ahead) return;
+  if (command.step > state_.step || command.step < kJoinRequestStep) {
     monitor_.countRejected(1);
     return;
   }
@@ -450,11 +459,24 @@ void WorldProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
   }
   run_id_ = announcement.run_id;
   following_ = true;
-  primary_heard_ = progress_at_ = now;
+  primary_heard_ = progress_at_ = agent_heard_ = now;
   log("following the primary world's run of scenario '" + scenario_.name + "'");
+  // What came before, in its order; answers first: a state may need them to be followed past.
+  const auto states = std::move(early_states_);
+  const auto commands = std::move(early_commands_);
+  early_states_.clear();
+  early_commands_.clear();
+  for (const auto& [command, at] : commands) {
+    if (command.run_id == run_id_) onCommand(command, CommandOrigin::kOwnPartition, at);
+  }
+  for (const auto& [state, at] : states) onWorldState(state, false, at);
 }
 
 void WorldProtocol::onWorldState(const WorldStateMessage& message, bool outranks_us, double now) {
+  if (role_ == WorldRole::kStandby && !following_) {
+    if (message.run_id != 0 && early_states_.size() < kEarlySamples) early_states_.emplace_back(message, now);
+    return;
+  }
   if (run_id_ == 0 || message.run_id != run_id_) return;
   if (phase_ != WorldPhase::kJoining && phase_ != WorldPhase::kRunning) return;
   if (role_ == WorldRole::kPrimary) {
@@ -488,10 +510,10 @@ void WorldProtocol::startFollowing(const WorldStateMessage& first, double now) {
 }
 
 void WorldProtocol::adoptPrimaryState(const WorldStateMessage& message, double now) {
-  primary_heard_ = now;
+  primary_heard_ = std::max(primary_heard_, now);
   if (message.step > primary_step_) {
     primary_step_ = message.step;
-    progress_at_ = now;
+    progress_at_ = std::max(progress_at_, now);
   }
   if (message.phase == RunPhase::kFinished) {
     // Its last state comes with it: this copy of the trajectory is whole too.
@@ -547,6 +569,8 @@ void WorldProtocol::reconcileAgents(const WorldStateMessage& message) {
       const bool rejoin = a.owner != 0 && phase_ == WorldPhase::kRunning;
       a.owner = theirs.owner;
       a.answered.reset();
+      // The primary heard the new owner just now; this copy heard it under a nonce it did not know.
+      a.last_heard = std::max(a.last_heard, primary_heard_);
       if (rejoin && theirs.alive) {
         setAlive(slot, true);
         monitor_.rejoinAgent(a.id, state_.time);
@@ -630,7 +654,7 @@ bool WorldProtocol::followStep(double now, bool force) {
     lost_only &= newest_by_slot_[slot] < state_.step;
   }
   if (!complete) {
-    if (!lost_only) return false;
+    if (!lost_only) return skipToPrimaryState(now, force);
     if (!force) {
       if (!waiting_ || waiting_->first != state_.step) waiting_ = std::make_pair(state_.step, now);
       if (now - waiting_->second < kAnswerGrace || now - primary_heard_ < kAnswerGrace) return false;
@@ -662,12 +686,29 @@ bool WorldProtocol::followStep(double now, bool force) {
   return true;
 }
 
+// The last resort of a copy that cannot go on (an answer it needs never came, nor the primary's
+// state for the next step, and a later state did): on from that later state, without the steps
+// between (logged; the copy's trajectory lacks them).
+bool WorldProtocol::skipToPrimaryState(double now, bool force) {
+  if (primary_states_.empty()) return false;
+  if (!force) {
+    if (!waiting_ || waiting_->first != state_.step) waiting_ = std::make_pair(state_.step, now);
+    if (now - waiting_->second < kAnswerGrace) return false;
+  }
+  const WorldStateMessage message = primary_states_.begin()->second;
+  primary_states_.erase(primary_states_.begin());
+  adoptStep(message);
+  waiting_.reset();
+  return true;
+}
+
 void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
   // Time this standby itself did not run is not the primary's silence.
   const double stalled = now - last_tick_ - kOwnStallAllowance;
   if (stalled > 0.0) {
     primary_heard_ = std::min(now, primary_heard_ + stalled);
     progress_at_ = std::min(now, progress_at_ + stalled);
+    agent_heard_ = std::min(now, agent_heard_ + stalled);
   }
   if (!following_) {
     if (now - started_ >= config_.join_timeout) {
@@ -681,10 +722,11 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
   const double limit = phase_ == WorldPhase::kJoining ? std::max(config_.takeover_after, kJoiningTakeoverAfter)
                                                        : config_.takeover_after;
   if (now - primary_heard_ < limit || now - progress_at_ < limit) return;
-  // Every agent gone too: the primary ended the run and its end did not reach this standby (or
-  // everyone died): there is nothing to take over. It leaves with its copy's outcome if that
-  // copy reached the end, otherwise with 0 (a standby that took nothing over failed nothing).
-  if (link.command_writers == 0) {
+  // Every agent gone too (none matched, or none heard from for as long: a killed process stays
+  // matched for its lease): the primary ended the run and its end did not reach this standby, or
+  // everyone died; there is nothing to take over. It leaves with its copy's outcome if that copy
+  // reached the end, otherwise with 0 (a standby that took nothing over failed nothing).
+  if (link.command_writers == 0 || now - agent_heard_ >= limit) {
     const bool at_end = state_.step >= scenario_.stepCount();
     const int outcome = !at_end ? kExitSuccess : monitor_.summary().success ? kExitSuccess : kExitNotSuccess;
     log(std::string(at_end ? "the run reached its end" : "the primary fell silent") +
@@ -724,6 +766,10 @@ void WorldProtocol::takeOver(double now) {
   }
   step_started_ = now;
   next_deadline_ = now + period_;
+  if (state_.step >= scenario_.stepCount()) {
+    finish(kExitSuccess, now);  // the last state was reached; its end did not reach this standby
+    return;
+  }
   if (config_.mode == ClockMode::kLockstep) {
     while (phase_ == WorldPhase::kRunning && allAnswered()) advance(now);
   }

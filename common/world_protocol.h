@@ -162,6 +162,7 @@ class WorldProtocol {
   // the answers (lockstep; `force`: without waiting for a missing one).
   void followTo(std::int64_t step, double now, bool force = false);
   bool followStep(double now, bool force);
+  bool skipToPrimaryState(double now, bool force);
   void adoptStep(const WorldStateMessage& next);
   void adoptPrimaryState(const WorldStateMessage& message, double now);
   void reconcileAgents(const WorldStateMessage& message);
@@ -204,6 +205,12 @@ class WorldProtocol {
   std::int64_t primary_step_ = -1;  // the newest step of the primary's states
   std::map<std::int64_t, WorldStateMessage> primary_states_;  // received, ahead of this copy
   std::optional<std::pair<std::int64_t, double>> waiting_;   // for a missing answer to this step, since
+  double agent_heard_ = 0.0;  // the newest command of this run from any agent arrived
+  // Before the primary's scenario tells the run id: what came, replayed once it is known (the
+  // topics are independent: states and answers can come before the scenario).
+  std::vector<std::pair<WorldStateMessage, double>> early_states_;
+  std::vector<std::pair<CommandMessage, double>> early_commands_;
+  static constexpr std::size_t kEarlySamples = 256;
   std::optional<int> exit_code_;
   int outcome_ = kExitSuccess;
   double period_ = 0.01;        // real time: s per step

@@ -265,12 +265,17 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
   }
   if (plan.standby && r.summary) {
     const std::size_t takeovers = r.summary->world_takeovers.size();
-    if (primary_killed && takeovers != 1) fail(std::to_string(takeovers) + " takeovers after the primary's death, not 1");
+    // Cut off from the primary while the run stalls, a standby cannot tell a dead primary from a
+    // live one: it takes over, and once they reach each other again one of them steps down.
+    const bool cut_off = plan.world_partition.has_value();
+    if (primary_killed && (cut_off ? takeovers < 1 : takeovers != 1)) {
+      fail(std::to_string(takeovers) + " takeovers after the primary's death, not 1");
+    }
     if (primary_killed && r.ended_by != "standby") fail("the run was ended by " + r.ended_by + ", not the standby");
     const bool world_paused = std::any_of(plan.pauses.begin(), plan.pauses.end(), [](const Pause& p) {
       return p.who == "world" && !p.intake_only;
     });
-    if (!primary_killed && !world_paused && takeovers != 0) {
+    if (!primary_killed && !world_paused && !cut_off && takeovers != 0) {
       fail(std::to_string(takeovers) + " takeovers with a primary that never stopped");
     }
   }
@@ -501,7 +506,15 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
     }
     RunSummary without_takeovers = *r.summary;  // summary.json less world_takeovers
     without_takeovers.world_takeovers.clear();
-    if (summaryJson(without_takeovers) != summaryJson(reference_summary)) fail("summary.json differs from herd_sim's");
+    const std::string ours = summaryJson(without_takeovers), theirs = summaryJson(reference_summary);
+    if (ours != theirs) {
+      // The first line that differs says what.
+      std::istringstream a(ours), b(theirs);
+      std::string la, lb;
+      while (std::getline(a, la) && std::getline(b, lb) && la == lb) {
+      }
+      fail("summary.json differs from herd_sim's: " + la + " / " + lb);
+    }
   }
   return failures;
 }

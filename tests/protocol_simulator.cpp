@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -26,6 +27,7 @@ core::Scenario loadShippedScenario(const std::string& name) {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr std::size_t kStateHistory = 64;  // herd_world's world-state writer keeps this many
 constexpr double kParticipantLease = 20.0;  // Fast DDS's default: a killed process stays matched this long
 constexpr std::uint64_t kGhostRun = 0x6a05;  // the run id of the earlier run's samples
 
@@ -213,7 +215,19 @@ class Simulation {
       e.tag = nodes_[static_cast<std::size_t>(agent)].epoch;
       e.payload = scenario;
       events_.push(e);
-      if (latest_state_.count(w)) {
+      if (nodes_[static_cast<std::size_t>(agent)].is_world) {
+        // A world's state reader keeps all: it gets the writer's history (kStateHistory states),
+        // then what the writer sends after, in order.
+        double t = at;
+        for (const auto& state : history_[w]) {
+          t += 0.0001;
+          Event s = make(t, EventType::kDeliver, agent);
+          s.tag = e.tag;
+          s.payload = state;
+          events_.push(s);
+        }
+        fifo_[{w, agent}] = t;
+      } else if (latest_state_.count(w)) {
         Event s = make(at + 0.0001, EventType::kDeliver, agent);
         s.tag = e.tag;
         s.payload = latest_state_[w];
@@ -358,6 +372,8 @@ class Simulation {
         payload->state = std::move(s->message);
         payload->from_world = node;
         latest_state_[node] = payload;
+        history_[node].push_back(payload);
+        if (history_[node].size() > kStateHistory) history_[node].pop_front();
         noteStatePublished(n, *payload->state);
         for (std::size_t i = 0; i < nodes_.size(); ++i) {
           if (!nodes_[i].running || static_cast<int>(i) == node) continue;
@@ -446,7 +462,8 @@ class Simulation {
         payload->from_node = node;
         if (hostile && c->message.step >= 0) corrupt(*payload->command, node);
         for (int w : world_nodes_) {
-          if (nodes_[static_cast<std::size_t>(w)].running) transmit(w, payload, false);
+          // A standby reads commands reliably whatever the plan's choice (herd_world --standby).
+          if (nodes_[static_cast<std::size_t>(w)].running) transmit(w, payload, nodes_[static_cast<std::size_t>(w)].world_index == 2);
         }
       } else if (auto* d = std::get_if<agent_action::SendDiagnostics>(&action)) {
         if (!record.claimant) result_.diagnostics[n.id].push_back(d->message);
@@ -598,6 +615,7 @@ class Simulation {
   std::map<int, std::map<std::string, double>> last_heard_;  // per world: its last sample of each holder
   std::map<int, ScenarioAnnouncement> latest_scenario_;
   std::map<int, std::shared_ptr<const Payload>> latest_state_;
+  std::map<int, std::deque<std::shared_ptr<const Payload>>> history_;  // the world-state writer's
   SimResult result_;
   std::set<std::size_t> fired_kills_, fired_claimants_, fired_pauses_;
   bool world_end_fired_ = false;

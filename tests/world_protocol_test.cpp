@@ -218,7 +218,9 @@ TEST_F(WorldProtocolTest, RefusesWhatDoesNotBelongToTheRunAndCountsWhatIsMalform
   send(unknown);
   send(unknown);
   send(command("d2", 0), CommandOrigin::kOtherPartition);
-  send(command("d3", 5));  // a step never published
+  send(command("d3", 5));  // a step ahead: another world's (a standby that took over), kept for later
+  EXPECT_EQ(world_->summary().rejected_commands, 3) << "two unknown ids, one foreign partition";
+  send(command("d3", 1000));  // further ahead than any world can be: malformed
   EXPECT_EQ(world_->summary().rejected_commands, 4) << "two unknown ids, one foreign partition, one future step";
   EXPECT_TRUE(logged("refused commands from unknown agent id 'd9'"));
   EXPECT_TRUE(logged("refused commands written outside the partition of the agent they name"));
@@ -454,7 +456,13 @@ TEST_F(StandbyTest, TakesTheRunOverWhenThePrimaryFallsSilent) {
     standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
   }
   relay(true);
-  for (int k = 0; k < 12; ++k) tick(kStep, false);  // 0.375 s
+  for (int k = 0; k < 12; ++k) {  // 0.375 s
+    tick(kStep, false);
+    // The agents wait for state 6, saying so every heartbeat: they are there to take over for.
+    if (k % 5 == 4) {
+      for (const auto& [id, owner] : owners_) standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+    }
+  }
   EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "not before --takeover-after";
   tick(kStep, false);
   EXPECT_EQ(standby_->role(), WorldRole::kPrimary);
