@@ -14,8 +14,8 @@ case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 paper="$SRC/scenarios/paper.yaml"
-# One state of the paper run is four trajectory rows, about 220 bytes.
-bytes_at_step() { echo $(( $1 * 220 )); }
+# One state of the paper run is four trajectory rows, about 348 bytes (5,218,387 for 15,001).
+bytes_at_step() { echo $(( $1 * 348 )); }
 primary_pid() { pgrep -f "herd_world .*--domain $1 " | while read -r p; do grep -qa -- "--standby" "/proc/$p/cmdline" || echo "$p"; done | head -1; }
 summary_less_takeovers() {
   node -e 'const s=JSON.parse(require("fs").readFileSync(process.argv[1],"utf8")); delete s.world_takeovers; console.log(JSON.stringify(s,null,2))' "$1"
