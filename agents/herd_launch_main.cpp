@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
                  "passed to herd_world: s of silence before an agent is lost (raise it for large teams "
                  "on few cores)")->check(CLI::PositiveNumber);
   app.add_option("--world-timeout", world_timeout,
-                 "passed to every agent: s a silent world may take to come back")->check(CLI::PositiveNumber);
+                 "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")->check(CLI::PositiveNumber);
   app.add_option("--record", record_path, "also record every topic to this MCAP file (herd_logger record)");
   app.add_option("--security", security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
@@ -264,6 +264,7 @@ int main(int argc, char** argv) {
   if (!security_dir.empty()) {
     for (Child& c : children) c.argv.insert(c.argv.end(), {"--security", security_dir});
   }
+  if (standby && world_timeout <= 0.0) world_timeout = core::kStandbyWorldTimeout;
   if (world_timeout > 0.0) {
     for (std::size_t i = 1; i < children.size(); ++i) {
       if (!children[i].agent) continue;

@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
@@ -211,7 +212,9 @@ class WorldNode : public fdds::DataReaderListener {
     core::WorldLinkStatus link;
     fdds::PublicationMatchedStatus readers;
     state_writer_->get_publication_matched_status(readers);
-    link.state_readers = readers.current_count;
+    // Less our own state reader (a participant's reader matches its own writers): --wait-readers
+    // counts agents, recorders and a standby.
+    link.state_readers = std::max(0, readers.current_count - 1);
     fdds::SubscriptionMatchedStatus writers;
     command_reader_->get_subscription_matched_status(writers);
     link.command_writers = writers.current_count;

@@ -45,6 +45,11 @@ inline constexpr double kIntakeStallLimit = 2.0;
 // --takeover-after). While the run is still joining, the primary gets kJoiningTakeoverAfter.
 inline constexpr double kTakeoverAfter = 0.4;
 inline constexpr double kJoiningTakeoverAfter = 2.0;
+// The agents' --world-timeout beside a standby (herd_launch --standby): a primary killed while it
+// held the lock of the standby's shared-memory port leaves the standby hearing nothing for about
+// 1 s (Fast DDS 2.9's port health check) before its takeover can begin; 0.75 s + 0.5 s is too
+// short for that, 0.75 s + 1.5 s is not.
+inline constexpr double kStandbyWorldTimeout = 1.5;
 // A standby following the run from the agents' answers (the primary's states do not reach it)
 // waits this long for a live agent's missing answer before it takes it for lost, as the
 // primary did: an answer can come after another agent's answer to the next step.

@@ -481,7 +481,10 @@ void WorldProtocol::onWorldState(const WorldStateMessage& message, bool outranks
   if (phase_ != WorldPhase::kJoining && phase_ != WorldPhase::kRunning) return;
   if (role_ == WorldRole::kPrimary) {
     // Another world writes this run: the one further ahead goes on (the writers' ids break a tie).
-    const bool other_ahead = message.step > state_.step || (message.step == state_.step && outranks_us);
+    // The state this world took over at, from the world it took over from, is no tie: it left
+    // before the takeover (late, as when a killed primary held this world's port).
+    const bool stale = took_over_ && message.step == took_over_->first && now - took_over_->second < kTakeoverAfter;
+    const bool other_ahead = message.step > state_.step || (message.step == state_.step && outranks_us && !stale);
     if (!other_ahead) {
       logOnce("#second-writer", "another world writes this run too (at step " + std::to_string(message.step) +
                                     ", this one at " + std::to_string(state_.step) + "): it is to step down");
@@ -722,11 +725,11 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
   const double limit = phase_ == WorldPhase::kJoining ? std::max(config_.takeover_after, kJoiningTakeoverAfter)
                                                        : config_.takeover_after;
   if (now - primary_heard_ < limit || now - progress_at_ < limit) return;
-  // Every agent gone too (none matched, or none heard from for as long: a killed process stays
-  // matched for its lease): the primary ended the run and its end did not reach this standby, or
-  // everyone died; there is nothing to take over. It leaves with its copy's outcome if that copy
-  // reached the end, otherwise with 0 (a standby that took nothing over failed nothing).
-  if (link.command_writers == 0 || now - agent_heard_ >= limit) {
+  // Every agent gone too (none matched, or none heard for kIntakeStallLimit: a killed process
+  // stays matched for its lease): the primary ended the run and its end did not reach this
+  // standby, or everyone died; there is nothing to take over. It leaves with its copy's outcome if
+  // that copy reached the end, otherwise with 0 (a standby that took nothing over failed nothing).
+  if (link.command_writers == 0 || now - agent_heard_ >= kIntakeStallLimit) {
     const bool at_end = state_.step >= scenario_.stepCount();
     const int outcome = !at_end ? kExitSuccess : monitor_.summary().success ? kExitSuccess : kExitNotSuccess;
     log(std::string(at_end ? "the run reached its end" : "the primary fell silent") +
@@ -735,6 +738,11 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
     exitWith(outcome);
     return;
   }
+  // No agent heard since the primary went silent (they repeat themselves every heartbeat): maybe
+  // this standby's own intake stalls (Fast DDS 2.9: a primary killed inside a write into this
+  // standby's shared-memory port holds the port's lock, and every agent's write into it waits
+  // about 1 s, then comes all at once); it takes over once it hears them again.
+  if (now - agent_heard_ >= 2.0 * kHeartbeatPeriod) return;
   takeOver(now);
 }
 
@@ -742,6 +750,7 @@ void WorldProtocol::takeOver(double now) {
   // Catch up on what the agents answered: the primary may have published steps this copy missed.
   if (phase_ == WorldPhase::kRunning && config_.mode == ClockMode::kLockstep) followTo(newest_answer_, now, true);
   role_ = WorldRole::kPrimary;
+  took_over_ = std::make_pair(state_.step, now);
   const double silent = now - primary_heard_;
   monitor_.takeOver({state_.time, state_.step, silent});
   log("the primary world went silent " + milliseconds(silent) + " ms ago at step " + std::to_string(state_.step) +

@@ -79,7 +79,10 @@ SimPlan planForSeed(std::uint64_t seed) {
   p.faults = randomFaults(rng, label);
   p.start_spread = 0.5 * u(rng);
   p.standby = u(rng) < 0.25;
-  if (p.standby) label << "; a standby world";
+  if (p.standby) {
+    label << "; a standby world";
+    p.world_timeout = std::max(p.world_timeout, kStandbyWorldTimeout);  // as herd_launch --standby gives
+  }
   const std::string last = defenderId(n - 1);
   const double fault = u(rng);
   if (fault < 0.28) {
@@ -151,6 +154,10 @@ SimPlan planForSeed(std::uint64_t seed) {
       end.second_world_after = 0.5 + 2.5 * u(rng);
     }
     label << "; kill -9 the world at step " << end.at_step;
+    if (p.standby && u(rng) < 0.4) {
+      end.standby_deaf = 0.8 + 0.2 * u(rng);
+      label << ", holding the lock of the standby's port (it hears nothing for " << format(end.standby_deaf) << " s)";
+    }
     if (end.second_world_after) label << ", agents wait for a new one (" << format(*end.second_world_after) << " s later)";
     p.world_end = end;
   } else {

@@ -597,6 +597,11 @@ class Simulation {
         world.killed = now_;
         result_.killed_at["world"] = now_;
         stop(world);
+        for (Node& n : nodes_) {
+          if (n.running && n.is_world && n.world_index == 2 && plan_.world_end->standby_deaf > 0.0) {
+            n.deaf_until = now_ + plan_.world_end->standby_deaf;
+          }
+        }
       } else {
         world.world->onStop(now_);  // SIGINT: its actions are taken with this batch's
       }

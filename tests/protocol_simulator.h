@@ -59,6 +59,9 @@ struct WorldEnd {
   std::int64_t at_step = 0;
   bool kill = true;          // kill -9; false: SIGINT (the world ends the run itself)
   std::optional<double> second_world_after;  // s later a new world (new run id) starts
+  // The killed world held the lock of its standby's shared-memory port: the standby hears
+  // nothing for this long (s) from the kill (Fast DDS 2.9's health check gives the port up).
+  double standby_deaf = 0.0;
 };
 
 // The primary and its standby cannot reach each other for a while (the agents reach both).

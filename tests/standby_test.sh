@@ -91,6 +91,10 @@ takeover_times)
     t=$(takeovers "$tmp/run/summary.json" 2> /dev/null)
     same_as_sim "$tmp/run" && same=identical || same=DIFFERENT
     echo "kill $i past step $at: takeover at ${t:-none}, run $same"
+    if [ $same = DIFFERENT ]; then  # kept for a look
+      keep="${TMPDIR:-/tmp}/standby_different_$i"; rm -rf "$keep"; cp -r "$tmp/run" "$keep"; cp "$tmp/log" "$keep/launch.log"
+      echo "  kept in $keep"
+    fi
   done
   exit 0
   ;;
