@@ -86,7 +86,15 @@ class WorldNode : public fdds::DataReaderListener {
     // and for a standby the primary's scenario.
     // Keep-all: a standby gets the primary's history (its last 64 states) when it joins, and every
     // state after, even while it falls behind for a moment.
-    state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
+    try {
+      state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
+    } catch (const dds::DdsError& e) {
+      if (standby_) throw;
+      // A keystore made before standbys existed: its world may not read states. It runs, blind to
+      // a second world of its run.
+      std::cerr << "herd_world: " << e.what() << "; this world will not notice a second world of its run "
+                << "(make the keystore again for a standby)" << std::endl;
+    }
     if (standby_) scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
     scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
     state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);
@@ -156,7 +164,7 @@ class WorldNode : public fdds::DataReaderListener {
     thread_local core::WorldStateMessage plain;
     fdds::SampleInfo info;
     const eprosima::fastrtps::rtps::GUID_t own = state_writer_->guid();
-    while (state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
+    while (state_reader_ && state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
       const eprosima::fastrtps::rtps::GUID_t writer = info.sample_identity.writer_guid();
       if (!info.valid_data || writer == own) continue;
       dds::fromWire(message, plain);
@@ -214,7 +222,7 @@ class WorldNode : public fdds::DataReaderListener {
     state_writer_->get_publication_matched_status(readers);
     // Less our own state reader (a participant's reader matches its own writers): --wait-readers
     // counts agents, recorders and a standby.
-    link.state_readers = std::max(0, readers.current_count - 1);
+    link.state_readers = std::max(0, readers.current_count - (state_reader_ ? 1 : 0));
     fdds::SubscriptionMatchedStatus writers;
     command_reader_->get_subscription_matched_status(writers);
     link.command_writers = writers.current_count;

@@ -122,6 +122,7 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
   }
   const std::size_t slot = *found;
   Agent& agent = agents_[slot];
+  if (now - std::max(agent_heard_, primary_heard_) > 2.0 * kHeartbeatPeriod) intake_resumed_ = now;
   recordAnswer(slot, command, now);
   agent_heard_ = now;
   if (role_ == WorldRole::kStandby) {
@@ -139,6 +140,15 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
       startFollowing(start, now);
     }
     if (phase_ == WorldPhase::kRunning) followTo(newest_answer_, now);
+    return;
+  }
+  // Two agents answering a step past the next one: another world of this run is ahead (one that
+  // took over while this one could not hear it); follow it.
+  if (newest_answer_ > state_.step + 1 && phase_ == WorldPhase::kRunning && config_.mode == ClockMode::kLockstep) {
+    stepDown("the agents answer step " + std::to_string(newest_answer_) + " of another world (this one at " +
+                 std::to_string(state_.step) + ")",
+             now);
+    followTo(newest_answer_, now);
     return;
   }
   bool publish_now = false;
@@ -513,6 +523,7 @@ void WorldProtocol::startFollowing(const WorldStateMessage& first, double now) {
 }
 
 void WorldProtocol::adoptPrimaryState(const WorldStateMessage& message, double now) {
+  if (now - std::max(agent_heard_, primary_heard_) > 2.0 * kHeartbeatPeriod) intake_resumed_ = now;
   primary_heard_ = std::max(primary_heard_, now);
   if (message.step > primary_step_) {
     primary_step_ = message.step;
@@ -721,7 +732,12 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
     }
     return;
   }
-  if (phase_ == WorldPhase::kRunning) followTo(std::max(newest_answer_, primary_step_), now);
+  if (phase_ == WorldPhase::kRunning) {
+    // The agents' silence as the primary counts it, should this copy take over: time in which this
+    // standby heard no agent at all (its own intake stalled) is nobody's silence.
+    creditStalls(now);
+    followTo(std::max(newest_answer_, primary_step_), now);
+  }
   const double limit = phase_ == WorldPhase::kJoining ? std::max(config_.takeover_after, kJoiningTakeoverAfter)
                                                        : config_.takeover_after;
   if (now - primary_heard_ < limit || now - progress_at_ < limit) return;
@@ -743,6 +759,9 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
   // standby's shared-memory port holds the port's lock, and every agent's write into it waits
   // about 1 s, then comes all at once); it takes over once it hears them again.
   if (now - agent_heard_ >= 2.0 * kHeartbeatPeriod) return;
+  // What waited in the stalled intake comes in a burst: let it all in first (the primary's last
+  // state may be in it).
+  if (now - intake_resumed_ < kPollPeriod) return;
   takeOver(now);
 }
 

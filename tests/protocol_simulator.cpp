@@ -43,6 +43,8 @@ struct Node {
   std::optional<double> killed;
   double paused_until = 0.0;
   double deaf_until = 0.0;  // deliveries wait until then; ticks go on
+  double held_until = 0.0;  // the deaf spell the held deliveries belong to
+  int held = 0;             // how many it held so far
   std::uint64_t tick_generation = 0;
   double scheduled_tick = kInfinity;
   std::uint64_t epoch = 0;            // a fresh participant drops what was sent to the old one
@@ -287,8 +289,12 @@ class Simulation {
     Node& n = nodes_[static_cast<std::size_t>(e.node)];
     if (!n.running) return;
     if (e.type == EventType::kDeliver && n.deaf_until > now_) {
+      // What waited comes in one after another (1 ms apart, in order), not all at one instant:
+      // the node's timers may fire in the middle of it.
       Event later = e;
-      later.time = n.deaf_until;
+      n.held = n.held_until == n.deaf_until ? n.held + 1 : 0;
+      n.held_until = n.deaf_until;
+      later.time = n.deaf_until + 0.001 * n.held;
       later.seq = next_seq_++;
       events_.push(later);
       return;
