@@ -130,7 +130,7 @@ if [ "${case_name#standby}" != "$case_name" ]; then
   world=$!
   wait_size() { local t0=$SECONDS; while [ "$(stat -c %s "$1" 2>/dev/null || echo 0)" -lt "$2" ]; do
     [ $((SECONDS - t0)) -gt 120 ] && return 1; sleep 0.05; done; }
-  wait_size "$tmp/dist/trajectory.csv" 440000 || echo "FAIL: the run did not reach step 2000"
+  wait_size "$tmp/dist/trajectory.csv" 440000 || echo "FAIL: the run did not reach step 1,200"
   if [ "$case_name" = standby_partition ]; then
     # Both ways, on the standby's host: it neither hears the primary nor is heard by it.
     ip netns exec "${tag}_standby" iptables -A INPUT -s "$subnet.${index[world]}" -j DROP
