@@ -6,6 +6,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -183,7 +184,7 @@ void applySecurity(const SecurityFiles& files, fdds::DomainParticipantQos& qos) 
 }  // namespace
 
 Participant::Participant(int domain, const std::string& name, const std::optional<SecurityFiles>& security,
-                         fdds::DomainParticipantListener* listener, Announce announce) {
+                         fdds::DomainParticipantListener* listener, Announce announce, Transport transport) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Start from the default QoS so an XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) still applies.
   // The profiles must be loaded first: create_participant loads them too, but only after our copy
@@ -191,6 +192,10 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   factory->load_profiles();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(name);
+  if (transport == Transport::kUdpOnly && qos.transport().use_builtin_transports) {
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  }
   // Announce a new participant quickly and often: a restarted agent is found (and rejoins) sooner.
   auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
   announcements.count = 10;

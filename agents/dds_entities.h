@@ -63,10 +63,15 @@ class Participant {
   // `listener` hears of discovery from the first moment (set later, it could miss a peer).
   // With a discovery server (ROS_DISCOVERY_SERVER) or an XML profile that sets initial peers,
   // `announce` is left to them; secured participants announce to everyone.
+  // `Transport::kUdpOnly`: no shared-memory transport (a standby world: a peer killed inside a
+  // write into a shared-memory port holds its lock, and every writer into it waits for Fast DDS's
+  // 1 s health check, again and again; over UDP a dead peer blocks nobody). An XML profile that
+  // sets its own transports keeps them.
+  enum class Transport { kDefault, kUdpOnly };
   Participant(int domain, const std::string& name,
               const std::optional<SecurityFiles>& security = std::nullopt,
               fdds::DomainParticipantListener* listener = nullptr,
-              Announce announce = Announce::kToEveryone);
+              Announce announce = Announce::kToEveryone, Transport transport = Transport::kDefault);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

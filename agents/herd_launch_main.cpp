@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -234,17 +235,21 @@ int main(int argc, char** argv) {
   if (rate > 0.0) world.argv.insert(world.argv.end(), {"--rate", core::formatDouble(rate)});
   if (agent_timeout > 0.0) world.argv.insert(world.argv.end(), {"--agent-timeout", core::formatDouble(agent_timeout)});
   if (!out_dir.empty()) world.argv.insert(world.argv.end(), {"--out", out_dir});
-  if (!record_path.empty()) {
-    // The world starts only once the recorder reads the world state too: it sees the whole run
-    // (the agents, the recorder, and a standby's reader).
-    world.argv.insert(world.argv.end(),
-                      {"--wait-readers", std::to_string(scenario.defenderCount() + 2 + (standby ? 1 : 0))});
+  if (!record_path.empty() || standby) {
+    // The world starts only once the recorder and the standby read the world state too: they see
+    // the whole run from its first state (the agents, the recorder, the standby's reader).
+    world.argv.insert(world.argv.end(), {"--wait-readers", std::to_string(scenario.defenderCount() + 1 +
+                                                                          (record_path.empty() ? 0 : 1) +
+                                                                          (standby ? 1 : 0))});
   }
   world.world = true;
   children.push_back(world);
   if (standby) {
     Child second = world;
     second.name = "standby";
+    // Not --wait-readers: that is the primary's start; a standby starts nothing.
+    const auto wait = std::find(second.argv.begin(), second.argv.end(), "--wait-readers");
+    if (wait != second.argv.end()) second.argv.erase(wait, wait + 2);
     second.argv.push_back("--standby");
     children.push_back(second);
   }

@@ -59,7 +59,9 @@ class WorldNode : public fdds::DataReaderListener {
         stop_(stop),
         standby_(options.protocol.standby),
         participant_(options.domain, standby_ ? dds::kStandbyParticipantName : dds::kWorldParticipantName,
-                     dds::securityFilesIn(options.security_dir, standby_ ? "standby" : "world"), &writer_partitions_) {
+                     dds::securityFilesIn(options.security_dir, standby_ ? "standby" : "world"), &writer_partitions_,
+                     dds::Announce::kToEveryone,
+                     standby_ ? dds::Participant::Transport::kUdpOnly : dds::Participant::Transport::kDefault) {
     if (!options_.out_dir.empty()) {
       core::makeDirectories(options_.out_dir);
       trajectory_path_ = options_.out_dir + "/" + (standby_ ? kStandbyTrajectoryFile : kTrajectoryFile);

@@ -122,7 +122,7 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
   }
   const std::size_t slot = *found;
   Agent& agent = agents_[slot];
-  if (now - std::max(agent_heard_, primary_heard_) > 2.0 * kHeartbeatPeriod) intake_resumed_ = now;
+  noteIntake(now);
   recordAnswer(slot, command, now);
   agent_heard_ = now;
   if (role_ == WorldRole::kStandby) {
@@ -445,7 +445,7 @@ void WorldProtocol::recordAnswer(std::size_t slot, const CommandMessage& command
   }
   if (second > newest_answer_) {
     newest_answer_ = second;
-    progress_at_ = now;
+    progress_at_ = std::max(progress_at_, heardAt(now));
   }
 }
 
@@ -523,11 +523,11 @@ void WorldProtocol::startFollowing(const WorldStateMessage& first, double now) {
 }
 
 void WorldProtocol::adoptPrimaryState(const WorldStateMessage& message, double now) {
-  if (now - std::max(agent_heard_, primary_heard_) > 2.0 * kHeartbeatPeriod) intake_resumed_ = now;
-  primary_heard_ = std::max(primary_heard_, now);
+  noteIntake(now);
+  primary_heard_ = std::max(primary_heard_, heardAt(now));
   if (message.step > primary_step_) {
     primary_step_ = message.step;
-    progress_at_ = std::max(progress_at_, now);
+    progress_at_ = std::max(progress_at_, heardAt(now));
   }
   if (message.phase == RunPhase::kFinished) {
     // Its last state comes with it: this copy of the trajectory is whole too.
@@ -698,6 +698,22 @@ bool WorldProtocol::followStep(double now, bool force) {
   stepWorld(state_, commands_, scenario_, monitor_);
   if (on_state_) on_state_(state_);
   return true;
+}
+
+// A sample after hearing nothing at all for over two heartbeats: the intake resumes (the standby's
+// own, when a killed primary held its port), and what waited in it comes in a burst.
+void WorldProtocol::noteIntake(double now) {
+  const double heard = std::max(agent_heard_, primary_heard_);
+  if (now - heard > 2.0 * kHeartbeatPeriod) {
+    intake_resumed_ = now;
+    stalled_since_ = heard;
+  }
+}
+
+// When a sample arriving now was sent, as far as the silence rules go: a burst's samples waited
+// in the intake, and say nothing of the primary after the stall began.
+double WorldProtocol::heardAt(double now) const {
+  return now - intake_resumed_ < kPollPeriod ? std::min(now, stalled_since_) : now;
 }
 
 // The last resort of a copy that cannot go on (an answer it needs never came, nor the primary's

@@ -163,6 +163,8 @@ class WorldProtocol {
   void followTo(std::int64_t step, double now, bool force = false);
   bool followStep(double now, bool force);
   bool skipToPrimaryState(double now, bool force);
+  void noteIntake(double now);
+  double heardAt(double now) const;
   void adoptStep(const WorldStateMessage& next);
   void adoptPrimaryState(const WorldStateMessage& message, double now);
   void reconcileAgents(const WorldStateMessage& message);
@@ -208,6 +210,7 @@ class WorldProtocol {
   double agent_heard_ = 0.0;  // the newest command of this run from any agent arrived
   std::optional<std::pair<std::int64_t, double>> took_over_;  // at this step, then
   double intake_resumed_ = -1.0;  // a standby heard something again after hearing nothing for long
+  double stalled_since_ = 0.0;    // the last sample before that
   // Before the primary's scenario tells the run id: what came, replayed once it is known (the
   // topics are independent: states and answers can come before the scenario).
   std::vector<std::pair<WorldStateMessage, double>> early_states_;

@@ -575,5 +575,70 @@ TEST_F(StandbyTest, DoesNotFollowAnotherScenario) {
   EXPECT_EQ(standby.runId(), 9u);
 }
 
+TEST_F(StandbyTest, KeepsWhatCameBeforeTheScenarioAndFollowsFromIt) {
+  // A second standby whose scenario sample comes last: the states and answers before it are kept.
+  Scenario sc = testing::paperScenario();
+  sc.duration = 1.0;
+  WorldProtocolConfig config;
+  config.standby = true;
+  std::vector<WorldState> late_states;
+  WorldProtocol late(sc, config, 8, [&](const WorldState& w) { late_states.push_back(w); });
+  late.start(t_);
+  answerAll(-1);
+  for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
+  for (const WorldStateMessage& m : primary_published_) late.onWorldState(m, false, t_);
+  ScenarioAnnouncement a;
+  a.run_id = kRun;
+  a.name = sc.name;
+  a.yaml = toYaml(sc);
+  late.onScenario(a, t_);
+  EXPECT_EQ(late.state().step, 5);
+  ASSERT_EQ(late_states.size(), primary_states_.size()) << "its copy starts at step 0";
+  EXPECT_EQ(late_states.back().attacker.position, primary_states_.back().attacker.position);
+}
+
+TEST_F(StandbyTest, LeavesWithoutWritingWhenNoAgentIsHeardEither) {
+  answerAll(-1);
+  for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
+  // The primary and every agent fall silent (the run ended unseen, or everyone died); a killed
+  // agent's writer stays matched for its lease, so the link still says 4.
+  for (int k = 0; k < 70 && !standby_exit_; ++k) tick(kStep, false);
+  EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "nothing to take over";
+  EXPECT_TRUE(standby_published_.empty());
+  EXPECT_EQ(standby_exit_, kExitSuccess);
+  EXPECT_TRUE(followed_to_end_);
+  EXPECT_GE(t_ - 64.0, kIntakeStallLimit) << "not before hearing nobody for the intake limit";
+}
+
+TEST_F(StandbyTest, WaitsOutItsOwnIntakeStallThenTakesOverLosingNobody) {
+  answerAll(-1);
+  for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
+  relay(true);
+  // The primary dies holding the standby's port: it hears nothing for 1 s.
+  for (int k = 0; k < 32; ++k) tick(kStep, false);
+  EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "hearing nobody at all is its own stall";
+  // Then the agents' heartbeats come in a burst: it lets the burst in, then takes over.
+  for (const auto& [id, owner] : owners_) standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+  relay(true);
+  for (int k = 0; k < 4; ++k) tick(kStep, false);
+  EXPECT_EQ(standby_->role(), WorldRole::kPrimary);
+  EXPECT_TRUE(standby_->summary().lost_agents.empty()) << "its own stall is nobody's silence";
+  ASSERT_FALSE(standby_published_.empty());
+  EXPECT_EQ(standby_published_.back().step, 6);
+}
+
+TEST_F(StandbyTest, APrimaryStepsDownForAgentsAnsweringAnotherWorldAhead) {
+  answerAll(-1);
+  answerAll(0);
+  // Another world (cut off from this primary) went on to step 4: two agents answer it.
+  primary_->onCommand(command("d1", 4), CommandOrigin::kOwnPartition, t_);
+  EXPECT_EQ(primary_->role(), WorldRole::kPrimary) << "one agent alone proves nothing";
+  primary_->onCommand(command("d2", 4), CommandOrigin::kOwnPartition, t_);
+  relay(true);
+  EXPECT_EQ(primary_->role(), WorldRole::kStandby);
+  EXPECT_TRUE(logged("primary: stepping down: the agents answer step 4 of another world"));
+  EXPECT_EQ(primary_->summary().rejected_commands, 0) << "answers to another world's steps are not malformed";
+}
+
 }  // namespace
 }  // namespace herding::core
