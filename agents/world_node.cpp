@@ -3,6 +3,7 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
@@ -84,20 +85,12 @@ class WorldNode : public fdds::DataReaderListener {
     // standby reads reliably whatever the choice: its copy of the run must miss nothing.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()), false,
                                                 standby_ ? dds::Reliability::kReliable : options_.reliability);
-    // Other worlds' states (a standby follows them; a primary steps down for a world ahead of it),
-    // and for a standby the primary's scenario.
-    // Keep-all: a standby gets the primary's history (its last 64 states) when it joins, and every
-    // state after, even while it falls behind for a moment.
-    try {
-      state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
-    } catch (const dds::DdsError& e) {
-      if (standby_) throw;
-      // A keystore made before standbys existed: its world may not read states. It runs, blind to
-      // a second world of its run.
-      std::cerr << "herd_world: " << e.what() << "; this world will not notice a second world of its run "
-                << "(make the keystore again for a standby)" << std::endl;
+    // A standby follows the primary's states and scenario from the start; a primary reads states
+    // only once another writer of them exists (watchOtherWorlds).
+    if (standby_) {
+      createStateReader();
+      scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
     }
-    if (standby_) scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
     scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
     state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);
   }
@@ -109,7 +102,7 @@ class WorldNode : public fdds::DataReaderListener {
 
   void on_data_available(fdds::DataReader* reader) override {
     if (reader == command_reader_) takeCommands();
-    else if (reader == state_reader_) takeStates();
+    else if (reader == state_reader_.load()) takeStates();
     else if (reader == scenario_reader_) takeScenarios();
   }
 
@@ -119,10 +112,12 @@ class WorldNode : public fdds::DataReaderListener {
       protocol_->start(now());
     }
     dispatch();
-    for (fdds::DataReader* r : {command_reader_, state_reader_, scenario_reader_}) {
+    listening_ = true;
+    for (fdds::DataReader* r : {command_reader_, state_reader_.load(), scenario_reader_}) {
       if (r) r->set_listener(this);
     }
     while (true) {
+      watchOtherWorlds();
       takeCommands();  // a fallback, should a listener notification ever be missed
       takeStates();
       takeScenarios();
@@ -154,8 +149,32 @@ class WorldNode : public fdds::DataReaderListener {
     return ids;
   }
 
+  // Other worlds' states: a standby follows them; a primary steps down for a world ahead of it.
+  // Keep-all: a standby gets the primary's history (its last states) when it joins, and every state
+  // after, even while it falls behind for a moment. A participant's reader gets its own writers'
+  // samples too (Fast DDS 2.9 cannot ignore local endpoints): a state reader costs the primary a
+  // take of each of its own states (paper: 4,971 against 3,793 steps/s), so it has none alone.
+  void createStateReader() {
+    try {
+      state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
+    } catch (const dds::DdsError& e) {
+      if (standby_) throw;
+      // A keystore made before standbys existed: its world may not read states. It runs, blind to
+      // a second world of its run.
+      std::cerr << "herd_world: " << e.what() << "; this world will not notice a second world of its run "
+                << "(make the keystore again for a standby)" << std::endl;
+      state_reader_failed_ = true;
+    }
+    if (state_reader_ && listening_) state_reader_.load()->set_listener(this);
+  }
+
+  void watchOtherWorlds() {
+    if (state_reader_ || state_reader_failed_ || writer_partitions_.watchedWriters() == 0) return;
+    createStateReader();
+  }
+
   void stopListening() {
-    for (fdds::DataReader* r : {command_reader_, state_reader_, scenario_reader_}) {
+    for (fdds::DataReader* r : {command_reader_, state_reader_.load(), scenario_reader_}) {
       if (r) r->set_listener(nullptr);
     }
   }
@@ -166,7 +185,8 @@ class WorldNode : public fdds::DataReaderListener {
     thread_local core::WorldStateMessage plain;
     fdds::SampleInfo info;
     const eprosima::fastrtps::rtps::GUID_t own = state_writer_->guid();
-    while (state_reader_ && state_reader_->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
+    fdds::DataReader* reader = state_reader_.load();
+    while (reader && reader->take_next_sample(&message, &info) == ReturnCode_t::RETCODE_OK) {
       const eprosima::fastrtps::rtps::GUID_t writer = info.sample_identity.writer_guid();
       if (!info.valid_data || writer == own) continue;
       dds::fromWire(message, plain);
@@ -309,12 +329,14 @@ class WorldNode : public fdds::DataReaderListener {
   std::unique_ptr<core::TrajectoryWriter> trajectory_;
   std::unique_ptr<core::WorldProtocol> protocol_;
   std::optional<int> exit_code_;
-  dds::WriterPartitions writer_partitions_{dds::kCommandTopic};  // before participant_: its listener
+  dds::WriterPartitions writer_partitions_{dds::kCommandTopic, dds::kWorldStateTopic};  // before participant_: its listener
   dds::Participant participant_;
   fdds::DataWriter* scenario_writer_ = nullptr;
   fdds::DataWriter* state_writer_ = nullptr;
   fdds::DataReader* command_reader_ = nullptr;
-  fdds::DataReader* state_reader_ = nullptr;
+  std::atomic<fdds::DataReader*> state_reader_{nullptr};  // made on the main loop, read by listeners
+  bool state_reader_failed_ = false;
+  bool listening_ = false;
   fdds::DataReader* scenario_reader_ = nullptr;
   std::unique_ptr<dds::LatestSampleWriter<msg::ScenarioDescription>> scenario_out_;
   std::unique_ptr<dds::LatestSampleWriter<msg::WorldState>> state_out_;

@@ -9,7 +9,15 @@ namespace herding::dds {
 void WriterPartitions::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
   using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
-  if (info.info.topicName().to_string() != topic_) return;
+  const std::string topic = info.info.topicName().to_string();
+  if (!watched_.empty() && topic == watched_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::REMOVED_WRITER) watched_guids_.erase(info.info.guid());
+    else watched_guids_.insert(info.info.guid());
+    watched_writers_ = static_cast<int>(watched_guids_.size());
+    return;
+  }
+  if (topic != topic_) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (info.status == Status::REMOVED_WRITER) {
     partitions_.erase(info.info.guid());

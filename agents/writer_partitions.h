@@ -8,8 +8,10 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Guid.h>
 
+#include <atomic>
 #include <map>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -17,7 +19,9 @@ namespace herding::dds {
 
 class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
-  explicit WriterPartitions(std::string topic) : topic_(std::move(topic)) {}
+  // `topic`: the one whose writers' partitions are kept. `watched`: a topic whose remote writers
+  // are only counted (a world learns so that another world writes states).
+  WriterPartitions(std::string topic, std::string watched) : topic_(std::move(topic)), watched_(std::move(watched)) {}
 
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
@@ -33,8 +37,14 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
   // `id`), for the world's join-timeout message: which step of the way is missing.
   std::string describe(const std::string& id) const;
 
+  // How many remote writers of the watched topic discovery reports now.
+  int watchedWriters() const { return watched_writers_.load(); }
+
  private:
   std::string topic_;
+  std::string watched_;
+  std::atomic<int> watched_writers_{0};
+  std::set<eprosima::fastrtps::rtps::GUID_t> watched_guids_;
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> partitions_;
   std::map<std::string, int> participants_;  // by name: how many are discovered now

@@ -42,9 +42,11 @@ inline constexpr double kIntakeStallLimit = 2.0;
 // A standby world takes the run over when, for this long, neither the primary's states nor any
 // sign that the run goes on (an agent answering a newer step) reached it: two heartbeats and a
 // half, well under the 1.25 s after which agents take the world for gone (herd_world
-// --takeover-after). While the run is still joining, the primary gets kJoiningTakeoverAfter.
+// --takeover-after). While the run is still joining, the primary gets kJoiningTakeoverAfter:
+// there is no run to lose yet, and a primary with 100 agents joining on 2 cores was silent to its
+// standby for over 2 s (the two then took the run from each other in turn).
 inline constexpr double kTakeoverAfter = 0.4;
-inline constexpr double kJoiningTakeoverAfter = 2.0;
+inline constexpr double kJoiningTakeoverAfter = 10.0;
 // The agents' --world-timeout beside a standby (herd_launch --standby): a primary killed while it
 // held the lock of the standby's shared-memory port leaves the standby hearing nothing for about
 // 1 s (Fast DDS 2.9's port health check) before its takeover can begin; 0.75 s + 0.5 s is too
