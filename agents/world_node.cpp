@@ -170,6 +170,7 @@ class WorldNode : public fdds::DataReaderListener {
 
   void watchOtherWorlds() {
     if (state_reader_ || state_reader_failed_ || writer_partitions_.watchedWriters() == 0) return;
+    log("another writer of world states is on the domain (a standby, a player): reading them");
     createStateReader();
   }
 

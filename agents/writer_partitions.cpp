@@ -6,11 +6,13 @@
 
 namespace herding::dds {
 
-void WriterPartitions::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+void WriterPartitions::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
                                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
   using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
   const std::string topic = info.info.topicName().to_string();
-  if (!watched_.empty() && topic == watched_) {
+  // Discovery reports this participant's own writers too.
+  const bool own = participant && info.info.guid().guidPrefix == participant->guid().guidPrefix;
+  if (!watched_.empty() && topic == watched_ && !own) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (info.status == Status::REMOVED_WRITER) watched_guids_.erase(info.info.guid());
     else watched_guids_.insert(info.info.guid());
