@@ -36,12 +36,13 @@ int main(int argc, char** argv) {
                  "s of silence after which an agent is lost and the run goes on without it (raise it "
                  "on lossy networks)")
       ->check(CLI::PositiveNumber);
-  app.add_flag("--standby", protocol.standby,
+  CLI::Option* standby = app.add_flag("--standby", protocol.standby,
                "follow the primary world of this scenario (same file) and take the run over if it goes "
                "silent; writes nothing meanwhile (loads DIR/standby/ with --security)");
   app.add_option("--takeover-after", protocol.takeover_after,
                  "standby: s without the primary's states or any sign the run goes on before taking over")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->needs(standby);
   app.add_option("--wait-readers", protocol.wait_readers,
                  "start only once this many readers matched the world state (agents + recorders)")
       ->check(CLI::NonNegativeNumber);

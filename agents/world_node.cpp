@@ -85,12 +85,11 @@ class WorldNode : public fdds::DataReaderListener {
     // standby reads reliably whatever the choice: its copy of the run must miss nothing.
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()), false,
                                                 standby_ ? dds::Reliability::kReliable : options_.reliability);
-    // A standby follows the primary's states and scenario from the start; a primary reads states
-    // only once another writer of them exists (watchOtherWorlds).
-    if (standby_) {
-      createStateReader();
-      scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
-    }
+    // A standby reads the scenario from the start and the primary's states once it hears every
+    // agent; a primary reads states only once another writer of them exists (watchOtherWorlds).
+    agent_count_ = static_cast<int>(ids.size());
+    created_at_ = now();
+    if (standby_) scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
     scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
     state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);
   }
@@ -169,7 +168,22 @@ class WorldNode : public fdds::DataReaderListener {
   }
 
   void watchOtherWorlds() {
-    if (state_reader_ || state_reader_failed_ || writer_partitions_.watchedWriters() == 0) return;
+    if (state_reader_ || state_reader_failed_) return;
+    if (standby_) {
+      // Once every agent's command writer matched (or after the join timeout): the primary, which
+      // waits for its state readers (herd_launch --standby gives it --wait-readers), starts the run
+      // only then, so the standby hears every answer from the first step on. (Started after the
+      // agents on a loaded machine, it once matched them only after the primary had been killed,
+      // and left for want of agents.)
+      fdds::SubscriptionMatchedStatus writers;
+      command_reader_->get_subscription_matched_status(writers);
+      if (writers.current_count < agent_count_ && now() - created_at_ < options_.protocol.join_timeout) return;
+      log("hears " + std::to_string(writers.current_count) + " of " + std::to_string(agent_count_) +
+          " agents: reading the primary's states");
+      createStateReader();
+      return;
+    }
+    if (writer_partitions_.watchedWriters() == 0) return;
     log("another writer of world states is on the domain (a standby, a player): reading them");
     createStateReader();
   }
@@ -337,6 +351,8 @@ class WorldNode : public fdds::DataReaderListener {
   fdds::DataReader* command_reader_ = nullptr;
   std::atomic<fdds::DataReader*> state_reader_{nullptr};  // made on the main loop, read by listeners
   bool state_reader_failed_ = false;
+  int agent_count_ = 0;
+  double created_at_ = 0.0;
   bool listening_ = false;
   fdds::DataReader* scenario_reader_ = nullptr;
   std::unique_ptr<dds::LatestSampleWriter<msg::ScenarioDescription>> scenario_out_;
