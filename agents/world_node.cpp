@@ -62,7 +62,11 @@ class WorldNode : public fdds::DataReaderListener {
         participant_(options.domain, standby_ ? dds::kStandbyParticipantName : dds::kWorldParticipantName,
                      dds::securityFilesIn(options.security_dir, standby_ ? "standby" : "world"), &writer_partitions_,
                      dds::Announce::kToEveryone,
-                     standby_ ? dds::Participant::Transport::kUdpOnly : dds::Participant::Transport::kDefault) {
+                     // Every world talks UDP only: a peer killed inside a write into a shared-
+                     // memory port holds its lock, and every writer into it then waits, again and
+                     // again (docs/reliability.md); over UDP a dead agent blocks no one. It costs
+                     // about 10% of lockstep steps/s with 3 defenders, nothing measurable at 100.
+                     dds::Participant::Transport::kUdpOnly) {
     if (!options_.out_dir.empty()) {
       core::makeDirectories(options_.out_dir);
       trajectory_path_ = options_.out_dir + "/" + (standby_ ? kStandbyTrajectoryFile : kTrajectoryFile);
