@@ -6,5 +6,5 @@ herding_install_packages
 herding_install_node_packages
 herding_build
 cd "$HERDING_BUILD"
-# Every test once: a test that fails now and then is a bug to find, not to rerun.
+# Every test once: a test that fails now and then is a bug to find, not to try again.
 ctest --output-on-failure -j2 --timeout 600 "$@"
