@@ -120,10 +120,20 @@ int main(int argc, char** argv) {
           if (a.id() == as_id) command.owner(a.owner());  // pose as the real process
         }
       }
-      if (writer && writer->write(&command)) {
-        ++written;
-        written_matched += matched ? 1 : 0;
+      // And the next few steps too: a world keeps answers up to 64 steps ahead (another world's,
+      // after a takeover) and applies one when it gets there, so a pre-answer wins each step the
+      // real d1 answers last, even when this process reads the states late (16 ahead). (With the
+      // world on UDP the intruder read states late, and its answers to them alone lost every race
+      // in a CI run.)
+      const std::int64_t current = command.step();
+      for (int ahead = 0; writer && ahead <= (matched && current >= 0 ? 16 : 0); ++ahead) {
+        command.step(current + ahead);
+        if (writer->write(&command)) {
+          ++written;
+          written_matched += matched ? 1 : 0;
+        }
       }
+      command.step(current);
     }
     participant.get()->set_listener(nullptr);
     std::cout << "intruder: discovered " << counter.writers << " writers and " << counter.readers

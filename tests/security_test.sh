@@ -62,7 +62,7 @@ intruder)
   start "$BIN/herd_launch" "$tmp/long.yaml" --domain 74 --out "$tmp/plain"
   launch=${pids[-1]}
   wait_for_steps "$tmp/plain" 120 || echo "FAIL: the unsecured run did not start"
-  timeout 60 "$BIN/../tests/intruder" 74 d1 1 > "$tmp/intruder_plain.log" 2>&1
+  timeout 60 "$BIN/../tests/intruder" 74 d1 3 > "$tmp/intruder_plain.log" 2>&1  # 3 s: a race, many chances
   kill -INT "$launch"; wait "$launch"
   check "control: without security the intruder reads the world state" '! grep -q "read 0 world states" "$tmp/intruder_plain.log"'
   check "control: without security its commands change the trajectory" '! prefix_of_sim "$tmp/plain/trajectory.csv"'
