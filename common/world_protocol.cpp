@@ -622,6 +622,8 @@ void WorldProtocol::adoptStep(const WorldStateMessage& next) {
     return;
   }
   reconcileAgents(next);
+  inferred_.push_back(next);  // kept for a takeover (below)
+  if (inferred_.size() > kRecentAnswers) inferred_.erase(inferred_.begin());
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
     const Answer* a = answerFor(slot, state_.step);
     const AgentState& applied = slot == 0 ? theirs.attacker : theirs.defenders[slot - 1];
@@ -697,6 +699,13 @@ bool WorldProtocol::followStep(double now, bool force) {
   }
   stepWorld(state_, commands_, scenario_, monitor_);
   if (on_state_) on_state_(state_);
+  // Kept for a takeover: the primary published it, but a recorder may not have got it (nor the
+  // primary's last states before it died, adopted or not: all of the last 64 are kept).
+  for (std::size_t slot = 0; slot < agents_.size(); ++slot) owners_[slot] = agents_[slot].owner;
+  WorldStateMessage inferred;
+  describeWorldState(state_, run_id_, RunPhase::kRunning, -1, owners_, inferred);
+  inferred_.push_back(std::move(inferred));
+  if (inferred_.size() > kRecentAnswers) inferred_.erase(inferred_.begin());
   return true;
 }
 
@@ -814,10 +823,17 @@ void WorldProtocol::takeOver(double now) {
     finish(kExitSuccess, now);  // the last state was reached; its end did not reach this standby
     return;
   }
+  // This copy's last 64 states, then the one it is at, even when every answer to it is in: the
+  // old world may have died before a recorder got them (a CI run's recording lacked a step); then
+  // on. Agents ignore the older ones; an exporter keeps the first of each step (the same state).
+  for (WorldStateMessage& m : inferred_) {
+    if (m.step < state_.step) actions_.push_back(world_action::PublishState{std::move(m)});
+  }
+  inferred_.clear();
+  publish(RunPhase::kRunning, now);
   if (config_.mode == ClockMode::kLockstep) {
     while (phase_ == WorldPhase::kRunning && allAnswered()) advance(now);
   }
-  if (phase_ == WorldPhase::kRunning) publish(RunPhase::kRunning, now);
 }
 
 void WorldProtocol::stepDown(const std::string& why, double now) {

@@ -211,6 +211,7 @@ class WorldProtocol {
   std::optional<std::pair<std::int64_t, double>> took_over_;  // at this step, then
   double intake_resumed_ = -1.0;  // a standby heard something again after hearing nothing for long
   double stalled_since_ = 0.0;    // the last sample before that
+  std::vector<WorldStateMessage> inferred_;  // this copy's last states (kRecentAnswers), for a takeover
   // Before the primary's scenario tells the run id: what came, replayed once it is known (the
   // topics are independent: states and answers can come before the scenario).
   std::vector<std::pair<WorldStateMessage, double>> early_states_;
