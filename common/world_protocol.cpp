@@ -222,7 +222,7 @@ void WorldProtocol::onTick(double now, const WorldLinkStatus& link) {
   }
   switch (phase_) {
     case WorldPhase::kJoining: tickJoining(now, link); break;
-    case WorldPhase::kRunning: tickRunning(now, link); break;
+    case WorldPhase::kRunning: tickRunning(now); break;
     case WorldPhase::kEnding: tickEnding(now, link); break;
     case WorldPhase::kCreated:
     case WorldPhase::kDone: break;
@@ -308,8 +308,7 @@ void WorldProtocol::creditStalls(double now) {
   for (Agent& a : agents_) a.last_heard = std::min(now, a.last_heard + credit);
 }
 
-void WorldProtocol::tickRunning(double now, const WorldLinkStatus& link) {
-  (void)link;
+void WorldProtocol::tickRunning(double now) {
   creditStalls(now);
   declareSilentAgentsLost(now);
   if (config_.mode == ClockMode::kLockstep) {
@@ -424,11 +423,11 @@ void WorldProtocol::exitWith(int code) {
 
 void WorldProtocol::recordAnswer(std::size_t slot, const CommandMessage& command, double now) {
   if (command.step < 0) return;
-  std::vector<Answer>& recent = agents_[slot].recent;
+  std::deque<Answer>& recent = agents_[slot].recent;
   for (Answer& a : recent) {
     if (a.step == command.step && a.owner == command.owner) return;  // a repeat: the same answer
   }
-  if (recent.size() == kRecentAnswers) recent.erase(recent.begin());
+  if (recent.size() == kRecentAnswers) recent.pop_front();
   recent.push_back({command.step, command.velocity, command.owner});
   if (command.step <= newest_by_slot_[slot]) return;
   newest_by_slot_[slot] = command.step;
@@ -622,8 +621,7 @@ void WorldProtocol::adoptStep(const WorldStateMessage& next) {
     return;
   }
   reconcileAgents(next);
-  inferred_.push_back(next);  // kept for a takeover (below)
-  if (inferred_.size() > kRecentAnswers) inferred_.erase(inferred_.begin());
+  keepForTakeover(next);
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
     const Answer* a = answerFor(slot, state_.step);
     const AgentState& applied = slot == 0 ? theirs.attacker : theirs.defenders[slot - 1];
@@ -704,8 +702,7 @@ bool WorldProtocol::followStep(double now, bool force) {
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) owners_[slot] = agents_[slot].owner;
   WorldStateMessage inferred;
   describeWorldState(state_, run_id_, RunPhase::kRunning, -1, owners_, inferred);
-  inferred_.push_back(std::move(inferred));
-  if (inferred_.size() > kRecentAnswers) inferred_.erase(inferred_.begin());
+  keepForTakeover(std::move(inferred));
   return true;
 }
 
@@ -723,6 +720,11 @@ void WorldProtocol::noteIntake(double now) {
 // in the intake, and say nothing of the primary after the stall began.
 double WorldProtocol::heardAt(double now) const {
   return now - intake_resumed_ < kPollPeriod ? std::min(now, stalled_since_) : now;
+}
+
+void WorldProtocol::keepForTakeover(WorldStateMessage message) {
+  recent_states_.push_back(std::move(message));
+  if (recent_states_.size() > kRecentAnswers) recent_states_.pop_front();
 }
 
 // The last resort of a copy that cannot go on (an answer it needs never came, nor the primary's
@@ -826,10 +828,10 @@ void WorldProtocol::takeOver(double now) {
   // This copy's last 64 states, then the one it is at, even when every answer to it is in: the
   // old world may have died before a recorder got them (a CI run's recording lacked a step); then
   // on. Agents ignore the older ones; an exporter keeps the first of each step (the same state).
-  for (WorldStateMessage& m : inferred_) {
+  for (WorldStateMessage& m : recent_states_) {
     if (m.step < state_.step) actions_.push_back(world_action::PublishState{std::move(m)});
   }
-  inferred_.clear();
+  recent_states_.clear();
   publish(RunPhase::kRunning, now);
   if (config_.mode == ClockMode::kLockstep) {
     while (phase_ == WorldPhase::kRunning && allAnswered()) advance(now);

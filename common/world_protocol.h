@@ -5,6 +5,7 @@
 // turns DDS samples into these events and the actions into writes; the protocol simulator of the
 // tests drives the same class over a simulated network.
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <optional>
@@ -141,7 +142,7 @@ class WorldProtocol {
     std::optional<std::int64_t> answered;  // the newest step this owner answered since it (re)joined
     Vec2 command{0.0, 0.0};
     double last_heard = 0.0;
-    std::vector<Answer> recent;  // the latest answers by step (kRecentAnswers), from any nonce
+    std::deque<Answer> recent;  // the latest answers by step (kRecentAnswers), from any nonce
   };
   static constexpr std::size_t kRecentAnswers = 64;
 
@@ -154,7 +155,7 @@ class WorldProtocol {
   void publish(RunPhase phase, double now, std::int32_t outcome = -1);
 
   void tickJoining(double now, const WorldLinkStatus& link);
-  void tickRunning(double now, const WorldLinkStatus& link);
+  void tickRunning(double now);
   void tickStandby(double now, const WorldLinkStatus& link);
   void recordAnswer(std::size_t slot, const CommandMessage& command, double now);
   const Answer* answerFor(std::size_t slot, std::int64_t step) const;
@@ -163,6 +164,7 @@ class WorldProtocol {
   void followTo(std::int64_t step, double now, bool force = false);
   bool followStep(double now, bool force);
   bool skipToPrimaryState(double now, bool force);
+  void keepForTakeover(WorldStateMessage message);
   void noteIntake(double now);
   double heardAt(double now) const;
   void adoptStep(const WorldStateMessage& next);
@@ -211,7 +213,7 @@ class WorldProtocol {
   std::optional<std::pair<std::int64_t, double>> took_over_;  // at this step, then
   double intake_resumed_ = -1.0;  // a standby heard something again after hearing nothing for long
   double stalled_since_ = 0.0;    // the last sample before that
-  std::vector<WorldStateMessage> inferred_;  // this copy's last states (kRecentAnswers), for a takeover
+  std::deque<WorldStateMessage> recent_states_;  // this copy's last states (kRecentAnswers), for a takeover
   // Before the primary's scenario tells the run id: what came, replayed once it is known (the
   // topics are independent: states and answers can come before the scenario).
   std::vector<std::pair<WorldStateMessage, double>> early_states_;
