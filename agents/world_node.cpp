@@ -70,14 +70,14 @@ class WorldNode : public fdds::DataReaderListener {
     if (!options_.out_dir.empty()) {
       core::makeDirectories(options_.out_dir);
       trajectory_path_ = options_.out_dir + "/" + (standby_ ? kStandbyTrajectoryFile : kTrajectoryFile);
-      trajectory_ = std::make_unique<core::TrajectoryWriter>(trajectory_path_);
+      trajectory_ = std::make_unique<core::TrajectoryWriter>(trajectory_path_, core::agentIds(scenario));
     }
     core::WorldProtocolConfig config = options_.protocol;
     config.where = "on domain " + std::to_string(options_.domain);
     protocol_ = std::make_unique<core::WorldProtocol>(scenario, config, randomNonce(), [this](const core::WorldState& s) {
       if (trajectory_) trajectory_->write(s);
     });
-    const std::vector<std::string> ids = agentIds(scenario);
+    const std::vector<std::string> ids = core::agentIds(scenario);
     const int readers = std::max(static_cast<int>(ids.size()), config.wait_readers);  // agents and recorders
     scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario, "", 1, readers);
     // A deeper history than the agents need: a recorder that falls behind under load can still
@@ -144,14 +144,6 @@ class WorldNode : public fdds::DataReaderListener {
   }
 
  private:
-  static std::vector<std::string> agentIds(const core::Scenario& scenario) {
-    std::vector<std::string> ids;
-    for (std::size_t slot = 0; slot <= static_cast<std::size_t>(scenario.defenderCount()); ++slot) {
-      ids.push_back(core::slotId(slot));
-    }
-    return ids;
-  }
-
   // Other worlds' states: a standby follows them; a primary steps down for a world ahead of it.
   // Keep-all: a standby gets the primary's history (its last states) when it joins, and every state
   // after, even while it falls behind for a moment. A participant's reader gets its own writers'

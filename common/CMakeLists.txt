@@ -10,6 +10,8 @@ add_library(herding_core
   arc_formation.cpp
   finite_time_control.cpp
   defender_controller.cpp
+  min_cost_assignment.cpp
+  team_assignment.cpp
   agent_brains.cpp
   safety_metrics.cpp
   scenario.cpp

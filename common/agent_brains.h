@@ -6,30 +6,36 @@
 #include "common/attacker_controller.h"
 #include "common/defender_controller.h"
 #include "common/herding_model.h"
+#include "common/scenario.h"
+#include "common/team_assignment.h"
 #include "common/world.h"
 
 namespace herding::core {
 
 class AttackerBrain {
  public:
-  explicit AttackerBrain(const HerdingModel& model);
+  // Attacker `index` of the scenario's list (0 for the one of `attacker:`).
+  AttackerBrain(const HerdingModel& model, int index);
   // Senses the live defenders and answers Eq. (attack_control).
   Vec2 command(const WorldState& state);
 
  private:
   AttackerController controller_;
+  std::size_t index_;
   std::vector<Vec2> live_defenders_;
 };
 
+// A defender process's brain: its own TeamCoordinator (the same plan as every other defender's)
+// and its controller.
 class DefenderBrain {
  public:
-  DefenderBrain(const HerdingModel& model, int index);
+  DefenderBrain(const HerdingModel& model, const Scenario& scenario, int index);
   DefenderCommand command(const WorldState& state);
-  // For a team that shares one observation and one grid of the defenders per step.
-  DefenderCommand command(const DefenderObservation& observation, const NeighbourGrid& neighbours);
+  const TeamPlan& plan() const { return coordinator_.plan(); }
 
  private:
   DefenderController controller_;
+  TeamCoordinator coordinator_;
   DefenderObservation observation_;
 };
 

@@ -56,9 +56,12 @@ void AgentProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
     exitWith(kAgentExitBadInput);
     return;
   }
-  const std::optional<std::size_t> slot = agentSlot(config_.id, scenario_->defenderCount());
+  const std::optional<std::size_t> slot = agentSlot(config_.id, *scenario_);
   if (!slot) {
-    log("unknown agent id '" + config_.id + "': scenario '" + scenario_->name + "' has the attacker and d1..d" +
+    std::string attackers;
+    for (const AttackerSpec& a : scenario_->attackers) attackers += (attackers.empty() ? "" : ", ") + a.id;
+    log("unknown agent id '" + config_.id + "': scenario '" + scenario_->name + "' has " +
+        (scenario_->listsAttackers() ? "the attackers " + attackers : std::string("the attacker")) + " and d1..d" +
         std::to_string(scenario_->defenderCount()));
     exitWith(kAgentExitBadInput);
     return;
@@ -67,8 +70,9 @@ void AgentProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
   attacker_.reset();
   defender_.reset();
   model_ = std::make_unique<HerdingModel>(buildHerdingModel(*scenario_));
-  if (slot_ == 0) attacker_ = std::make_unique<AttackerBrain>(*model_);
-  else defender_ = std::make_unique<DefenderBrain>(*model_, static_cast<int>(slot_) - 1);
+  const std::size_t m = scenario_->attackers.size();
+  if (slot_ < m) attacker_ = std::make_unique<AttackerBrain>(*model_, static_cast<int>(slot_));
+  else defender_ = std::make_unique<DefenderBrain>(*model_, *scenario_, static_cast<int>(slot_ - m));
   run_id_ = announcement.run_id;
   phase_ = AgentPhase::kInRun;
   joined_ = false;
@@ -123,7 +127,7 @@ void AgentProtocol::answer(const WorldStateMessage& message, double now) {
   }
   if (message.step < last_step_) return;  // an old state, overtaken
   std::string why;
-  if (!readWorldState(message, scenario_->defenderCount(), state_, why)) {
+  if (!readWorldState(message, *scenario_, state_, why)) {
     if (rejected_states_++ < 5) log("rejected a malformed world state: " + why);
     return;
   }

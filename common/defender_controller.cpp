@@ -104,83 +104,54 @@ static DefenderField withAttackerDetour(const HerdingModel& model, DefenderField
   return f;
 }
 
+Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time,
+             int rank, int count) {
+  const double psi_prime = formationPsiPrime(model, r_a, time, safe_entry_time, count);
+  return goalPosition(r_a, model.defender.formation_radius,
+                      arcAngle(psi_prime, arcOffset(rank, count, model.defender.spread)));
+}
+
 DefenderController::DefenderController(const HerdingModel& model, int index)
     : model_(&model), index_(index) {}
 
-bool DefenderController::formationHolds(const DefenderObservation& obs, int count) const {
-  const HerdingModel& m = *model_;
-  const double psi_prime = formationPsiPrime(m, obs.attacker_position, obs.time, std::nullopt, count);
-  int rank = 0;
-  for (std::size_t i = 0; i < obs.defender_alive.size(); ++i) {
-    if (!obs.defender_alive[i]) continue;
-    ++rank;
-    const Vec2 goal = goalPosition(obs.attacker_position, m.defender.formation_radius,
-                                   arcAngle(psi_prime, arcOffset(rank, count, m.defender.spread)));
-    if ((obs.defender_positions[i] - goal).norm() > m.defender.formation_tolerance) return false;
-  }
-  return true;
-}
-
-DefenderCommand DefenderController::command(const DefenderObservation& obs, const NeighbourGrid* neighbours) {
+DefenderCommand DefenderController::command(const DefenderObservation& obs, const TeamPlan& plan,
+                                            const NeighbourGrid* neighbours) {
   const HerdingModel& m = *model_;
   const DefenderModel& d = m.defender;
   DefenderCommand out;
   const Vec2& self = obs.defender_positions[index_];
   out.goal = self;
 
-  // Assumption 1, paper-notes G2: wait for the attacker to enter SZ, then keep tracking it.
-  if (!attacker_sensed_ &&
-      (obs.attacker_position - m.protected_area.center).norm() <= d.sensing_radius) {
-    attacker_sensed_ = true;
-  }
-  if (!attacker_sensed_) return out;
-
-  // The arc is formed by the live defenders; j is this defender's rank among them.
-  int count = 0;
-  int rank = 0;
-  if (obs.live_rank.size() == obs.defender_alive.size()) {
-    count = obs.live_count;
-    rank = obs.live_rank[static_cast<std::size_t>(index_)];
-  } else {
-    for (int i = 0; i < static_cast<int>(obs.defender_alive.size()); ++i) {
-      if (!obs.defender_alive[i]) continue;
-      ++count;
-      if (i == index_) rank = count;
-    }
-  }
-  if (rank == 0) return out;
-
-  // T_s: the first time the attacker is in S (paper-notes E6: latched); with the safe approach
-  // only once the formation holds (paper-notes G9).
-  if (!safe_entry_time_ &&
-      (obs.attacker_position - m.safe_area.center).norm() <= m.safe_area.radius &&
-      (d.approach == Approach::kPaper || formationHolds(obs, count))) {
-    safe_entry_time_ = obs.time;
-  }
+  // Assumption 1, paper-notes G2: no team until its attacker has entered SZ (TeamCoordinator).
+  const int attacker = plan.attacker_of[static_cast<std::size_t>(index_)];
+  if (attacker < 0) return out;
+  const std::size_t a = static_cast<std::size_t>(attacker);
+  const int count = plan.team_size[a];
+  const int rank = plan.rank[static_cast<std::size_t>(index_)];
+  const Vec2& r_a = obs.attacker_positions[a];
+  const Vec2& v_a = obs.attacker_velocities[a];
+  const std::optional<double>& safe_entry_time = plan.safe_entry_time[a];
 
   // psi' and its rate: a central difference of psi' along the attacker's motion (paper-notes E2).
-  out.psi_prime = formationPsiPrime(m, obs.attacker_position, obs.time, safe_entry_time_, count,
-                                    &out.psi);
+  out.psi_prime = formationPsiPrime(m, r_a, obs.time, safe_entry_time, count, &out.psi);
   const double h = d.rate_step;
-  const Vec2 shift = h * obs.attacker_velocity;
-  const double ahead = formationPsiPrime(m, obs.attacker_position + shift, obs.time + h,
-                                         safe_entry_time_, count);
-  const double behind = formationPsiPrime(m, obs.attacker_position - shift, obs.time - h,
-                                          safe_entry_time_, count);
+  const Vec2 shift = h * v_a;
+  const double ahead = formationPsiPrime(m, r_a + shift, obs.time + h, safe_entry_time, count);
+  const double behind = formationPsiPrime(m, r_a - shift, obs.time - h, safe_entry_time, count);
   out.psi_prime_rate = wrapPi(ahead - behind) / (2.0 * h);
 
   const double alpha = arcAngle(out.psi_prime, arcOffset(rank, count, d.spread));
-  out.goal = goalPosition(obs.attacker_position, d.formation_radius, alpha);
-  const Vec2 goal_velocity =
-      goalVelocity(obs.attacker_velocity, d.formation_radius, alpha, out.psi_prime_rate);
+  out.goal = goalPosition(r_a, d.formation_radius, alpha);
+  const Vec2 goal_velocity = goalVelocity(v_a, d.formation_radius, alpha, out.psi_prime_rate);
 
   const std::vector<int>* nearby = nullptr;
   if (neighbours && neighbours->cell() >= d.defender_triplet.upper) {
     neighbours->candidates(self, nearby_);
     nearby = &nearby_;
   }
+  // Every defender, of every team, is avoided (Eq. defendCombVectField1 over all of them).
   DefenderField field = defenderField(m, self, out.goal, obs.defender_positions, obs.defender_alive, index_, nearby);
-  if (d.approach == Approach::kSafe) field = withAttackerDetour(m, field, self, out.goal, obs.attacker_position);
+  if (d.approach == Approach::kSafe) field = withAttackerDetour(m, field, self, out.goal, r_a);
   const Vec2 v0 = finiteTimeVelocity(self - out.goal, field.field, d.gains);
   // Eq. (defendCont1).
   if (field.conflict) {
@@ -192,7 +163,7 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
     // so their spacing is unchanged). Without it a defender in front of the fleeing attacker only
     // kept pace and never got round: the arc formed on the wrong side and pushed the attacker
     // away from S (27.6% of layouts never herded; docs/evaluation.md).
-    if (field.detour && !field.near_obstacle) out.velocity += obs.attacker_velocity;
+    if (field.detour && !field.near_obstacle) out.velocity += v_a;
   } else {
     out.mode = DefenderMode::kTrack;
     out.velocity = goal_velocity + v0;

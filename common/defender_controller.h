@@ -14,14 +14,21 @@ namespace herding::core {
 // What a defender observes at one step (Assumption 1 and Sec. VI).
 struct DefenderObservation {
   double time = 0.0;
-  Vec2 attacker_position{0.0, 0.0};
-  Vec2 attacker_velocity{0.0, 0.0};    // the attacker's last applied velocity
+  std::vector<Vec2> attacker_positions;   // every attacker, by index
+  std::vector<Vec2> attacker_velocities;  // each attacker's last applied velocity
+  std::vector<bool> attacker_alive;
   std::vector<Vec2> defender_positions; // every defender, by index
   std::vector<bool> defender_alive;     // the arc is formed by the live ones only
-  // Filled by observeForDefender once per state (shared by a whole team): live_rank[i] is
-  // defender i's rank among the live ones (1-based, 0 if dead). Empty: the controller counts.
-  int live_count = 0;
-  std::vector<int> live_rank;
+};
+
+// The defenders' split into teams at one state, one team per attacker it herds (TeamCoordinator).
+// With one attacker the team is every live defender, ranked in index order: the paper's arc.
+struct TeamPlan {
+  std::vector<int> attacker_of;  // per defender: the attacker its team herds, -1 none (dead, spare,
+                                 // or no attacker sensed yet: it holds, paper-notes G2)
+  std::vector<int> rank;         // per defender: its slot j = 1..N_team on the team's arc, 0 none
+  std::vector<int> team_size;    // per attacker: N_team, 0 without a team
+  std::vector<std::optional<double>> safe_entry_time;  // per attacker: T_s of its team (E6, G9)
 };
 
 enum class DefenderMode {
@@ -70,24 +77,25 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
                             const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
                             int self, const std::vector<int>* neighbours = nullptr);
 
+// The goal r_gj of slot `rank` on an arc of `count` round attacker r_a: Eqs. (desired_psi_dash),
+// (desiredDefPos).
+Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time,
+             int rank, int count);
+
 class DefenderController {
  public:
   DefenderController(const HerdingModel& model, int index);
 
-  // `neighbours`: a grid of the live defenders with cells of at least delta^u (optional; the
-  // embedded simulator builds one per step for the whole team, so a step is O(N)).
-  DefenderCommand command(const DefenderObservation& observation, const NeighbourGrid* neighbours = nullptr);
-
+  // Herds the attacker `plan` gives this defender's team (holds without one). `neighbours`: a grid
+  // of the live defenders with cells of at least delta^u (optional; the embedded simulator builds
+  // one per step for all defenders, so a step is O(N)).
+  DefenderCommand command(const DefenderObservation& observation, const TeamPlan& plan,
+                          const NeighbourGrid* neighbours = nullptr);
 
  private:
-  // Every live defender within formation_tolerance of its slot (safe approach, G9).
-  bool formationHolds(const DefenderObservation& obs, int count) const;
-
   const HerdingModel* model_;
   int index_;
-  bool attacker_sensed_ = false;           // paper-notes G2: latched
-  std::optional<double> safe_entry_time_;  // T_s, latched at the first entry (paper-notes E6)
-  std::vector<int> nearby_;                // scratch for the grid's candidates
+  std::vector<int> nearby_;  // scratch for the grid's candidates
 };
 
 }  // namespace herding::core

@@ -3,22 +3,25 @@
 namespace herding::core {
 
 AgentTeam::AgentTeam(const Scenario& scenario, const HerdingModel& model)
-    : model_(&model), attacker_(model) {
+    : model_(&model), coordinator_(model, scenario) {
+  for (int i = 0; i < scenario.attackerCount(); ++i) attackers_.emplace_back(model, i);
   for (int j = 0; j < scenario.defenderCount(); ++j) defenders_.emplace_back(model, j);
   defender_commands_.resize(defenders_.size());
 }
 
 void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands) {
-  commands.attacker = attacker_.command(state);
+  commands.attackers.resize(attackers_.size());
+  for (std::size_t i = 0; i < attackers_.size(); ++i) commands.attackers[i] = attackers_[i].command(state);
   commands.defenders.resize(defenders_.size());
+  observeForDefender(state, observation_);
+  const TeamPlan& plan = coordinator_.update(observation_);
   const bool use_grid = defenders_.size() >= NeighbourGrid::kWorthFrom;
   if (use_grid) {
-    observeForDefender(state, observation_);
     grid_.build(observation_.defender_positions, observation_.defender_alive,
                 model_->defender.defender_triplet.upper);
   }
   for (std::size_t j = 0; j < defenders_.size(); ++j) {
-    defender_commands_[j] = use_grid ? defenders_[j].command(observation_, grid_) : defenders_[j].command(state);
+    defender_commands_[j] = defenders_[j].command(observation_, plan, use_grid ? &grid_ : nullptr);
     commands.defenders[j] = defender_commands_[j].velocity;
   }
 }

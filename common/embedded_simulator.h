@@ -21,11 +21,15 @@ class AgentTeam {
   void computeCommands(const WorldState& state, StepCommands& commands);
 
   const std::vector<DefenderCommand>& defenderCommands() const { return defender_commands_; }
+  const TeamPlan& plan() const { return coordinator_.plan(); }
 
  private:
   const HerdingModel* model_;
-  AttackerBrain attacker_;
-  std::vector<DefenderBrain> defenders_;
+  std::vector<AttackerBrain> attackers_;
+  // One coordinator for all: each defender process runs its own on the same states, with the
+  // same plan.
+  TeamCoordinator coordinator_;
+  std::vector<DefenderController> defenders_;
   std::vector<DefenderCommand> defender_commands_;
   // Built once per step for the whole team: each defender's step is then O(1) in the team size
   // for the repulsions (docs/performance.md has the fit).

@@ -19,15 +19,15 @@ HerdingModel buildHerdingModel(const Scenario& s) {
                                 h.defender_obstacle,
                                 h.attacker_obstacle_bar_extra,
                                 h.attacker_obstacle_upper_extra,
-                                s.attacker.sensing_radius};
+                                s.attackerModel().sensing_radius};
   m.obstacles.reserve(s.obstacles.size());
   for (const Rectangle& rect : s.obstacles) {
     m.obstacles.push_back(makeObstacleModel(rect, margins, s.safe_area.center));
   }
 
   m.attacker.target = s.protected_area.center;
-  m.attacker.max_speed = s.attacker.max_speed;
-  m.attacker.sensing_radius = s.attacker.sensing_radius;
+  m.attacker.max_speed = s.attackerModel().max_speed;
+  m.attacker.sensing_radius = s.attackerModel().sensing_radius;
   m.attacker.deadlock_eps = h.deadlock_eps;
   m.attacker.defender_triplet = h.attacker_defender;
 
@@ -55,7 +55,7 @@ HerdingModel buildHerdingModel(const Scenario& s) {
     z.shape.center = s.protected_area.center;  // a unit circle: only its tangents are used
     z.safe_bearing = targetBearing(z.shape, s.safe_area.center);
   }
-  d.gains = finiteTimeGains(s.defenders.max_speed, s.attacker.max_speed, h.formation_radius,
+  d.gains = finiteTimeGains(s.defenders.max_speed, s.attackerModel().max_speed, h.formation_radius,
                             h.psi_prime_rate_max, h.k_d2);
   return m;
 }

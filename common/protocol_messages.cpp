@@ -6,26 +6,15 @@
 
 namespace herding::core {
 
-std::optional<std::size_t> agentSlot(const std::string& id, int defender_count) {
-  if (id == kAttackerId) return 0;
-  if (id.size() < 2 || id.size() > 7 || id[0] != 'd' || id[1] == '0') return std::nullopt;
-  int value = 0;
-  for (std::size_t i = 1; i < id.size(); ++i) {
-    if (id[i] < '0' || id[i] > '9') return std::nullopt;
-    value = value * 10 + (id[i] - '0');
-  }
-  if (value < 1 || value > defender_count) return std::nullopt;
-  return static_cast<std::size_t>(value);
-}
+std::optional<std::size_t> agentSlot(const std::string& id, const Scenario& scenario) { return scenario.slotOf(id); }
 
-std::string slotId(std::size_t slot) {
-  return slot == 0 ? std::string(kAttackerId) : defenderId(static_cast<int>(slot) - 1);
-}
+std::string slotId(std::size_t slot, const Scenario& scenario) { return scenario.agentId(slot); }
 
 namespace {
-void describeAgent(const AgentState& a, std::size_t slot, std::uint64_t owner, AgentStatus& out) {
-  if (out.id.empty()) out.id = slotId(slot);
-  out.role = slot == 0 ? AgentRole::kAttacker : AgentRole::kDefender;
+void describeAgent(const Scenario& scenario, const AgentState& a, std::size_t slot, std::uint64_t owner,
+                   AgentStatus& out) {
+  if (out.id.empty()) out.id = scenario.agentId(slot);
+  out.role = slot < scenario.attackers.size() ? AgentRole::kAttacker : AgentRole::kDefender;
   out.position = a.position;
   out.velocity = a.velocity;
   out.alive = a.alive;
@@ -33,26 +22,24 @@ void describeAgent(const AgentState& a, std::size_t slot, std::uint64_t owner, A
 }
 }  // namespace
 
-void describeWorldState(const WorldState& state, std::uint64_t run_id, RunPhase phase, std::int32_t outcome,
-                        const std::vector<std::uint64_t>& owners, WorldStateMessage& out) {
+void describeWorldState(const Scenario& scenario, const WorldState& state, std::uint64_t run_id, RunPhase phase,
+                        std::int32_t outcome, const std::vector<std::uint64_t>& owners, WorldStateMessage& out) {
   out.run_id = run_id;
   out.step = state.step;
   out.time = state.time;
   out.phase = phase;
   out.outcome = outcome;
-  out.agents.resize(1 + state.defenders.size());
-  const auto owner = [&](std::size_t slot) { return slot < owners.size() ? owners[slot] : 0; };
-  describeAgent(state.attacker, 0, owner(0), out.agents[0]);
-  for (std::size_t j = 0; j < state.defenders.size(); ++j) {
-    describeAgent(state.defenders[j], j + 1, owner(j + 1), out.agents[j + 1]);
+  out.agents.resize(state.slotCount());
+  for (std::size_t slot = 0; slot < state.slotCount(); ++slot) {
+    describeAgent(scenario, state.agent(slot), slot, slot < owners.size() ? owners[slot] : 0, out.agents[slot]);
   }
 }
 
-bool readWorldState(const WorldStateMessage& message, int defender_count, WorldState& out, std::string& why) {
+bool readWorldState(const WorldStateMessage& message, const Scenario& scenario, WorldState& out, std::string& why) {
   const std::vector<AgentStatus>& agents = message.agents;
-  if (agents.size() != static_cast<std::size_t>(defender_count) + 1) {
+  if (agents.size() != scenario.agentCount()) {
     why = "world state with " + std::to_string(agents.size()) + " agents, expected " +
-          std::to_string(defender_count + 1);
+          std::to_string(scenario.agentCount());
     return false;
   }
   if (!std::isfinite(message.time) || message.step < 0) {
@@ -61,19 +48,25 @@ bool readWorldState(const WorldStateMessage& message, int defender_count, WorldS
   }
   out.step = message.step;
   out.time = message.time;
-  out.defenders.resize(static_cast<std::size_t>(defender_count));
+  out.attackers.resize(scenario.attackers.size());
+  out.defenders.resize(static_cast<std::size_t>(scenario.defenderCount()));
   for (std::size_t slot = 0; slot < agents.size(); ++slot) {
     const AgentStatus& in = agents[slot];
-    if (in.id != slotId(slot)) {
-      why = "world state agent " + std::to_string(slot) + " is '" + in.id + "', expected " + slotId(slot);
+    if (in.id != scenario.agentId(slot)) {
+      why = "world state agent " + std::to_string(slot) + " is '" + in.id + "', expected " + scenario.agentId(slot);
       return false;
     }
-    AgentState& a = slot == 0 ? out.attacker : out.defenders[slot - 1];
+    const AgentRole role = slot < scenario.attackers.size() ? AgentRole::kAttacker : AgentRole::kDefender;
+    if (in.role != role) {
+      why = "world state agent " + in.id + " has the wrong role";
+      return false;
+    }
+    AgentState& a = out.agent(slot);
     a.position = in.position;
     a.velocity = in.velocity;
     a.alive = in.alive;
     if (!isFinite(a.position) || !isFinite(a.velocity)) {
-      why = "world state with non-finite numbers for " + slotId(slot);
+      why = "world state with non-finite numbers for " + in.id;
       return false;
     }
   }

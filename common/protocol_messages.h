@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/scenario.h"
 #include "common/types.h"
 #include "common/world.h"
 
@@ -44,7 +45,7 @@ struct WorldStateMessage {
   double time = 0.0;
   RunPhase phase = RunPhase::kJoining;
   std::int32_t outcome = -1;
-  std::vector<AgentStatus> agents;  // by slot: the attacker, then d1..dN
+  std::vector<AgentStatus> agents;  // by slot: the attackers, then d1..dN (Scenario::agentId)
 };
 
 // The step of a join request (and of an agent's heartbeat before it holds its id).
@@ -71,17 +72,18 @@ struct DiagnosticsMessage {
   std::string mode;
 };
 
-// Agents by slot: 0 is the attacker, j is defender dj (1..N), the order of WorldStateMessage.
-std::optional<std::size_t> agentSlot(const std::string& id, int defender_count);
-std::string slotId(std::size_t slot);
+// Agents by slot, the order of WorldStateMessage: the scenario's attackers (slots 0..M-1), then
+// defender dj at slot M + j - 1.
+std::optional<std::size_t> agentSlot(const std::string& id, const Scenario& scenario);
+std::string slotId(std::size_t slot, const Scenario& scenario);
 
 // Fills `out` (its buffers are reused from step to step) with `state`, the run's id, phase and
 // outcome, and the owner of each slot.
-void describeWorldState(const WorldState& state, std::uint64_t run_id, RunPhase phase, std::int32_t outcome,
-                        const std::vector<std::uint64_t>& owners, WorldStateMessage& out);
+void describeWorldState(const Scenario& scenario, const WorldState& state, std::uint64_t run_id, RunPhase phase,
+                        std::int32_t outcome, const std::vector<std::uint64_t>& owners, WorldStateMessage& out);
 
-// The world state of a message for a scenario with `defender_count` defenders. False, with the
-// reason, if it does not fit: a wrong agent count or id, a negative step, non-finite numbers.
-bool readWorldState(const WorldStateMessage& message, int defender_count, WorldState& out, std::string& why);
+// The world state of a message for `scenario`. False, with the reason, if it does not fit: a wrong
+// agent count, id or role, a negative step, non-finite numbers.
+bool readWorldState(const WorldStateMessage& message, const Scenario& scenario, WorldState& out, std::string& why);
 
 }  // namespace herding::core

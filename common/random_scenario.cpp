@@ -27,7 +27,7 @@ Scenario randomScenario(std::uint64_t seed, int index) {
   s.protected_area = {{0, 0}, 2};
   const double safe_angle = uniform(0, 2 * kPi);
   s.safe_area = {uniform(45, 70) * unitFromAngle(safe_angle), 5};
-  s.attacker.position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
+  s.attackers[0].position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
   const int n = 3 + static_cast<int>(rng() % 3);
   s.herding.spread_deg = n == 3 ? 100.0 : (n == 4 ? 150.0 : 180.0);
   while (static_cast<int>(s.defenders.positions.size()) < n) {

@@ -13,7 +13,14 @@
 
 namespace herding::core {
 
-TrajectoryWriter::TrajectoryWriter(const std::string& path) : path_(path) {
+std::vector<std::string> agentIds(const Scenario& scenario) {
+  std::vector<std::string> ids;
+  for (std::size_t slot = 0; slot < scenario.agentCount(); ++slot) ids.push_back(scenario.agentId(slot));
+  return ids;
+}
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path, std::vector<std::string> ids)
+    : path_(path), ids_(std::move(ids)) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
   buffer_.resize(1 << 16);
@@ -39,10 +46,7 @@ void TrajectoryWriter::write(const WorldState& state) {
     line_ += '\n';
     std::fwrite(line_.data(), 1, line_.size(), file_);
   };
-  row(kAttackerId, state.attacker);
-  for (std::size_t j = 0; j < state.defenders.size(); ++j) {
-    row(defenderId(static_cast<int>(j)), state.defenders[j]);
-  }
+  for (std::size_t slot = 0; slot < state.slotCount() && slot < ids_.size(); ++slot) row(ids_[slot], state.agent(slot));
 }
 
 void TrajectoryWriter::close() {
@@ -87,6 +91,26 @@ std::string summaryJson(const RunSummary& s) {
     takeovers.push_back({{"t", w.time}, {"step", w.step}, {"wall_s", w.wall_s}});
   }
   j["world_takeovers"] = takeovers;
+  if (s.lists_attackers) {
+    const auto optional = [](const std::optional<double>& v) {
+      return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+    };
+    nlohmann::ordered_json attackers = nlohmann::ordered_json::array();
+    for (const AttackerOutcome& a : s.attackers) {
+      attackers.push_back({{"id", a.id},
+                           {"herded", a.herded},
+                           {"t_safe", optional(a.t_safe)},
+                           {"breached", a.breached},
+                           {"team", a.team},
+                           {"t_first_entry", optional(a.t_first_entry)},
+                           {"t_breach", optional(a.t_breach)},
+                           {"max_ratio_E_ao", a.max_ratio.e_ao},
+                           {"max_ratio_E_do", a.max_ratio.e_do},
+                           {"max_ratio_R_dd", a.max_ratio.r_dd},
+                           {"max_ratio_R_ad", a.max_ratio.r_ad}});
+    }
+    j["attackers"] = attackers;
+  }
   return j.dump(2) + "\n";
 }
 
@@ -109,9 +133,15 @@ std::string summaryLine(const RunSummary& s) {
                         : s.breached ? "BREACH"
                         : s.herded   ? "herded, unsafe"
                                      : "NOT HERDED";
-  char buffer[256];
-  std::snprintf(buffer, sizeof buffer, "%s: %s, T_s = %s, worst ratio %s = %.3f%s (%lld steps)",
-                s.name.c_str(), verdict,
+  std::string herded_count;
+  if (s.lists_attackers) {
+    int herded = 0;
+    for (const AttackerOutcome& a : s.attackers) herded += a.herded;
+    herded_count = " (" + std::to_string(herded) + "/" + std::to_string(s.attackers.size()) + " attackers herded)";
+  }
+  char buffer[320];
+  std::snprintf(buffer, sizeof buffer, "%s: %s%s, T_s = %s, worst ratio %s = %.3f%s (%lld steps)",
+                s.name.c_str(), verdict, herded_count.c_str(),
                 s.t_safe ? (formatDouble(std::round(*s.t_safe * 100.0) / 100.0) + " s").c_str() : "never",
                 worst.first, worst.second, worst.second >= 1.0 ? " (>= 1: violated)" : "",
                 static_cast<long long>(s.steps));

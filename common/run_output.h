@@ -9,12 +9,13 @@
 
 namespace herding::core {
 
-// trajectory.csv: header `t,id,x,y,vx,vy`; one row per agent per state (attacker, d1..dN), from
-// t = 0 on; v is the velocity applied over the step that ended at t. Numbers in shortest
-// round-trip form, so equal runs give equal bytes.
+// trajectory.csv: header `t,id,x,y,vx,vy`; one row per agent per state in slot order (the
+// attackers, then d1..dN), from t = 0 on; v is the velocity applied over the step that ended at t.
+// Numbers in shortest round-trip form, so equal runs give equal bytes.
 class TrajectoryWriter {
  public:
-  explicit TrajectoryWriter(const std::string& path);  // throws std::runtime_error
+  // `ids`: the agents by slot (Scenario::agentId). Throws std::runtime_error.
+  TrajectoryWriter(const std::string& path, std::vector<std::string> ids);
   ~TrajectoryWriter();
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
@@ -25,6 +26,7 @@ class TrajectoryWriter {
  private:
   std::FILE* file_ = nullptr;
   std::string path_;
+  std::vector<std::string> ids_;
   std::string line_;
   std::vector<char> buffer_;
 };
@@ -32,6 +34,9 @@ class TrajectoryWriter {
 // summary.json of a run.
 std::string summaryJson(const RunSummary& summary);
 void writeSummaryFile(const std::string& path, const RunSummary& summary);
+
+// The agents of a scenario by slot, for TrajectoryWriter.
+std::vector<std::string> agentIds(const Scenario& scenario);
 
 // The one-line human summary printed by the tools.
 std::string summaryLine(const RunSummary& summary);

@@ -15,13 +15,14 @@ double criticalRatio(double minimum, double actual) {
 SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
                           const SafetyRatios& known, const NeighbourGrid* grid) {
   SafetyRatios r;
-  const Vec2& r_a = state.attacker.position;
   const bool skip_far_attacker = known.e_ao >= kFarRatio;
   const bool skip_far_defender = known.e_do >= kFarRatio;
   for (const ObstacleModel& o : model.obstacles) {
-    if (!skip_far_attacker || withinReach(o, o.attacker_metric_reach, r_a)) {
-      r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower,
-                                              superEllipticDistance(o.shape, r_a)));
+    for (const AgentState& a : state.attackers) {
+      if (!skip_far_attacker || withinReach(o, o.attacker_metric_reach, a.position)) {
+        r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower,
+                                                superEllipticDistance(o.shape, a.position)));
+      }
     }
     for (const AgentState& d : state.defenders) {
       if (!d.alive) continue;
@@ -32,10 +33,12 @@ SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
   }
   const double r_dd_min = model.defender.defender_triplet.lower;
   const double r_ad_min = model.attacker.defender_triplet.lower;
-  for (std::size_t j = 0; j < state.defenders.size(); ++j) {
-    const AgentState& dj = state.defenders[j];
-    if (!dj.alive) continue;
-    r.r_ad = std::max(r.r_ad, criticalRatio(r_ad_min, (dj.position - r_a).norm()));
+  for (const AgentState& a : state.attackers) {
+    for (std::size_t j = 0; j < state.defenders.size(); ++j) {
+      const AgentState& dj = state.defenders[j];
+      if (!dj.alive) continue;
+      r.r_ad = std::max(r.r_ad, criticalRatio(r_ad_min, (dj.position - a.position).norm()));
+    }
   }
   // R_dd is the ratio at the closest pair (criticalRatio falls with the distance).
   if (grid) {
@@ -56,8 +59,15 @@ SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
 }
 
 RunMonitor::RunMonitor(const Scenario& scenario, const HerdingModel& model)
-    : model_(&model), defender_max_speed_(scenario.defenders.max_speed), steps_to_complete_(scenario.stepCount()) {
+    : model_(&model),
+      defender_max_speed_(scenario.defenders.max_speed),
+      steps_to_complete_(scenario.stepCount()),
+      teams_(model, scenario) {
   summary_.name = scenario.name;
+  summary_.lists_attackers = scenario.listsAttackers();
+  for (const AttackerSpec& a : scenario.attackers) summary_.attackers.push_back({a.id});
+  in_safe_.assign(scenario.attackers.size(), false);
+  for (int j = 0; j < scenario.defenderCount(); ++j) defender_ids_.push_back(defenderId(j));
 }
 
 void RunMonitor::observeState(const WorldState& state) {
@@ -80,29 +90,32 @@ void RunMonitor::observeState(const WorldState& state) {
   if (grid && now.r_dd > 0.0) last_closest_ = model_->defender.defender_triplet.lower / now.r_dd;
   worst.r_ad = std::max(worst.r_ad, now.r_ad);
 
-  const Vec2& r_a = state.attacker.position;
-  const bool in_safe = (r_a - model_->safe_area.center).norm() <= model_->safe_area.radius;
-  if (in_safe && !summary_.t_first_entry) summary_.t_first_entry = state.time;
-  // T_s is the start of the stay in S that lasts to the end: an attacker that crosses S before
-  // the formation holds and is brought back later is herded from its last entry on.
-  if (in_safe && !in_safe_) summary_.t_safe = state.time;
-  in_safe_ = in_safe;
-  if ((r_a - model_->protected_area.center).norm() <= model_->protected_area.radius &&
-      !summary_.breached) {
-    summary_.breached = true;
-    summary_.t_breach = state.time;
+  for (std::size_t a = 0; a < state.attackers.size(); ++a) {
+    AttackerOutcome& out = summary_.attackers[a];
+    const Vec2& r_a = state.attackers[a].position;
+    const bool in_safe = (r_a - model_->safe_area.center).norm() <= model_->safe_area.radius;
+    if (in_safe && !out.t_first_entry) out.t_first_entry = state.time;
+    // T_s is the start of the stay in S that lasts to the end: an attacker that crosses S before
+    // the formation holds and is brought back later is herded from its last entry on.
+    if (in_safe && !in_safe_[a]) out.t_safe = state.time;
+    in_safe_[a] = in_safe;
+    if ((r_a - model_->protected_area.center).norm() <= model_->protected_area.radius && !out.breached) {
+      out.breached = true;
+      out.t_breach = state.time;
+    }
   }
+  if (summary_.lists_attackers) observeTeams(state);
   summary_.steps = state.step;
   summary_.duration = state.time;
 }
 
 void RunMonitor::observeCommands(const WorldState& state, const StepCommands& commands) {
-  const std::size_t slots = 1 + state.defenders.size();
-  for (std::size_t slot = 0; slot < slots; ++slot) {
+  const std::size_t m = state.attackers.size();
+  for (std::size_t slot = 0; slot < state.slotCount(); ++slot) {
     if (rejectedCommand(state, commands, slot)) {
       ++summary_.rejected_commands;
-    } else if (slot > 0 && state.defenders[slot - 1].alive && slot - 1 < commands.defenders.size()) {
-      observeDefenderCommand(commands.defenders[slot - 1]);
+    } else if (slot >= m && state.defenders[slot - m].alive && slot - m < commands.defenders.size()) {
+      observeDefenderCommand(commands.defenders[slot - m]);
     }
   }
 }
@@ -112,10 +125,67 @@ void RunMonitor::observeDefenderCommand(const Vec2& commanded_velocity) {
       std::max(summary_.max_defender_speed_ratio, commanded_velocity.norm() / defender_max_speed_);
 }
 
+// The per-team ratios of one state (AttackerOutcome) and the teams as they stand.
+void RunMonitor::observeTeams(const WorldState& state) {
+  observeForDefender(state, defenders_);
+  const TeamPlan& plan = teams_.update(defenders_);
+  const double r_dd_min = model_->defender.defender_triplet.lower;
+  const double r_ad_min = model_->attacker.defender_triplet.lower;
+  const std::size_t n = state.defenders.size();
+  for (std::size_t a = 0; a < state.attackers.size(); ++a) {
+    SafetyRatios& worst = summary_.attackers[a].max_ratio;
+    const Vec2& r_a = state.attackers[a].position;
+    for (const ObstacleModel& o : model_->obstacles) {
+      worst.e_ao = std::max(worst.e_ao, criticalRatio(o.formation_levels.lower, superEllipticDistance(o.shape, r_a)));
+    }
+    for (const AgentState& d : state.defenders) {
+      if (d.alive) worst.r_ad = std::max(worst.r_ad, criticalRatio(r_ad_min, (d.position - r_a).norm()));
+    }
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    const AgentState& dj = state.defenders[j];
+    const int a = plan.attacker_of[j];
+    if (!dj.alive || a < 0) continue;
+    SafetyRatios& worst = summary_.attackers[static_cast<std::size_t>(a)].max_ratio;
+    for (const ObstacleModel& o : model_->obstacles) {
+      worst.e_do = std::max(worst.e_do, criticalRatio(o.defender_levels.lower, superEllipticDistance(o.shape, dj.position)));
+    }
+    for (std::size_t l = 0; l < n; ++l) {
+      if (l == j || !state.defenders[l].alive) continue;
+      worst.r_dd = std::max(worst.r_dd, criticalRatio(r_dd_min, (dj.position - state.defenders[l].position).norm()));
+    }
+  }
+}
+
 RunSummary RunMonitor::summary() const {
   RunSummary s = summary_;
   s.completed = s.steps >= steps_to_complete_;
-  s.herded = in_safe_;
+  // Every attacker herded, T_s the last one's; a breach is any attacker's, the first.
+  s.herded = true;
+  for (std::size_t a = 0; a < s.attackers.size(); ++a) {
+    AttackerOutcome& out = s.attackers[a];
+    out.herded = in_safe_[a];
+    if (!out.herded) out.t_safe.reset();
+    s.herded = s.herded && out.herded;
+    if (out.t_safe && (!s.t_safe || *out.t_safe > *s.t_safe)) s.t_safe = out.t_safe;
+    if (out.breached && (!s.t_breach || *out.t_breach < *s.t_breach)) s.t_breach = out.t_breach;
+    s.breached = s.breached || out.breached;
+    out.team.clear();
+    const TeamPlan& plan = teams_.plan();
+    for (int rank = 1; rank <= plan.team_size[a]; ++rank) {
+      for (std::size_t j = 0; j < plan.rank.size(); ++j) {
+        if (plan.attacker_of[j] == static_cast<int>(a) && plan.rank[j] == rank) out.team.push_back(defender_ids_[j]);
+      }
+    }
+  }
+  // The first entry of the last attacker to enter S; none until every one has entered.
+  for (const AttackerOutcome& out : s.attackers) {
+    if (!out.t_first_entry) {
+      s.t_first_entry.reset();
+      break;
+    }
+    if (!s.t_first_entry || *out.t_first_entry > *s.t_first_entry) s.t_first_entry = out.t_first_entry;
+  }
   if (!s.herded) s.t_safe.reset();
   const SafetyRatios& w = s.max_ratio;
   s.success = s.completed && s.herded && !s.breached && w.e_ao < 1.0 && w.e_do < 1.0 && w.r_dd < 1.0 &&

@@ -9,6 +9,7 @@
 
 #include "common/neighbour_grid.h"
 #include "common/herding_model.h"
+#include "common/team_assignment.h"
 #include "common/world.h"
 
 namespace herding::core {
@@ -44,8 +45,27 @@ struct WorldTakeover {
   double wall_s = 0.0;    // wall-clock s from the old world's last state to the new one's first
 };
 
+// One attacker's outcome in a scenario with `attackers:`. Its ratios are its team's (Sec. VII's
+// four, per team): E_ao of the attacker, R_ad of the attacker to every live defender, E_do of the
+// team's defenders, R_dd of the team's defenders to every other live defender; maxima over the run,
+// a defender counting for the team it was on at each state.
+struct AttackerOutcome {
+  std::string id;
+  bool herded = false;
+  std::optional<double> t_safe;
+  std::optional<double> t_first_entry;
+  bool breached = false;
+  std::optional<double> t_breach;
+  SafetyRatios max_ratio;
+  std::vector<std::string> team;  // the defenders on its arc at the end, by rank
+};
+
 struct RunSummary {
   std::string name;
+  // Several attackers (a scenario with `attackers:`): herded means every one herded, T_s is the
+  // last attacker's, breached any one's, and the ratios are the maxima over all agents.
+  bool lists_attackers = false;
+  std::vector<AttackerOutcome> attackers;
   bool success = false;
   bool completed = false;              // the run reached its duration (not interrupted or aborted)
   bool herded = false;                 // entered S and stayed there to the end
@@ -90,6 +110,8 @@ class RunMonitor {
  private:
   void observeDefenderCommand(const Vec2& commanded_velocity);
 
+  void observeTeams(const WorldState& state);
+
   const HerdingModel* model_;
   double defender_max_speed_;
   std::int64_t steps_to_complete_;
@@ -97,7 +119,10 @@ class RunMonitor {
   NeighbourGrid grid_;
   double last_closest_ = std::numeric_limits<double>::infinity();
   RunSummary summary_;
-  bool in_safe_ = false;
+  std::vector<bool> in_safe_;  // per attacker
+  // The defenders' teams, as every defender computes them: for the per-team outcome.
+  TeamCoordinator teams_;
+  std::vector<std::string> defender_ids_;
 };
 
 // One step of the world with its accounting, the same in herd_sim and herd_world: the commands

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <cstdio>
 
 #include "common/arc_formation.h"
@@ -16,6 +17,33 @@ std::int64_t Scenario::stepCount() const {
 }
 
 std::string defenderId(int index) { return "d" + std::to_string(index + 1); }
+std::string listedAttackerId(int index) { return "a" + std::to_string(index + 1); }
+
+std::string Scenario::agentId(std::size_t slot) const {
+  if (slot < attackers.size()) return attackers[slot].id;
+  return defenderId(static_cast<int>(slot - attackers.size()));
+}
+
+std::optional<std::size_t> Scenario::slotOf(const std::string& id) const {
+  for (std::size_t i = 0; i < attackers.size(); ++i) {
+    if (attackers[i].id == id) return i;
+  }
+  if (id.size() < 2 || id.size() > 7 || id[0] != 'd' || id[1] == '0') return std::nullopt;
+  int value = 0;
+  for (std::size_t i = 1; i < id.size(); ++i) {
+    if (id[i] < '0' || id[i] > '9') return std::nullopt;
+    value = value * 10 + (id[i] - '0');
+  }
+  if (value < 1 || value > defenderCount()) return std::nullopt;
+  return attackers.size() + static_cast<std::size_t>(value) - 1;
+}
+
+std::vector<int> balancedTeamSizes(int defenders, int attackers) {
+  if (attackers <= 0) return {};
+  const int low = defenders / attackers;
+  if (defenders % attackers == 0) return {low};
+  return {low, low + 1};
+}
 
 namespace {
 
@@ -89,9 +117,56 @@ std::vector<Violation> validateScenario(const Scenario& s) {
   }
   sane &= positive("protected_area.radius", s.protected_area.radius);
   sane &= positive("safe_area.radius", s.safe_area.radius);
-  sane &= positive("attacker.radius", s.attacker.radius);
-  sane &= positive("attacker.max_speed", s.attacker.max_speed);
-  sane &= positive("attacker.sensing_radius", s.attacker.sensing_radius);
+  // `attacker.KEY` for a file with `attacker:`, `attackers[i].KEY` for a list.
+  const bool listed = s.listsAttackers();
+  const auto attackerKey = [&](std::size_t i, const std::string& field) {
+    return (listed ? "attackers[" + std::to_string(i) + "]" : std::string("attacker")) +
+           (field.empty() ? "" : "." + field);
+  };
+  if (s.attackers.empty()) {
+    fail("attackers", "attackers must list at least one attacker");
+    return out;
+  }
+  const AttackerSpec& a0 = s.attackerModel();
+  sane &= positive(attackerKey(0, "radius"), a0.radius);
+  sane &= positive(attackerKey(0, "max_speed"), a0.max_speed);
+  sane &= positive(attackerKey(0, "sensing_radius"), a0.sensing_radius);
+  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+    const AttackerSpec& a = s.attackers[i];
+    // Ids travel as DDS keys and partition names and head trajectory rows.
+    const bool plain = !a.id.empty() && a.id.size() <= 32 &&
+                       std::all_of(a.id.begin(), a.id.end(), [](char c) {
+                         return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+                       });
+    if (!plain) {
+      fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id +
+                                     "') must be 1 to 32 letters, digits, '_' or '-'");
+      sane = false;
+    }
+    const bool defender_like = a.id.size() >= 2 && a.id[0] == 'd' &&
+                               std::all_of(a.id.begin() + 1, a.id.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (defender_like) {
+      fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id + "') is a defender's id (d1..dN)");
+      sane = false;
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (s.attackers[k].id == a.id) {
+        fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id + "') is also the id of " + attackerKey(k, ""));
+        sane = false;
+      }
+    }
+    if (i == 0) continue;
+    const auto same = [&](const char* field, double value, double first) {
+      if (value == first) return;
+      fail(attackerKey(i, field), attackerKey(i, field) + " (" + num(value) + ") must equal " +
+                                      attackerKey(0, field) + " (" + num(first) +
+                                      "): every attacker shares one model");
+      sane = false;
+    };
+    same("radius", a.radius, a0.radius);
+    same("max_speed", a.max_speed, a0.max_speed);
+    same("sensing_radius", a.sensing_radius, a0.sensing_radius);
+  }
   sane &= positive("defenders.radius", s.defenders.radius);
   sane &= positive("defenders.max_speed", s.defenders.max_speed);
   sane &= positive("defenders.sensing_radius", s.defenders.sensing_radius);
@@ -145,19 +220,26 @@ std::vector<Violation> validateScenario(const Scenario& s) {
   sane &= extras("herding.attacker_obstacle_margins", h.attacker_obstacle_bar_extra,
                  h.attacker_obstacle_upper_extra);
   const int n = s.defenderCount();
-  if (n < 2) {
+  const int m = s.attackerCount();
+  if (m == 1 && n < kMinimumTeamSize) {
     fail("defenders.positions", "defenders.positions has " + std::to_string(n) +
                                     " defender(s); the arc formation needs at least 2");
+    sane = false;
+  } else if (n < kMinimumTeamSize * m) {
+    fail("defenders.positions", "defenders.positions has " + std::to_string(n) + " defender(s) for " +
+                                    std::to_string(m) + " attackers; each attacker's arc needs a team of at least " +
+                                    std::to_string(kMinimumTeamSize) + " (N >= " +
+                                    std::to_string(kMinimumTeamSize * m) + ")");
     sane = false;
   }
   if (!sane) return out;
 
   // The paper's conditions.
-  const double v_a = s.attacker.max_speed;
+  const double v_a = a0.max_speed;
   const double v_d = s.defenders.max_speed;
   if (!(v_d > v_a)) {
     fail("defenders.max_speed", "defenders.max_speed (" + num(v_d) +
-                                    ") must exceed attacker.max_speed (" + num(v_a) + ")");
+                                    ") must exceed " + attackerKey(0, "max_speed") + " (" + num(v_a) + ")");
     return out;
   }
   const double r_ad = h.formation_radius;
@@ -175,9 +257,9 @@ std::vector<Violation> validateScenario(const Scenario& s) {
              "] of herding.attacker_defender_triplet so that sigma_dj^a = 1 in formation "
              "(paper-notes E3)");
   }
-  if (s.attacker.sensing_radius < ad.upper) {
-    fail("attacker.sensing_radius", "attacker.sensing_radius (" + num(s.attacker.sensing_radius) +
-                                        ") must reach R_d^{a,u} (" + num(ad.upper) + ")");
+  if (a0.sensing_radius < ad.upper) {
+    fail(attackerKey(0, "sensing_radius"), attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
+                                               ") must reach R_d^{a,u} (" + num(ad.upper) + ")");
   }
   const Triplet& dd = h.defender_defender;
   if (dd.lower < 2.0 * s.defenders.radius) {
@@ -199,27 +281,35 @@ std::vector<Violation> validateScenario(const Scenario& s) {
              ") so that the goals on the arc lie outside the defenders' obstacle zones");
   }
 
+  // The arc conditions hold for every team size the split of N defenders into M teams gives
+  // (one team of N for one attacker, with today's messages).
   const double spread = h.spread_deg * kPi / 180.0;
-  const double spread_min = minimumSpread(n, dd.lower, ad.lower);
-  if (spread < spread_min) {
-    fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
-                                   ") must be at least Delta_min (" +
-                                   num(spread_min * 180.0 / kPi) + ") for " + std::to_string(n) +
-                                   " defenders");
-  }
-  const double spread_max = kPi * (2.0 * n - 2.0) / n;
-  if (spread >= spread_max) {
-    fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
-                                   ") must be below " + num(spread_max * 180.0 / kPi) +
-                                   " so that the arc's repulsions add up (Delta_S > 0)");
-    return out;
-  }
-  const double chord = neighbourChord(n, spread, r_ad);
-  if (chord < dd.upper) {
-    fail("herding.spread_deg",
-         "herding.spread_deg (" + num(h.spread_deg) + ") gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = " +
-             num(chord) + " below R_d^{d,u} (" + num(dd.upper) +
-             "): defenders in formation would repel each other (paper-notes G1)");
+  const std::vector<int> team_sizes = balancedTeamSizes(n, m);
+  for (const int size : team_sizes) {
+    const std::string team = m == 1 ? std::string()
+                                    : " (a team of " + std::to_string(size) + " of " + std::to_string(n) +
+                                          " defenders for " + std::to_string(m) + " attackers)";
+    const double spread_min = minimumSpread(size, dd.lower, ad.lower);
+    if (spread < spread_min) {
+      fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
+                                     ") must be at least Delta_min (" +
+                                     num(spread_min * 180.0 / kPi) + ") for " + std::to_string(size) +
+                                     " defenders" + team);
+    }
+    const double spread_max = kPi * (2.0 * size - 2.0) / size;
+    if (spread >= spread_max) {
+      fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
+                                     ") must be below " + num(spread_max * 180.0 / kPi) +
+                                     " so that the arc's repulsions add up (Delta_S > 0)" + team);
+      return out;
+    }
+    const double chord = neighbourChord(size, spread, r_ad);
+    if (chord < dd.upper) {
+      fail("herding.spread_deg",
+           "herding.spread_deg (" + num(h.spread_deg) + ") gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = " +
+               num(chord) + " below R_d^{d,u} (" + num(dd.upper) +
+               "): defenders in formation would repel each other (paper-notes G1)" + team);
+    }
   }
   const double margin_time = (0.5 * kPi - h.trap_eps) * r_ad / (v_d - v_a);
   if (h.transition_time < margin_time) {
@@ -240,8 +330,10 @@ std::vector<Violation> validateScenario(const Scenario& s) {
                                  " apart, radii " + num(s.safe_area.radius) + " and " +
                                  num(s.protected_area.radius) + ")");
   }
-  if ((s.attacker.position - s.protected_area.center).norm() <= s.protected_area.radius) {
-    fail("attacker.position", "attacker.position starts inside the protected area");
+  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+    if ((s.attackers[i].position - s.protected_area.center).norm() <= s.protected_area.radius) {
+      fail(attackerKey(i, "position"), attackerKey(i, "position") + " starts inside the protected area");
+    }
   }
 
   // Obstacles: build their models and check Assumption (obstacle_field) and the attacker's model.
@@ -266,8 +358,8 @@ std::vector<Violation> validateScenario(const Scenario& s) {
     }
     const Triplet& ra = o.attacker_distances;
     if (!(ra.upper > ra.bar)) {
-      fail("attacker.sensing_radius",
-           "attacker.sensing_radius (" + num(s.attacker.sensing_radius) +
+      fail(attackerKey(0, "sensing_radius"),
+           attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
                ") must exceed R_bar^a (" + num(ra.bar) + ") of " + key + " (paper-notes G4)");
     }
     // The largest push the attacker can feel inside this obstacle's zone: its own plus every
@@ -279,8 +371,10 @@ std::vector<Violation> validateScenario(const Scenario& s) {
       if ((o.rect.center - model.obstacles[l].rect.center).norm() < reach) push += 1.0;
     }
     largest_push = std::max(largest_push, push);
-    if (superEllipticDistance(o.shape, s.attacker.position) <= 0.0) {
-      fail("attacker.position", "attacker.position lies inside " + key);
+    for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+      if (superEllipticDistance(o.shape, s.attackers[i].position) <= 0.0) {
+        fail(attackerKey(i, "position"), attackerKey(i, "position") + " lies inside " + key);
+      }
     }
     for (int j = 0; j < n; ++j) {
       if (superEllipticDistance(o.shape, s.defenders.positions[j]) <= o.defender_levels.lower) {
@@ -290,12 +384,15 @@ std::vector<Violation> validateScenario(const Scenario& s) {
       }
     }
   }
-  const double arc = arcMagnitude(n, spread);
+  // Delta_S grows with the team: the smallest team feels the obstacles most.
+  const int smallest_team = team_sizes.front();
+  const double arc = arcMagnitude(smallest_team, spread);
   if (!(arc > largest_push) && !model.obstacles.empty()) {
     fail("herding.spread_deg",
          "herding.spread_deg (" + num(h.spread_deg) + ") gives Delta_S = " + num(arc) +
              ", which must exceed the largest obstacle push the attacker can feel (" +
-             num(largest_push) + ") (paper-notes E1, E2)");
+             num(largest_push) + ") (paper-notes E1, E2)" +
+             (m == 1 ? std::string() : " for a team of " + std::to_string(smallest_team)));
   }
   for (int j = 0; j < n; ++j) {
     for (int l = j + 1; l < n; ++l) {

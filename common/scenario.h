@@ -1,6 +1,7 @@
 #pragma once
 // A herding scenario as written in scenarios/*.yaml, and its validation.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 namespace herding::core {
 
 struct AttackerSpec {
+  std::string id = "attacker";  // "attacker" for the one of `attacker:`, a1..aM for `attackers:`
   Vec2 position{0.0, 0.0};
   double radius = 0.1;          // rho_a
   double max_speed = 1.0;       // v_max_a
@@ -56,17 +58,36 @@ struct Scenario {
   Circle protected_area;
   Circle safe_area;
   std::vector<Rectangle> obstacles;
-  AttackerSpec attacker;
+  // One entry for a file with `attacker:` (id "attacker"), M entries for `attackers:`. Every
+  // attacker shares radius, max_speed and sensing_radius (one attacker model; validateScenario).
+  std::vector<AttackerSpec> attackers{AttackerSpec{}};
   DefenderTeamSpec defenders;
   HerdingParams herding;
 
   std::int64_t stepCount() const;
   int defenderCount() const { return static_cast<int>(defenders.positions.size()); }
+  int attackerCount() const { return static_cast<int>(attackers.size()); }
+  // The attacker parameters every attacker shares.
+  const AttackerSpec& attackerModel() const { return attackers.front(); }
+  // Written as `attackers:` (a list): any scenario but the one attacker named "attacker".
+  bool listsAttackers() const { return attackers.size() != 1 || attackers.front().id != "attacker"; }
+
+  // Agents by slot, the order of every world state: the attackers in file order, then d1..dN.
+  std::size_t agentCount() const { return attackers.size() + defenders.positions.size(); }
+  std::string agentId(std::size_t slot) const;
+  std::optional<std::size_t> slotOf(const std::string& id) const;
 };
 
 // "d1".."dN" for index 0..N-1.
 std::string defenderId(int index);
+// "a1".."aM" for index 0..M-1: the ids of `attackers:` entries without an `id`.
+std::string listedAttackerId(int index);
 inline const char* kAttackerId = "attacker";
+
+// Team sizes for `defenders` live defenders and `attackers` attackers with a team: as equal as
+// possible (floor and ceil of N / M). Every size the split can give for the scenario's N and M.
+std::vector<int> balancedTeamSizes(int defenders, int attackers);
+inline constexpr int kMinimumTeamSize = 2;  // the arc formation needs two defenders
 
 // A violated rule: the dotted key it is about and what is wrong, with the numbers.
 struct Violation {

@@ -224,7 +224,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin) 
 
   Scenario s;
   reader.map(root, "", {"name", "dt", "duration", "protected_area", "safe_area", "obstacles",
-                        "attacker", "defenders", "herding"});
+                        "attacker", "attackers", "defenders", "herding"});
   const YAML::Node name = reader.child(root, "name", "", true);
   if (name.IsDefined()) {
     if (name.IsScalar()) s.name = name.Scalar();
@@ -256,13 +256,43 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin) 
     }
   }
 
-  const YAML::Node attacker = reader.child(root, "attacker", "", true);
-  if (attacker.IsDefined() &&
-      reader.map(attacker, "attacker", {"position", "radius", "max_speed", "sensing_radius"})) {
-    reader.vec2(attacker, "position", "attacker", s.attacker.position);
-    reader.number(attacker, "radius", "attacker", s.attacker.radius);
-    reader.number(attacker, "max_speed", "attacker", s.attacker.max_speed);
-    reader.number(attacker, "sensing_radius", "attacker", s.attacker.sensing_radius);
+  // `attacker:` (one attacker, id "attacker", today's files) or `attackers:` (a list), exactly one.
+  const auto readAttacker = [&](const YAML::Node& node, const std::string& p, bool with_id, AttackerSpec& a) {
+    if (!reader.map(node, p, with_id ? std::set<std::string>{"id", "position", "radius", "max_speed", "sensing_radius"}
+                                     : std::set<std::string>{"position", "radius", "max_speed", "sensing_radius"})) {
+      return;
+    }
+    if (with_id) {
+      const YAML::Node id = reader.child(node, "id", p, false);
+      if (id.IsDefined()) {
+        if (id.IsScalar()) a.id = id.Scalar();
+        else reader.error(Reader::lineOf(id), p + ".id must be a string");
+      }
+    }
+    reader.child(node, "position", p, false);  // records the entry's line
+    reader.vec2(node, "position", p, a.position);
+    reader.number(node, "radius", p, a.radius);
+    reader.number(node, "max_speed", p, a.max_speed);
+    reader.number(node, "sensing_radius", p, a.sensing_radius);
+  };
+  const YAML::Node attacker = reader.child(root, "attacker", "", false);
+  const YAML::Node attackers = reader.child(root, "attackers", "", false);
+  if (attacker.IsDefined() && attackers.IsDefined()) {
+    reader.error(Reader::lineOf(attackers), "attackers: and attacker: are both given; a scenario has exactly one of them");
+  } else if (attacker.IsDefined()) {
+    readAttacker(attacker, "attacker", false, s.attackers.front());
+  } else if (attackers.IsDefined()) {
+    if (!attackers.IsSequence() || attackers.size() == 0) {
+      reader.error(Reader::lineOf(attackers), "attackers must be a non-empty list of attackers");
+    } else {
+      s.attackers.assign(attackers.size(), AttackerSpec{});
+      for (std::size_t i = 0; i < attackers.size(); ++i) {
+        s.attackers[i].id = listedAttackerId(static_cast<int>(i));
+        readAttacker(attackers[i], "attackers[" + std::to_string(i) + "]", true, s.attackers[i]);
+      }
+    }
+  } else {
+    reader.error(Reader::lineOf(root), "missing key attacker (or attackers, a list)");
   }
   const YAML::Node defenders = reader.child(root, "defenders", "", true);
   if (defenders.IsDefined() &&
@@ -340,10 +370,16 @@ std::string toYaml(const Scenario& s) {
     o << "  - {center: " << v2(r.center) << ", size: [" << formatDouble(r.width) << ", "
       << formatDouble(r.height) << "]}\n";
   }
-  o << "attacker: {position: " << v2(s.attacker.position)
-    << ", radius: " << formatDouble(s.attacker.radius)
-    << ", max_speed: " << formatDouble(s.attacker.max_speed)
-    << ", sensing_radius: " << formatDouble(s.attacker.sensing_radius) << "}\n";
+  const auto attacker = [&](const AttackerSpec& a) {
+    return "position: " + v2(a.position) + ", radius: " + formatDouble(a.radius) +
+           ", max_speed: " + formatDouble(a.max_speed) + ", sensing_radius: " + formatDouble(a.sensing_radius);
+  };
+  if (!s.listsAttackers()) {
+    o << "attacker: {" << attacker(s.attackers.front()) << "}\n";
+  } else {
+    o << "attackers:\n";
+    for (const AttackerSpec& a : s.attackers) o << "  - {id: \"" << a.id << "\", " << attacker(a) << "}\n";
+  }
   o << "defenders:\n  radius: " << formatDouble(s.defenders.radius)
     << "\n  max_speed: " << formatDouble(s.defenders.max_speed)
     << "\n  sensing_radius: " << formatDouble(s.defenders.sensing_radius) << "\n  positions: [";

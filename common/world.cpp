@@ -6,7 +6,11 @@ namespace herding::core {
 
 WorldState initialState(const Scenario& scenario) {
   WorldState state;
-  state.attacker.position = scenario.attacker.position;
+  for (const AttackerSpec& a : scenario.attackers) {
+    AgentState attacker;
+    attacker.position = a.position;
+    state.attackers.push_back(attacker);
+  }
   for (const Vec2& p : scenario.defenders.positions) {
     AgentState defender;
     defender.position = p;
@@ -38,11 +42,25 @@ double stepTime(std::int64_t step, double dt) {
   return static_cast<double>(step) * dt;
 }
 
+Vec2 StepCommands::slot(std::size_t slot) const {
+  if (slot < attackers.size()) return attackers[slot];
+  // Defender slots follow however many attacker commands there are: callers size both.
+  const std::size_t j = slot - attackers.size();
+  return j < defenders.size() ? defenders[j] : Vec2::Zero();
+}
+
+void StepCommands::setSlot(std::size_t slot, const Vec2& v) {
+  if (slot < attackers.size()) attackers[slot] = v;
+  else defenders[slot - attackers.size()] = v;
+}
+
 namespace {
-const Vec2& commandOf(const StepCommands& commands, std::size_t slot) {
-  static const Vec2 kHold = Vec2::Zero();
-  if (slot == 0) return commands.attacker;
-  return slot - 1 < commands.defenders.size() ? commands.defenders[slot - 1] : kHold;
+Vec2 commandOf(const WorldState& state, const StepCommands& commands, std::size_t slot) {
+  if (slot < state.attackers.size()) {
+    return slot < commands.attackers.size() ? commands.attackers[slot] : Vec2::Zero();
+  }
+  const std::size_t j = slot - state.attackers.size();
+  return j < commands.defenders.size() ? commands.defenders[j] : Vec2::Zero();
 }
 
 // Eqs. (attackDyn1), (defendDyn1): r += v dt.
@@ -53,14 +71,16 @@ void applyCommand(AgentState& agent, const Vec2& command, double max_speed, doub
 }  // namespace
 
 bool rejectedCommand(const WorldState& state, const StepCommands& commands, std::size_t slot) {
-  const AgentState& agent = slot == 0 ? state.attacker : state.defenders[slot - 1];
-  return agent.alive && !isFinite(commandOf(commands, slot));
+  return state.agent(slot).alive && !isFinite(commandOf(state, commands, slot));
 }
 
 void advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario) {
-  applyCommand(state.attacker, commands.attacker, scenario.attacker.max_speed, scenario.dt);
+  const std::size_t m = state.attackers.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    applyCommand(state.attackers[i], commandOf(state, commands, i), scenario.attackers[i].max_speed, scenario.dt);
+  }
   for (std::size_t j = 0; j < state.defenders.size(); ++j) {
-    applyCommand(state.defenders[j], commandOf(commands, j + 1), scenario.defenders.max_speed, scenario.dt);
+    applyCommand(state.defenders[j], commandOf(state, commands, m + j), scenario.defenders.max_speed, scenario.dt);
   }
   ++state.step;
   // Time from the step count, not by accumulation, so every process agrees to the last bit.
@@ -69,17 +89,21 @@ void advanceWorld(WorldState& state, const StepCommands& commands, const Scenari
 
 void observeForDefender(const WorldState& state, DefenderObservation& observation) {
   observation.time = state.time;
-  observation.attacker_position = state.attacker.position;
-  observation.attacker_velocity = state.attacker.velocity;
+  const std::size_t m = state.attackers.size();
+  observation.attacker_positions.resize(m);
+  observation.attacker_velocities.resize(m);
+  observation.attacker_alive.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    observation.attacker_positions[i] = state.attackers[i].position;
+    observation.attacker_velocities[i] = state.attackers[i].velocity;
+    observation.attacker_alive[i] = state.attackers[i].alive;
+  }
   const std::size_t n = state.defenders.size();
   observation.defender_positions.resize(n);
   observation.defender_alive.resize(n);
-  observation.live_rank.resize(n);
-  observation.live_count = 0;
   for (std::size_t j = 0; j < n; ++j) {
     observation.defender_positions[j] = state.defenders[j].position;
     observation.defender_alive[j] = state.defenders[j].alive;
-    observation.live_rank[j] = state.defenders[j].alive ? ++observation.live_count : 0;
   }
 }
 

@@ -19,14 +19,27 @@ struct AgentState {
 struct WorldState {
   std::int64_t step = 0;
   double time = 0.0;
-  AgentState attacker;
-  std::vector<AgentState> defenders;
+  std::vector<AgentState> attackers;  // in the scenario's order
+  std::vector<AgentState> defenders;  // d1..dN
+
+  // By slot (Scenario::agentId): the attackers, then the defenders.
+  std::size_t slotCount() const { return attackers.size() + defenders.size(); }
+  AgentState& agent(std::size_t slot) {
+    return slot < attackers.size() ? attackers[slot] : defenders[slot - attackers.size()];
+  }
+  const AgentState& agent(std::size_t slot) const {
+    return slot < attackers.size() ? attackers[slot] : defenders[slot - attackers.size()];
+  }
 };
 
-// The commands for one step, as the agents asked for them.
+// The commands for one step, as the agents asked for them, in the state's slot order.
 struct StepCommands {
-  Vec2 attacker{0.0, 0.0};
+  std::vector<Vec2> attackers;
   std::vector<Vec2> defenders;
+
+  // Slot `slot`'s command; a missing one holds still.
+  Vec2 slot(std::size_t slot) const;
+  void setSlot(std::size_t slot, const Vec2& v);
 };
 
 WorldState initialState(const Scenario& scenario);
@@ -43,14 +56,15 @@ double stepTime(std::int64_t step, double dt);
 // rejected and that agent holds still. Dead agents hold still.
 void advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario);
 
-// Whether agent `slot`'s command (0 the attacker, j defender dj) is one the world rejects: a
+// Whether agent `slot`'s command (WorldState::agent) is one the world rejects: a
 // non-finite velocity from a live agent. A dead agent's command is not applied, nor counted.
 bool rejectedCommand(const WorldState& state, const StepCommands& commands, std::size_t slot);
 
-// What every defender observes of the state (the same in every process).
+// What every defender observes of the state (the same in every process); the team plan is not
+// touched (TeamCoordinator fills it).
 void observeForDefender(const WorldState& state, DefenderObservation& observation);
 
-// The live defenders' positions, as the attacker senses them.
+// The live defenders' positions, as the attackers sense them.
 void defenderPositions(const WorldState& state, std::vector<Vec2>& positions);
 
 }  // namespace herding::core

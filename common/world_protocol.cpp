@@ -23,11 +23,12 @@ WorldProtocol::WorldProtocol(const Scenario& scenario, const WorldProtocolConfig
       model_(buildHerdingModel(scenario_)),
       state_(initialState(scenario_)),
       monitor_(scenario_, model_) {
-  const std::size_t slots = 1 + static_cast<std::size_t>(scenario_.defenderCount());
+  const std::size_t slots = scenario_.agentCount();
   agents_.resize(slots);
   owners_.assign(slots, 0);
-  for (std::size_t slot = 0; slot < slots; ++slot) agents_[slot].id = slotId(slot);
-  commands_.defenders.assign(slots - 1, Vec2::Zero());
+  for (std::size_t slot = 0; slot < slots; ++slot) agents_[slot].id = scenario_.agentId(slot);
+  commands_.attackers.assign(scenario_.attackers.size(), Vec2::Zero());
+  commands_.defenders.assign(static_cast<std::size_t>(scenario_.defenderCount()), Vec2::Zero());
   newest_by_slot_.assign(slots, -1);
   const double rate = config_.rate_hz > 0.0 ? config_.rate_hz : 1.0 / scenario_.dt;
   period_ = 1.0 / rate;
@@ -45,11 +46,11 @@ std::vector<WorldAction> WorldProtocol::takeActions() {
 }
 
 bool WorldProtocol::alive(std::size_t slot) const {
-  return slot == 0 ? state_.attacker.alive : state_.defenders[slot - 1].alive;
+  return state_.agent(slot).alive;
 }
 
 void WorldProtocol::setAlive(std::size_t slot, bool value) {
-  (slot == 0 ? state_.attacker : state_.defenders[slot - 1]).alive = value;
+  state_.agent(slot).alive = value;
 }
 
 std::size_t WorldProtocol::joinedCount() const {
@@ -71,7 +72,7 @@ void WorldProtocol::logOnce(const std::string& key, std::string text) {
 
 void WorldProtocol::publish(RunPhase phase, double now, std::int32_t outcome) {
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) owners_[slot] = agents_[slot].owner;
-  describeWorldState(state_, run_id_, phase, outcome, owners_, message_);
+  describeWorldState(scenario_, state_, run_id_, phase, outcome, owners_, message_);
   actions_.push_back(world_action::PublishState{message_});
   last_publish_ = now;
 }
@@ -114,7 +115,7 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
     return;
   }
   if (command.run_id != run_id_ || run_id_ == 0) return;  // an agent still answering an earlier world
-  const std::optional<std::size_t> found = agentSlot(command.agent_id, scenario_.defenderCount());
+  const std::optional<std::size_t> found = agentSlot(command.agent_id, scenario_);
   if (!found) {
     monitor_.countRejected(1);
     logOnce("#unknown " + command.agent_id, "refused commands from unknown agent id '" + command.agent_id + "'");
@@ -136,7 +137,7 @@ void WorldProtocol::onCommand(const CommandMessage& command, CommandOrigin origi
     // published that step: follow it there.
     if (phase_ == WorldPhase::kJoining) {
       WorldStateMessage start;
-      describeWorldState(state_, run_id_, RunPhase::kRunning, -1, owners_, start);
+      describeWorldState(scenario_, state_, run_id_, RunPhase::kRunning, -1, owners_, start);
       startFollowing(start, now);
     }
     if (phase_ == WorldPhase::kRunning) followTo(newest_answer_, now);
@@ -355,8 +356,7 @@ void WorldProtocol::advance(double now) {
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
     const Agent& a = agents_[slot];
     const Vec2 v = alive(slot) && a.answered ? a.command : Vec2::Zero();
-    if (slot == 0) commands_.attacker = v;
-    else commands_.defenders[slot - 1] = v;
+    commands_.setSlot(slot, v);
   }
   stepWorld(state_, commands_, scenario_, monitor_);
   if (on_state_) on_state_(state_);
@@ -514,7 +514,7 @@ void WorldProtocol::startFollowing(const WorldStateMessage& first, double now) {
   reconcileAgents(first);
   if (first.step > 0) {
     std::string why;
-    if (!readWorldState(first, scenario_.defenderCount(), state_, why)) return;
+    if (!readWorldState(first, scenario_, state_, why)) return;
     log("following from step " + std::to_string(first.step) + ": this standby's copy of the run begins there");
   }
   monitor_.observeState(state_);
@@ -552,10 +552,10 @@ void WorldProtocol::adoptPrimaryState(const WorldStateMessage& message, double n
     // The same step said again (with a loss or a rejoin maybe), or one this copy inferred first.
     WorldState theirs;
     std::string why;
-    if (readWorldState(message, scenario_.defenderCount(), theirs, why)) {
-      bool same = theirs.attacker.position == state_.attacker.position;
-      for (std::size_t j = 0; same && j < theirs.defenders.size(); ++j) {
-        same = theirs.defenders[j].position == state_.defenders[j].position;
+    if (readWorldState(message, scenario_, theirs, why)) {
+      bool same = true;
+      for (std::size_t slot = 0; same && slot < theirs.slotCount(); ++slot) {
+        same = theirs.agent(slot).position == state_.agent(slot).position;
       }
       if (!same) {
         logOnce("#diverged", "this standby's copy differed from the primary's at step " + std::to_string(message.step) +
@@ -616,7 +616,7 @@ void WorldProtocol::followTo(std::int64_t step, double now, bool force) {
 void WorldProtocol::adoptStep(const WorldStateMessage& next) {
   WorldState theirs;
   std::string why;
-  if (!readWorldState(next, scenario_.defenderCount(), theirs, why)) {
+  if (!readWorldState(next, scenario_, theirs, why)) {
     logOnce("#bad-primary-state", "refused a state of the primary: " + why);
     return;
   }
@@ -624,10 +624,9 @@ void WorldProtocol::adoptStep(const WorldStateMessage& next) {
   keepForTakeover(next);
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
     const Answer* a = answerFor(slot, state_.step);
-    const AgentState& applied = slot == 0 ? theirs.attacker : theirs.defenders[slot - 1];
+    const AgentState& applied = theirs.agent(slot);
     const Vec2 v = a && a->owner == agents_[slot].owner ? a->velocity : applied.velocity;
-    if (slot == 0) commands_.attacker = v;
-    else commands_.defenders[slot - 1] = v;
+    commands_.setSlot(slot, v);
   }
   const bool next_step = next.step == state_.step + 1;
   if (next_step) monitor_.observeCommands(state_, commands_);
@@ -692,8 +691,7 @@ bool WorldProtocol::followStep(double now, bool force) {
       monitor_.loseAgent(a.id, state_.time);
       log(a.id + " lost at step " + std::to_string(state_.step) + " (followed)");
     }
-    if (slot == 0) commands_.attacker = v;
-    else commands_.defenders[slot - 1] = v;
+    commands_.setSlot(slot, v);
   }
   stepWorld(state_, commands_, scenario_, monitor_);
   if (on_state_) on_state_(state_);
@@ -701,7 +699,7 @@ bool WorldProtocol::followStep(double now, bool force) {
   // primary's last states before it died, adopted or not: all of the last 64 are kept).
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) owners_[slot] = agents_[slot].owner;
   WorldStateMessage inferred;
-  describeWorldState(state_, run_id_, RunPhase::kRunning, -1, owners_, inferred);
+  describeWorldState(scenario_, state_, run_id_, RunPhase::kRunning, -1, owners_, inferred);
   keepForTakeover(std::move(inferred));
   return true;
 }

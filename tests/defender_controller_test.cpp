@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "common/angles.h"
 #include "common/arc_formation.h"
+#include "common/team_assignment.h"
 #include "common/world.h"
 #include "test_support.h"
 
@@ -16,12 +18,29 @@ DefenderObservation observe(const Vec2& r_a, const Vec2& v_a, std::vector<Vec2> 
                             double time = 0.0) {
   DefenderObservation o;
   o.time = time;
-  o.attacker_position = r_a;
-  o.attacker_velocity = v_a;
+  o.attacker_positions = {r_a};
+  o.attacker_velocities = {v_a};
+  o.attacker_alive = {true};
   o.defender_positions = std::move(defenders);
   o.defender_alive.assign(o.defender_positions.size(), true);
   return o;
 }
+
+// One defender with its own team coordinator, as a defender process runs it (one attacker).
+class Defender {
+ public:
+  Defender(const HerdingModel& model, int index) : model_(&model), controller_(model, index) {}
+  DefenderCommand command(const DefenderObservation& o) {
+    const int n = static_cast<int>(o.defender_positions.size());
+    if (!coordinator_) coordinator_.emplace(*model_, 1, n, n);
+    return controller_.command(o, coordinator_->update(o));
+  }
+
+ private:
+  const HerdingModel* model_;
+  DefenderController controller_;
+  std::optional<TeamCoordinator> coordinator_;
+};
 
 // Eq. (formationHeadAngle2) with paper-notes E6.
 TEST(DefenderController, TrapRotationRampsToNinetyDegreesMinusEps) {
@@ -34,7 +53,7 @@ TEST(DefenderController, TrapRotationRampsToNinetyDegreesMinusEps) {
 
 TEST(DefenderController, HoldsUntilTheAttackerIsSensedThenLatches) {
   const HerdingModel& m = testing::paperModel();
-  DefenderController d(m, 0);
+  Defender d(m, 0);
   const std::vector<Vec2> team = {Vec2(-10, 16), Vec2(6, 2), Vec2(-5, -1)};
   const DefenderCommand far = d.command(observe(Vec2(0, 80), Vec2::Zero(), team));  // 80 > 70
   EXPECT_EQ(far.mode, DefenderMode::kHold);
@@ -50,7 +69,7 @@ TEST(DefenderController, GoalsLieOnTheArcAtTheirOffsets) {
   const std::vector<Vec2> team = {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)};
   std::vector<DefenderCommand> out;
   for (int j = 0; j < 3; ++j) {
-    DefenderController d(m, j);
+    Defender d(m, j);
     out.push_back(d.command(observe(r_a, Vec2(-0.6, -0.8), team)));
     EXPECT_NEAR((out[j].goal - r_a).norm(), m.defender.formation_radius, 1e-12);
     const Vec2 bearing = out[j].goal - r_a;
@@ -76,7 +95,7 @@ TEST(DefenderController, PsiPrimeRateMatchesTheMotionOfTheAttacker) {
   const Vec2 r_a(15, 38.6);  // in the blending zone of the obstacle at (15, 43)
   const Vec2 v_a(-0.8, 0.6);
   const std::vector<Vec2> team = {Vec2(10, 30), Vec2(12, 30), Vec2(14, 30)};
-  DefenderController d(m, 1);
+  Defender d(m, 1);
   const DefenderCommand c = d.command(observe(r_a, v_a, team));
   const double h = 1e-4;
   const double numeric = wrapPi(formationPsiPrime(m, r_a + h * v_a, 0.0, std::nullopt, 3) -
@@ -90,7 +109,7 @@ TEST(DefenderController, FeedForwardOnlyWithoutConflicts) {
   const HerdingModel& m = testing::paperModel();
   const Vec2 r_a(30, 30);
   const Vec2 v_a(-0.6, 0.8);
-  DefenderController free_defender(m, 0);
+  Defender free_defender(m, 0);
   const std::vector<Vec2> spread_team = {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)};
   const DefenderCommand c = free_defender.command(observe(r_a, v_a, spread_team));
   EXPECT_EQ(c.mode, DefenderMode::kTrack);
@@ -100,7 +119,7 @@ TEST(DefenderController, FeedForwardOnlyWithoutConflicts) {
   const Vec2 v0 = finiteTimeVelocity(spread_team[0] - c.goal, c.goal - spread_team[0], m.defender.gains);
   EXPECT_NEAR((c.velocity - (goal_velocity + v0)).norm(), 0.0, 1e-12);
 
-  DefenderController crowded(m, 0);
+  Defender crowded(m, 0);
   const std::vector<Vec2> close_team = {Vec2(20, 20), Vec2(20.25, 20), Vec2(28, 15)};  // 0.25 < R^{d,u}
   const DefenderCommand k = crowded.command(observe(r_a, v_a, close_team));
   EXPECT_EQ(k.mode, DefenderMode::kAvoid);
@@ -119,17 +138,17 @@ TEST(DefenderController, TheArcReformsAmongTheLiveDefenders) {
     const Vec2 b = c.goal - r_a;
     return std::atan2(b.y(), b.x());
   };
-  // The controller counting the live defenders itself, and the shared ranks of observeForDefender.
+  // An observation made by hand, and one of observeForDefender.
   DefenderObservation counted = observe(r_a, Vec2::Zero(), {Vec2(20, 20), Vec2(25, 18), Vec2(28, 15)});
   counted.defender_alive[0] = false;
   WorldState state;
-  state.attacker.position = r_a;
+  state.attackers = {AgentState{r_a, Vec2::Zero(), true}};
   for (const Vec2& p : counted.defender_positions) state.defenders.push_back({p, Vec2::Zero(), true});
   state.defenders[0].alive = false;
   DefenderObservation ranked;
   observeForDefender(state, ranked);
   for (const DefenderObservation& o : {counted, ranked}) {
-    DefenderController second(m, 1), third(m, 2);
+    Defender second(m, 1), third(m, 2);
     const DefenderCommand c2 = second.command(o);
     const DefenderCommand c3 = third.command(o);
     EXPECT_NEAR(wrapPi(bearingOf(c2) - arcAngle(c2.psi_prime, -0.5 * spread)), 0.0, 1e-12) << "d2 leads";

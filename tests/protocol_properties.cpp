@@ -98,7 +98,7 @@ SimPlan planForSeed(std::uint64_t seed) {
     p.kills.push_back(kill);
   } else if (fault < 0.55) {
     Claimant c;
-    c.id = slotId(static_cast<std::size_t>(pick(0, n)));
+    c.id = slotId(static_cast<std::size_t>(pick(0, n)), p.scenario);
     c.at_step = pick(0, steps / 2);
     // Long enough that the holder outlives the claimant's grace: it must give up with 2.
     p.scenario.duration = 10.0;
@@ -210,7 +210,7 @@ bool sameState(const WorldState& a, const WorldState& b) {
   const auto same = [](const AgentState& x, const AgentState& y) {
     return x.position == y.position && x.velocity == y.velocity && x.alive == y.alive;
   };
-  if (a.step != b.step || a.time != b.time || !same(a.attacker, b.attacker) || a.defenders.size() != b.defenders.size()) {
+  if (a.step != b.step || a.time != b.time || !same(a.attackers[0], b.attackers[0]) || a.defenders.size() != b.defenders.size()) {
     return false;
   }
   for (std::size_t j = 0; j < a.defenders.size(); ++j) {
@@ -408,7 +408,7 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
         bool holding = false;
         for (const auto& [id, d] : goals) holding |= d->mode == "hold";
         if (holding) break;
-        const Vec2 r_a = r.trajectory[static_cast<std::size_t>(step)].attacker.position;
+        const Vec2 r_a = r.trajectory[static_cast<std::size_t>(step)].attackers[0].position;
         const double expected = plan.scenario.herding.spread_deg * kPi / 180.0 / static_cast<double>(survivors.size() - 1);
         for (std::size_t k = 1; k < survivors.size(); ++k) {
           const Vec2 a = goals.at(survivors[k - 1])->goal - r_a;

@@ -86,9 +86,9 @@ class Simulation {
       e.id = "standby";
       events_.push(e);
     }
-    for (std::size_t slot = 0; slot <= static_cast<std::size_t>(plan_.scenario.defenderCount()); ++slot) {
+    for (std::size_t slot = 0; slot < plan_.scenario.agentCount(); ++slot) {
       Event e = make(uniform(0.0, spread), EventType::kStartAgent, -1);
-      e.id = slotId(slot);
+      e.id = slotId(slot, plan_.scenario);
       events_.push(e);
     }
     const double limit = 900.0 + static_cast<double>(plan_.scenario.stepCount()) * 0.2;
@@ -324,7 +324,7 @@ class Simulation {
         if (p.scenario) n.world->onScenario(*p.scenario, now_);
         if (p.command) {
           n.world->onCommand(*p.command, CommandOrigin::kOwnPartition, now_);
-          const auto slot = agentSlot(p.command->agent_id, plan_.scenario.defenderCount());
+          const auto slot = agentSlot(p.command->agent_id, plan_.scenario);
           if (n.world_index != 1 && slot && p.command->run_id == n.world->runId() &&
               p.command->owner == n.world->ownerOf(*slot)) {
             last_heard_[e.node][p.command->agent_id] = now_;
@@ -447,9 +447,9 @@ class Simulation {
 
   void noteLosses(int node) {
     const WorldState& s = nodes_[static_cast<std::size_t>(node)].world->state();
-    for (std::size_t slot = 0; slot <= s.defenders.size(); ++slot) {
-      const bool alive = slot == 0 ? s.attacker.alive : s.defenders[slot - 1].alive;
-      const std::string id = slotId(slot);
+    for (std::size_t slot = 0; slot < s.slotCount(); ++slot) {
+      const bool alive = s.agent(slot).alive;
+      const std::string id = slotId(slot, plan_.scenario);
       if (!alive && !result_.lost_at.count(id)) {
         result_.lost_at[id] = now_;
         result_.silence_at_loss[id] = now_ - last_heard_[node][id];
@@ -518,14 +518,14 @@ class Simulation {
   void ghost() {
     auto state = std::make_shared<Payload>();
     WorldStateMessage m;
-    describeWorldState(initialState(plan_.scenario), kGhostRun, RunPhase::kRunning, -1, {}, m);
+    describeWorldState(plan_.scenario, initialState(plan_.scenario), kGhostRun, RunPhase::kRunning, -1, {}, m);
     m.step = static_cast<std::int64_t>(rng_() % 1000);
     for (AgentStatus& a : m.agents) a.position += Vec2(uniform(-5, 5), uniform(-5, 5));
     state->state = std::move(m);
     auto command = std::make_shared<Payload>();
     CommandMessage c;
-    const std::size_t slot = rng_() % (1 + static_cast<std::size_t>(plan_.scenario.defenderCount()));
-    c.agent_id = slotId(slot);
+    const std::size_t slot = rng_() % plan_.scenario.agentCount();
+    c.agent_id = slotId(slot, plan_.scenario);
     c.run_id = kGhostRun;
     const Node& world = nodes_[static_cast<std::size_t>(firstWorld())];
     c.owner = world.world->ownerOf(slot);

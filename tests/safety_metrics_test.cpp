@@ -14,7 +14,7 @@ TEST(SafetyMetrics, RatiosAreOneExactlyAtTheMinimumDistances) {
   const Scenario& s = testing::paperScenario();
   const HerdingModel& m = testing::paperModel();
   WorldState state = initialState(s);
-  state.attacker.position = Vec2(30, 30);
+  state.attackers[0].position = Vec2(30, 30);
   state.defenders[0].position = Vec2(30.3, 30);  // R_d^{a,m} = 0.3 from the attacker
   state.defenders[1].position = Vec2(30.3, 30.2);  // R_d^{d,m} = 0.2 from d1
   state.defenders[2].position = Vec2(-20, -20);
@@ -23,10 +23,10 @@ TEST(SafetyMetrics, RatiosAreOneExactlyAtTheMinimumDistances) {
   EXPECT_NEAR(r.r_dd, 1.0, 1e-9);
   // On the inflated corner of an obstacle E = xi^m, so E_rel^ao = 1 there.
   const ObstacleModel& o = m.obstacles[3];
-  state.attacker.position = o.rect.center + Vec2(0.5 * o.rect.width + 0.85, 0.5 * o.rect.height + 0.85);
+  state.attackers[0].position = o.rect.center + Vec2(0.5 * o.rect.width + 0.85, 0.5 * o.rect.height + 0.85);
   EXPECT_NEAR(safetyRatios(m, state).e_ao, 1.0, 1e-9);
   // Inside the rectangle the ratio is huge but finite.
-  state.attacker.position = o.rect.center;
+  state.attackers[0].position = o.rect.center;
   EXPECT_GT(safetyRatios(m, state).e_ao, 1e6);
   EXPECT_TRUE(std::isfinite(safetyRatios(m, state).e_ao));
 }
@@ -57,7 +57,7 @@ TEST(SafetyMetrics, SuccessNeedsEveryCondition) {
   WorldState state = initialState(s);
   monitor.observeState(state);
   EXPECT_FALSE(monitor.summary().herded);
-  state.attacker.position = s.safe_area.center;
+  state.attackers[0].position = s.safe_area.center;
   state.time = 1.0;
   monitor.observeState(state);
   EXPECT_FALSE(monitor.summary().completed);
@@ -81,7 +81,7 @@ TEST(SafetyMetrics, CommandsCountOnlyForLiveAgents) {
   state.defenders[2].alive = false;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   StepCommands c;
-  c.attacker = Vec2(nan, 0);
+  c.attackers = {Vec2(nan, 0)};
   c.defenders = {Vec2(1.5, 0), Vec2(0, nan), Vec2(nan, 2.9)};  // d3 is dead: not counted
   monitor.observeCommands(state, c);
   EXPECT_EQ(monitor.summary().rejected_commands, 2);
@@ -92,16 +92,16 @@ TEST(SafetyMetrics, LeavingTheSafeAreaAfterEntryIsNotHerded) {
   const Scenario& s = testing::paperScenario();
   RunMonitor monitor(s, testing::paperModel());
   WorldState state = initialState(s);
-  state.attacker.position = s.safe_area.center;
+  state.attackers[0].position = s.safe_area.center;
   monitor.observeState(state);
-  state.attacker.position = s.safe_area.center + Vec2(10, 0);
+  state.attackers[0].position = s.safe_area.center + Vec2(10, 0);
   monitor.observeState(state);
   EXPECT_TRUE(monitor.summary().t_first_entry.has_value());
   EXPECT_FALSE(monitor.summary().t_safe.has_value());  // T_s is the start of a stay to the end
   EXPECT_FALSE(monitor.summary().herded);
   // Brought back and kept there: herded from the last entry on.
   state.time = 5.0;
-  state.attacker.position = s.safe_area.center;
+  state.attackers[0].position = s.safe_area.center;
   monitor.observeState(state);
   EXPECT_TRUE(monitor.summary().herded);
   EXPECT_EQ(monitor.summary().t_safe, 5.0);
@@ -111,7 +111,7 @@ TEST(SafetyMetrics, EnteringTheProtectedAreaIsABreach) {
   const Scenario& s = testing::paperScenario();
   RunMonitor monitor(s, testing::paperModel());
   WorldState state = initialState(s);
-  state.attacker.position = Vec2(0.5, 0.5);
+  state.attackers[0].position = Vec2(0.5, 0.5);
   state.time = 12.0;
   monitor.observeState(state);
   EXPECT_TRUE(monitor.summary().breached);

@@ -65,7 +65,7 @@ TEST(PaperScenario, RunsAreDeterministic) {
   EmbeddedSimulator a(s), b(s);
   a.run(3000);
   b.run(3000);
-  EXPECT_EQ(a.state().attacker.position, b.state().attacker.position);
+  EXPECT_EQ(a.state().attackers[0].position, b.state().attackers[0].position);
   EXPECT_EQ(a.state().defenders[2].position, b.state().defenders[2].position);
 }
 

@@ -158,7 +158,7 @@ TEST_F(WorldProtocolTest, LockstepWaitsForEveryLiveAgentAndRepublishesMeanwhile)
   EXPECT_EQ(world_->state().step, 1);
   EXPECT_EQ(last().step, 1);
   ASSERT_EQ(states_.size(), 2u);
-  EXPECT_EQ(states_[1].attacker.velocity, Vec2(0.1, 0.0));
+  EXPECT_EQ(states_[1].attackers[0].velocity, Vec2(0.1, 0.0));
   answerAll(0);  // late duplicates of step 0 change nothing
   EXPECT_EQ(world_->state().step, 1);
 }
@@ -295,13 +295,13 @@ TEST_F(WorldProtocolTest, ItsOwnStallIsNotTheAgentsSilence) {
   answerAll(0);
   tick(0.0625);
   tick(1.5);  // the world itself did not run for 1.5 s: its peers' samples wait in the middleware
-  EXPECT_TRUE(world_->state().attacker.alive);
+  EXPECT_TRUE(world_->state().attackers[0].alive);
   for (std::size_t j = 0; j < 3; ++j) EXPECT_TRUE(world_->state().defenders[j].alive);
   const std::vector<std::string> others{"d1", "d2", "d3"};
   waitHearing(0.625, others, 1);
-  EXPECT_TRUE(world_->state().attacker.alive) << "0.7 s of its silence counted";
+  EXPECT_TRUE(world_->state().attackers[0].alive) << "0.7 s of its silence counted";
   waitHearing(0.125, others, 1);  // then real silence counts again
-  EXPECT_FALSE(world_->state().attacker.alive);
+  EXPECT_FALSE(world_->state().attackers[0].alive);
 }
 
 TEST_F(WorldProtocolTest, HearingNobodyIsTakenForItsOwnStallForTwoSecondsAtMost) {
@@ -311,9 +311,9 @@ TEST_F(WorldProtocolTest, HearingNobodyIsTakenForItsOwnStallForTwoSecondsAtMost)
   // Nothing from anyone: a killed process holding the lock of the world's port, or all dead.
   const double limit = kSilenceLimit + kIntakeStallLimit;
   wait(limit - 0.0625);
-  EXPECT_TRUE(world_->state().attacker.alive) << "lost only kIntakeStallLimit later than one alone";
+  EXPECT_TRUE(world_->state().attackers[0].alive) << "lost only kIntakeStallLimit later than one alone";
   wait(0.125);
-  EXPECT_FALSE(world_->state().attacker.alive);
+  EXPECT_FALSE(world_->state().attackers[0].alive);
   for (std::size_t j = 0; j < 3; ++j) EXPECT_FALSE(world_->state().defenders[j].alive);
   ASSERT_TRUE(ended_) << "with nobody left the lockstep runs to the end";
   EXPECT_TRUE(ended_->summary.completed);
@@ -441,7 +441,7 @@ TEST_F(StandbyTest, FollowsThePrimaryStepForStepAndWritesNothing) {
   EXPECT_TRUE(standby_published_.empty()) << "a standby writes nothing";
   ASSERT_EQ(standby_states_.size(), primary_states_.size());
   for (std::size_t i = 0; i < primary_states_.size(); ++i) {
-    EXPECT_EQ(standby_states_[i].attacker.position, primary_states_[i].attacker.position) << i;
+    EXPECT_EQ(standby_states_[i].attackers[0].position, primary_states_[i].attackers[0].position) << i;
     EXPECT_EQ(standby_states_[i].defenders[2].position, primary_states_[i].defenders[2].position) << i;
   }
   EXPECT_EQ(standby_->role(), WorldRole::kStandby);
@@ -470,7 +470,7 @@ TEST_F(StandbyTest, TakesTheRunOverWhenThePrimaryFallsSilent) {
   ASSERT_FALSE(standby_published_.empty());
   EXPECT_EQ(standby_published_.back().run_id, kRun) << "under the same run id";
   EXPECT_EQ(standby_published_.back().step, 6) << "it goes on from 6";
-  EXPECT_EQ(standby_->state().attacker.position, primary_->state().attacker.position);
+  EXPECT_EQ(standby_->state().attackers[0].position, primary_->state().attackers[0].position);
   ASSERT_EQ(standby_->summary().world_takeovers.size(), 1u);
   EXPECT_EQ(standby_->summary().world_takeovers[0].step, 6) << "every agent had answered 5: the primary had gone to 6";
   EXPECT_TRUE(logged("this standby takes the run over"));
@@ -494,7 +494,7 @@ TEST_F(StandbyTest, FollowsFromTheAnswersWhenThePrimarysStatesDoNotReachIt) {
   EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "the run goes on: no takeover";
   EXPECT_TRUE(standby_published_.empty());
   EXPECT_EQ(standby_->state().step, primary_->state().step) << "with every answer to a step, the primary went on";
-  EXPECT_EQ(standby_states_[15].attacker.position, primary_states_[15].attacker.position);
+  EXPECT_EQ(standby_states_[15].attackers[0].position, primary_states_[15].attackers[0].position);
 }
 
 TEST_F(StandbyTest, InfersALossFromTheAnswersAsThePrimaryDecidedIt) {
@@ -528,7 +528,7 @@ TEST_F(StandbyTest, InfersALossFromTheAnswersAsThePrimaryDecidedIt) {
   EXPECT_FALSE(standby_->state().defenders[1].alive);
   ASSERT_EQ(standby_->summary().lost_agents.size(), 1u);
   EXPECT_EQ(standby_->summary().lost_agents[0].time, primary_->summary().lost_agents[0].time);
-  EXPECT_EQ(standby_->state().attacker.position, primary_->state().attacker.position);
+  EXPECT_EQ(standby_->state().attackers[0].position, primary_->state().attackers[0].position);
 }
 
 TEST_F(StandbyTest, APrimaryStepsDownForAWorldAheadOfIt) {
@@ -594,7 +594,7 @@ TEST_F(StandbyTest, KeepsWhatCameBeforeTheScenarioAndFollowsFromIt) {
   late.onScenario(a, t_);
   EXPECT_EQ(late.state().step, 5);
   ASSERT_EQ(late_states.size(), primary_states_.size()) << "its copy starts at step 0";
-  EXPECT_EQ(late_states.back().attacker.position, primary_states_.back().attacker.position);
+  EXPECT_EQ(late_states.back().attackers[0].position, primary_states_.back().attackers[0].position);
 }
 
 TEST_F(StandbyTest, LeavesWithoutWritingWhenNoAgentIsHeardEither) {

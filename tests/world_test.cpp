@@ -19,13 +19,13 @@ TEST(World, IntegratesClampedCommandsWithEulerSteps) {
   const Scenario& s = testing::paperScenario();
   WorldState state = initialState(s);
   StepCommands c;
-  c.attacker = Vec2(10, 0);  // 10 m/s asked, 1 m/s allowed
+  c.attackers = {Vec2(10, 0)};  // 10 m/s asked, 1 m/s allowed
   c.defenders = {Vec2(0, 1), Vec2(0, 0), Vec2(-100, 0)};
   advanceWorld(state, c, s);
   EXPECT_EQ(state.step, 1);
   EXPECT_DOUBLE_EQ(state.time, 0.01);
-  EXPECT_NEAR((state.attacker.position - Vec2(20.01, 48)).norm(), 0.0, 1e-12);
-  EXPECT_EQ(state.attacker.velocity, Vec2(1, 0));
+  EXPECT_NEAR((state.attackers[0].position - Vec2(20.01, 48)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(state.attackers[0].velocity, Vec2(1, 0));
   EXPECT_NEAR((state.defenders[2].velocity - Vec2(-3, 0)).norm(), 0.0, 1e-12);
 }
 
@@ -34,15 +34,15 @@ TEST(World, RejectsNonFiniteCommandsAndHoldsTheAgentStill) {
   WorldState state = initialState(s);
   StepCommands c;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  c.attacker = Vec2(nan, 0);
+  c.attackers = {Vec2(nan, 0)};
   c.defenders = {Vec2(std::numeric_limits<double>::infinity(), 0), Vec2(1, 0), Vec2(0, 0)};
   EXPECT_TRUE(rejectedCommand(state, c, 0));
   EXPECT_TRUE(rejectedCommand(state, c, 1));
   EXPECT_FALSE(rejectedCommand(state, c, 2));
   EXPECT_FALSE(rejectedCommand(state, c, 3));
   advanceWorld(state, c, s);
-  EXPECT_EQ(state.attacker.position, s.attacker.position);
-  EXPECT_EQ(state.attacker.velocity, Vec2::Zero());
+  EXPECT_EQ(state.attackers[0].position, s.attackers[0].position);
+  EXPECT_EQ(state.attackers[0].velocity, Vec2::Zero());
   EXPECT_EQ(state.defenders[0].position, s.defenders.positions[0]);
   EXPECT_NE(state.defenders[1].position, s.defenders.positions[1]);
 }

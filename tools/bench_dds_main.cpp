@@ -25,6 +25,7 @@
 #include "agents/cli_options.h"
 #include "agents/dds_entities.h"
 #include "agents/translators.h"
+#include "common/run_output.h"
 #include "common/scenario_loader.h"
 #include "common/world.h"
 #include "herding.h"
@@ -128,12 +129,11 @@ Stats stats(std::vector<double> seconds) {
 }
 
 // The ping side: one world state of the scenario's size out, wait for the command back.
-// One echo process per agent of the scenario (attacker, d1..dN), like the real run. With a
+// One echo process per agent of the scenario (attackers, d1..dN), like the real run. With a
 // keystore, ping holds the world's identity and each echo its agent's: the rights they need.
 Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int iterations,
                      const std::string& self, const std::string& security_dir, dds::Reliability reliability) {
-  std::vector<std::string> ids{herding::core::kAttackerId};
-  for (int j = 0; j < scenario.defenderCount(); ++j) ids.push_back(herding::core::defenderId(j));
+  const std::vector<std::string> ids = herding::core::agentIds(scenario);
   std::vector<pid_t> children;
   for (const std::string& id : ids) {
     const pid_t child = fork();
@@ -161,7 +161,7 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
     msg::WorldState state;
     herding::core::WorldStateMessage plain;
     const auto describe = [&](herding::core::RunPhase phase) {
-      herding::core::describeWorldState(world, 0, phase, -1, {}, plain);
+      herding::core::describeWorldState(scenario, world, 0, phase, -1, {}, plain);
       dds::toWire(plain, state);
     };
     const int warm_up = 200;

@@ -33,10 +33,8 @@ int main(int argc, char** argv) {
     std::cerr << trajectory_path << ": not a trajectory.csv (header t,id,x,y,vx,vy)\n";
     return 2;
   }
-  std::map<std::string, int> index{{"attacker", -1}};
-  for (int j = 0; j < scenario.defenderCount(); ++j) index[defenderId(j)] = j;
   WorldState state = initialState(scenario);
-  const std::size_t agents = 1 + state.defenders.size();
+  const std::size_t agents = state.slotCount();
   std::size_t seen = 0;
   long line_number = 1;
   std::printf("t,E_ao,E_do,R_dd,R_ad,speed_ratio\n");
@@ -46,7 +44,7 @@ int main(int argc, char** argv) {
     std::string t, id, x, y, vx, vy;
     if (!std::getline(row, t, ',') || !std::getline(row, id, ',') || !std::getline(row, x, ',') ||
         !std::getline(row, y, ',') || !std::getline(row, vx, ',') || !std::getline(row, vy) ||
-        !index.count(id)) {
+        !scenario.slotOf(id)) {
       std::cerr << trajectory_path << ":" << line_number << ": malformed row\n";
       return 2;
     }
@@ -59,8 +57,7 @@ int main(int argc, char** argv) {
       std::cerr << trajectory_path << ":" << line_number << ": malformed number\n";
       return 2;
     }
-    const int j = index[id];
-    (j < 0 ? state.attacker : state.defenders[j]) = agent;
+    state.agent(*scenario.slotOf(id)) = agent;
     if (++seen % agents != 0) continue;
     const SafetyRatios r = safetyRatios(model, state);
     double fastest = 0.0;

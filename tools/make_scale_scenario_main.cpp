@@ -22,7 +22,10 @@ Scenario scaleScenario(int n) {
   s.dt = 0.01;
   s.duration = 150;
   s.protected_area = {{0, 0}, 2};
-  s.attacker = {{0, 0}, 0.1, 1.0, 10.0};
+  AttackerSpec& attacker = s.attackers.front();
+  attacker.radius = 0.1;
+  attacker.max_speed = 1.0;
+  attacker.sensing_radius = 10.0;
   s.defenders.radius = 0.1;
   s.defenders.max_speed = 3.0;
   HerdingParams& h = s.herding;
@@ -37,15 +40,15 @@ Scenario scaleScenario(int n) {
   // The attacker-defender triplet scales with the arc (the paper's 0.3/0.55/0.6/0.65 at R_ad 0.55),
   // so R_ad stays inside [R^m, R_bar] (E3).
   h.attacker_defender = {r_ad * 0.3 / 0.55, r_ad * 0.6 / 0.55, r_ad * 0.65 / 0.55};
-  s.attacker.sensing_radius = std::max(10.0, 1.5 * h.attacker_defender.upper);
-  const double margin = s.defenders.max_speed - s.attacker.max_speed;
+  attacker.sensing_radius = std::max(10.0, 1.5 * h.attacker_defender.upper);
+  const double margin = s.defenders.max_speed - attacker.max_speed;
   // k_d0 = v_d - v_a - R_ad psi'_max stays at least half of v_d - v_a.
   h.psi_prime_rate_max = std::min(1.0, 0.5 * margin / r_ad);
   // Delta T_t >= (pi/2 - eps_s) R_ad / (v_d - v_a) (E7), and rho_s from Sec. V-D, with margin.
   h.transition_time = std::max(3.0, 1.2 * (0.5 * kPi - h.trap_eps) * r_ad / margin);
-  const double rho_s = 1.2 * (s.attacker.max_speed * h.transition_time + s.attacker.max_speed * r_ad / margin);
+  const double rho_s = 1.2 * (attacker.max_speed * h.transition_time + attacker.max_speed * r_ad / margin);
   s.safe_area = {{-40.0 - 2 * rho_s, 60.0 + 2 * r_ad}, std::max(5.0, rho_s)};
-  s.attacker.position = {30.0 + 2 * r_ad, 40.0 + 2 * r_ad};
+  attacker.position = {30.0 + 2 * r_ad, 40.0 + 2 * r_ad};
   // Defenders on a grid near P, 0.6 m apart (beyond R_d^{d,m}).
   const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
   for (int j = 0; j < n; ++j) {

@@ -488,7 +488,7 @@ int exportRun(const std::string& path, const std::string& out_dir) {
       if (!logger::decode(m.data, s)) continue;
       dds::fromWire(s, plain);
       if (plain.run_id == run_id && plain.phase != core::RunPhase::kJoining &&
-          core::readWorldState(plain, scenario->defenderCount(), state, why)) {
+          core::readWorldState(plain, *scenario, state, why)) {
         states.emplace(state.step, state);  // resent states are the same: keep the first
       }
     } else if (kind == dds::TopicKind::kCommand) {
@@ -507,7 +507,7 @@ int exportRun(const std::string& path, const std::string& out_dir) {
   core::StepCommands applied;
   try {
     core::makeDirectories(out_dir);
-    core::TrajectoryWriter trajectory(out_dir + "/trajectory.csv");
+    core::TrajectoryWriter trajectory(out_dir + "/trajectory.csv", core::agentIds(*scenario));
     std::int64_t expected = 0;
     for (const auto& [step, state] : states) {
       if (step != expected) {
@@ -520,11 +520,11 @@ int exportRun(const std::string& path, const std::string& out_dir) {
         // the world did (RunMonitor::observeCommands); an agent with none recorded held still.
         const core::WorldState& before = states.at(step - 1);
         const auto& recorded = commands[step - 1];
+        applied.attackers.assign(before.attackers.size(), core::Vec2::Zero());
         applied.defenders.assign(before.defenders.size(), core::Vec2::Zero());
-        for (std::size_t slot = 0; slot <= before.defenders.size(); ++slot) {
-          const auto it = recorded.find(core::slotId(slot));
-          const core::Vec2 v = it == recorded.end() ? core::Vec2::Zero() : it->second;
-          (slot == 0 ? applied.attacker : applied.defenders[slot - 1]) = v;
+        for (std::size_t slot = 0; slot < before.slotCount(); ++slot) {
+          const auto it = recorded.find(scenario->agentId(slot));
+          applied.setSlot(slot, it == recorded.end() ? core::Vec2::Zero() : it->second);
         }
         monitor.observeCommands(before, applied);
       }
