@@ -111,6 +111,24 @@ Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optio
                       arcAngle(psi_prime, arcOffset(rank, count, model.defender.spread)));
 }
 
+// Several attackers (not in the paper): a defender keeps clear of every attacker but its own, as
+// it does of other defenders (a blend to a unit push away inside the detour zone), so a team that
+// passes another team's attacker, or shares S with it, does not touch it (R_ad) nor herd it.
+static DefenderField withOtherAttackers(const HerdingModel& model, DefenderField f, const Vec2& r_dj,
+                                        const DefenderObservation& obs, std::size_t own) {
+  const Triplet& t = model.defender.attacker_avoidance;
+  for (std::size_t b = 0; b < obs.attacker_positions.size(); ++b) {
+    if (b == own || !obs.attacker_alive[b]) continue;
+    const Vec2 away = r_dj - obs.attacker_positions[b];
+    const double distance = away.norm();
+    if (distance >= t.upper) continue;
+    const double sigma = blend(distance, t);
+    f.field = (1.0 - sigma) * f.field + sigma * unitOrZero(away);
+    f.conflict = true;
+  }
+  return f;
+}
+
 DefenderController::DefenderController(const HerdingModel& model, int index)
     : model_(&model), index_(index) {}
 
@@ -152,6 +170,7 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   // Every defender, of every team, is avoided (Eq. defendCombVectField1 over all of them).
   DefenderField field = defenderField(m, self, out.goal, obs.defender_positions, obs.defender_alive, index_, nearby);
   if (d.approach == Approach::kSafe) field = withAttackerDetour(m, field, self, out.goal, r_a);
+  if (obs.attacker_positions.size() > 1) field = withOtherAttackers(m, field, self, obs, a);
   const Vec2 v0 = finiteTimeVelocity(self - out.goal, field.field, d.gains);
   // Eq. (defendCont1).
   if (field.conflict) {

@@ -17,7 +17,7 @@ std::uint64_t mix(std::uint64_t x) {
 
 }  // namespace
 
-Scenario randomScenario(std::uint64_t seed, int index) {
+Scenario randomScenario(std::uint64_t seed, int index, int attackers) {
   std::mt19937_64 rng(mix(seed ^ mix(static_cast<std::uint64_t>(index))));
   const auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
   Scenario s;
@@ -28,8 +28,22 @@ Scenario randomScenario(std::uint64_t seed, int index) {
   const double safe_angle = uniform(0, 2 * kPi);
   s.safe_area = {uniform(45, 70) * unitFromAngle(safe_angle), 5};
   s.attackers[0].position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
-  const int n = 3 + static_cast<int>(rng() % 3);
-  s.herding.spread_deg = n == 3 ? 100.0 : (n == 4 ? 150.0 : 180.0);
+  if (attackers > 1) {
+    // Listed attackers a1..aM on the same ring, at least 10 m apart.
+    s.attackers[0].id = listedAttackerId(0);
+    while (static_cast<int>(s.attackers.size()) < attackers) {
+      AttackerSpec a = s.attackers[0];
+      a.id = listedAttackerId(static_cast<int>(s.attackers.size()));
+      a.position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
+      bool apart = true;
+      for (const AttackerSpec& b : s.attackers) apart &= (a.position - b.position).norm() > 10.0;
+      if (apart) s.attackers.push_back(a);
+    }
+  }
+  // Teams of 3 to 5 defenders per attacker, all teams the same size (one spread fits them all).
+  const int team = 3 + static_cast<int>(rng() % 3);
+  const int n = team * attackers;
+  s.herding.spread_deg = team == 3 ? 100.0 : (team == 4 ? 150.0 : 180.0);
   while (static_cast<int>(s.defenders.positions.size()) < n) {
     const Vec2 p = uniform(3, 8) * unitFromAngle(uniform(0, 2 * kPi));
     bool apart = true;

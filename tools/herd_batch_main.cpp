@@ -44,9 +44,13 @@ int main(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string out_dir;
   std::string approach = "paper";
+  int attackers = 1;
   app.add_option("--approach", approach, "paper (default) or safe: herding.approach of every scenario")
       ->check(CLI::IsMember({"paper", "safe"}));
   app.add_option("--count", count, "number of scenarios")->check(CLI::Range(1, 1000000));
+  app.add_option("--attackers", attackers,
+                 "attackers per scenario (default 1); M > 1 gives a1..aM and 3M, 4M or 5M defenders")
+      ->check(CLI::Range(1, 20));
   app.add_option("--seed", seed, "seed of the batch");
   app.add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
   app.add_option("--out", out_dir, "folder for batch.csv and the failing scenarios");
@@ -62,7 +66,7 @@ int main(int argc, char** argv) {
   for (int w = 0; w < jobs; ++w) {
     workers.emplace_back([&] {
       for (int i = next++; i < count; i = next++) {
-        Scenario s = randomScenario(seed, i);
+        Scenario s = randomScenario(seed, i, attackers);
         s.herding.approach = approach == "safe" ? Approach::kSafe : Approach::kPaper;
         EmbeddedSimulator sim(s);
         sim.run(s.stepCount());
@@ -80,6 +84,7 @@ int main(int argc, char** argv) {
   if (progress) std::fprintf(stderr, "\r%60s\r", "");
 
   int success = 0, breach = 0, herded = 0, e_ao = 0, e_do = 0, r_dd = 0, r_ad = 0, speed = 0;
+  int attackers_herded = 0, attackers_breached = 0;
   std::vector<double> t_safe;
   for (const Row& r : rows) {
     const RunSummary& s = r.summary;
@@ -92,10 +97,14 @@ int main(int argc, char** argv) {
     r_ad += s.max_ratio.r_ad >= 1.0;
     speed += s.max_defender_speed_ratio > 1.0;
     if (s.t_safe) t_safe.push_back(*s.t_safe);
+    for (const AttackerOutcome& a : s.attackers) {
+      attackers_herded += a.herded;
+      attackers_breached += a.breached;
+    }
   }
   const auto pct = [&](int k) { return 100.0 * k / count; };
-  std::printf("herd_batch: %d scenarios, seed %llu, approach %s\n", count, static_cast<unsigned long long>(seed),
-              approach.c_str());
+  std::printf("herd_batch: %d scenarios, seed %llu, approach %s%s\n", count, static_cast<unsigned long long>(seed),
+              approach.c_str(), attackers > 1 ? (", " + std::to_string(attackers) + " attackers").c_str() : "");
   std::printf("%-34s %7s\n", "", "rate");
   std::printf("%-34s %6.1f%%\n", "success (herded, safe, in bounds)", pct(success));
   std::printf("%-34s %6.1f%%\n", "herded into S and kept there", pct(herded));
@@ -105,25 +114,34 @@ int main(int argc, char** argv) {
   std::printf("%-34s %6.1f%%\n", "R_rel^dd >= 1 (defender-defender)", pct(r_dd));
   std::printf("%-34s %6.1f%%\n", "R_rel^ad >= 1 (attacker-defender)", pct(r_ad));
   std::printf("%-34s %6.1f%%\n", "defender speed saturated", pct(speed));
-  std::printf("%-34s %7.2f s\n", "T_s median (runs that entered S)", percentile(t_safe, 0.5));
+  if (attackers > 1) {
+    const double all = static_cast<double>(count) * attackers;
+    std::printf("%-34s %6.1f%%\n", "attackers herded (of every one)", 100.0 * attackers_herded / all);
+    std::printf("%-34s %6.1f%%\n", "attackers in P (of every one)", 100.0 * attackers_breached / all);
+  }
+  std::printf("%-34s %7.2f s\n", attackers > 1 ? "T_s median (last attacker, herded)" : "T_s median (runs that entered S)",
+              percentile(t_safe, 0.5));
   std::printf("%-34s %7.2f s\n", "T_s p90", percentile(t_safe, 0.9));
 
   if (!out_dir.empty()) {
     makeDirectories(out_dir);
     std::ofstream csv(out_dir + "/batch.csv");
     csv << "index,defenders,obstacles,success,herded,breached,t_safe,max_ratio_E_ao,max_ratio_E_do,"
-           "max_ratio_R_dd,max_ratio_R_ad,max_defender_speed_ratio\n";
+           "max_ratio_R_dd,max_ratio_R_ad,max_defender_speed_ratio,attackers,attackers_herded\n";
     for (const Row& r : rows) {
       const RunSummary& s = r.summary;
       csv << r.index << ',' << r.defenders << ',' << r.obstacles << ',' << s.success << ',' << s.herded << ','
           << s.breached << ',' << (s.t_safe ? formatDouble(*s.t_safe) : "") << ',' << formatDouble(s.max_ratio.e_ao)
           << ',' << formatDouble(s.max_ratio.e_do) << ',' << formatDouble(s.max_ratio.r_dd) << ','
-          << formatDouble(s.max_ratio.r_ad) << ',' << formatDouble(s.max_defender_speed_ratio) << '\n';
+          << formatDouble(s.max_ratio.r_ad) << ',' << formatDouble(s.max_defender_speed_ratio) << ','
+          << s.attackers.size() << ',' << std::count_if(s.attackers.begin(), s.attackers.end(),
+                                                        [](const AttackerOutcome& a) { return a.herded; })
+          << '\n';
       if (!s.success) {
         std::ofstream(out_dir + "/failed_" + std::to_string(r.index) + ".yaml")
             << "# herd_batch --seed " << seed << ", scenario " << r.index << ": " << summaryLine(s) << "\n"
             << [&] {
-                 Scenario failed = randomScenario(seed, r.index);
+                 Scenario failed = randomScenario(seed, r.index, attackers);
                  failed.herding.approach = approach == "safe" ? Approach::kSafe : Approach::kPaper;
                  return toYaml(failed);
                }();

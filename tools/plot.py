@@ -42,8 +42,41 @@ def read_trajectory(path):
     return {agent: {k: np.array(v) for k, v in s.items()} for agent, s in series.items()}
 
 
+def is_defender(agent):
+    return len(agent) > 1 and agent[0] == "d" and agent[1:].isdigit()
+
+
 def defender_ids(traj):
-    return sorted((k for k in traj if k != "attacker"), key=lambda k: int(k[1:]))
+    return sorted((k for k in traj if is_defender(k)), key=lambda k: int(k[1:]))
+
+
+def attacker_ids(traj):
+    """The attackers in the trajectory's own order (the scenario's): "attacker" or a1..aM."""
+    return [k for k in traj if not is_defender(k)]
+
+
+# Colour groups: attacker i in a strong colour, its team's defenders in shades of one colour map.
+GROUPS = [("red", "Blues"), ("darkorange", "Greens"), ("purple", "Greys"), ("brown", "Purples"),
+          ("deeppink", "Oranges")]
+
+
+def agent_colours(traj, summary):
+    """{agent: colour}: one group per attacker and its team (summary.json "attackers"), spares grey;
+    a one-attacker run keeps matplotlib's cycle for its defenders."""
+    attackers = attacker_ids(traj)
+    teams = {a["id"]: a.get("team", []) for a in summary.get("attackers") or []}
+    colours = {}
+    for i, attacker in enumerate(attackers):
+        strong, shades = GROUPS[i % len(GROUPS)]
+        colours[attacker] = strong
+        team = teams.get(attacker, [])
+        cmap = plt.get_cmap(shades)
+        for k, d in enumerate(team):
+            colours[d] = cmap(0.45 + 0.5 * (k + 1) / (len(team) + 1))
+    if teams:
+        for d in defender_ids(traj):
+            colours.setdefault(d, "0.6")
+    return colours
 
 
 def draw_world(ax, scenario, outlines):
@@ -66,15 +99,20 @@ def plot_trajectories(run_dir, scenario, outlines, traj, out):
     summary = json.load(open(os.path.join(run_dir, "summary.json")))
     fig, ax = plt.subplots(figsize=(7, 8))
     draw_world(ax, scenario, outlines)
-    for agent in ["attacker"] + defender_ids(traj):
+    colours = agent_colours(traj, summary)
+    attackers = attacker_ids(traj)
+    for agent in attackers + defender_ids(traj):
         s = traj[agent]
-        colour = "r" if agent == "attacker" else None
-        line, = ax.plot(s["x"], s["y"], color=colour, lw=1.4 if colour else 1.0, label=agent)
+        colour = colours.get(agent)
+        line, = ax.plot(s["x"], s["y"], color=colour, lw=1.4 if agent in attackers else 1.0, label=agent)
         ax.plot(s["x"][0], s["y"][0], "o", color=line.get_color(), ms=4)
         ax.plot(s["x"][-1], s["y"][-1], "s", color=line.get_color(), ms=4)
     t_safe = summary.get("t_safe")
     outcome = "success" if summary.get("success") else "not a success"
     when = f"T_s = {t_safe:.1f} s" if t_safe is not None else "never herded"
+    if summary.get("attackers"):
+        herded = sum(1 for a in summary["attackers"] if a["herded"])
+        when += f" (last attacker), {herded}/{len(summary['attackers'])} herded"
     ax.set_title(f"{summary.get('name')}: {outcome}, {when}")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
@@ -103,8 +141,10 @@ def plot_safety(metrics, scenario, traj, out):
     for agent in defender_ids(traj):
         s = traj[agent]
         bottom.plot(s["t"], np.hypot(s["vx"], s["vy"]), lw=0.8, label=f"|v_{agent}|")
-    a = traj["attacker"]
-    bottom.plot(a["t"], np.hypot(a["vx"], a["vy"]), color="r", lw=0.8, label="|v_a|")
+    for i, attacker in enumerate(attacker_ids(traj)):
+        a = traj[attacker]
+        label = "|v_a|" if attacker == "attacker" else f"|v_{attacker}|"
+        bottom.plot(a["t"], np.hypot(a["vx"], a["vy"]), color=GROUPS[i % len(GROUPS)][0], lw=0.8, label=label)
     bottom.axhline(scenario["defenders"]["max_speed"], color="k", ls="--", lw=1, label="v_max,d")
     bottom.set_xlabel("t [s]")
     bottom.set_ylabel("speed [m/s]")
