@@ -17,8 +17,13 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
                "id or invalid scenario, 3 no world appeared or it vanished, 130 interrupted."};
   AgentOptions options;
   options.id = fixed_id;
-  if (fixed_id.empty()) {
+  const bool defender = fixed_id.empty();
+  if (defender) {
     app.add_option("--id", options.id, "this defender's id, d1..dN")->required();
+  } else {
+    app.add_option("--id", options.id,
+                   "this attacker's id: " + fixed_id + " (the default) for a scenario with `attacker:`, "
+                   "a1..aM or its `id` for one with `attackers:`");
   }
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--join-timeout", options.join_timeout, "s to wait for a world to appear")
@@ -37,8 +42,14 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : core::kAgentExitBadInput;
   }
-  if (fixed_id.empty() && (options.id.size() < 2 || options.id[0] != 'd')) {
+  const bool defender_like = options.id.size() >= 2 && options.id[0] == 'd' &&
+                             options.id.find_first_not_of("0123456789", 1) == std::string::npos;
+  if (defender && !defender_like) {
     std::cerr << program << ": --id must be a defender id d1..dN, not '" << options.id << "'\n";
+    return core::kAgentExitBadInput;
+  }
+  if (!defender && (defender_like || options.id.empty())) {
+    std::cerr << program << ": --id must be an attacker's id (attacker, a1..aM), not '" << options.id << "'\n";
     return core::kAgentExitBadInput;
   }
   installStopHandlers();

@@ -176,7 +176,7 @@ bool stopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
 int main(int argc, char** argv) {
   using namespace herding;
   CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
-               "herd_attacker and one herd_defender per defender, over DDS. Forwards their output "
+               "one herd_attacker per attacker and one herd_defender per defender, over DDS. Forwards their output "
                "with a [name] prefix and returns the world's exit code. An agent that dies is the "
                "world's to handle (it goes on without it); only the world's end ends the launch."};
   std::string scenario_path, mode = "lockstep", out_dir;
@@ -238,7 +238,7 @@ int main(int argc, char** argv) {
   if (!record_path.empty() || standby) {
     // The world starts only once the recorder and the standby read the world state too: they see
     // the whole run from its first state (the agents, the recorder, the standby's reader).
-    world.argv.insert(world.argv.end(), {"--wait-readers", std::to_string(scenario.defenderCount() + 1 +
+    world.argv.insert(world.argv.end(), {"--wait-readers", std::to_string(scenario.agentCount() +
                                                                           (record_path.empty() ? 0 : 1) +
                                                                           (standby ? 1 : 0))});
   }
@@ -256,8 +256,12 @@ int main(int argc, char** argv) {
   // Agents wait for the world as long as the world waits for them (discovery of 100 processes
   // on 2 cores takes longer than the agents' default 30 s).
   const std::string join = core::formatDouble(join_timeout);
-  children.push_back(makeChild("attacker", {bin + "/herd_attacker", "--domain", dom, "--join-timeout", join}));
-  children.back().agent = true;
+  for (const core::AttackerSpec& a : scenario.attackers) {
+    Child attacker = makeChild(a.id, {bin + "/herd_attacker", "--domain", dom, "--join-timeout", join});
+    if (scenario.listsAttackers()) attacker.argv.insert(attacker.argv.begin() + 1, {"--id", a.id});
+    children.push_back(attacker);
+    children.back().agent = true;
+  }
   for (int j = 0; j < scenario.defenderCount(); ++j) {
     children.push_back(makeChild(core::defenderId(j), {bin + "/herd_defender", "--id", core::defenderId(j),
                                                        "--domain", dom, "--join-timeout", join}));

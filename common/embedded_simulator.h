@@ -46,6 +46,8 @@ class EmbeddedSimulator {
 
   const WorldState& state() const { return state_; }
   RunSummary summary() const { return monitor_.summary(); }
+  // The defenders' teams of the last step computed.
+  const TeamPlan& plan() const { return team_.plan(); }
 
  private:
   Scenario scenario_;

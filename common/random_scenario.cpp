@@ -26,7 +26,8 @@ Scenario randomScenario(std::uint64_t seed, int index, int attackers) {
   s.duration = 150;
   s.protected_area = {{0, 0}, 2};
   const double safe_angle = uniform(0, 2 * kPi);
-  s.safe_area = {uniform(45, 70) * unitFromAngle(safe_angle), 5};
+  // S holds every trapped attacker: its area grows with M (radius 5 sqrt(M)), room for M orbits.
+  s.safe_area = {uniform(45, 70) * unitFromAngle(safe_angle), 5.0 * std::sqrt(static_cast<double>(attackers))};
   s.attackers[0].position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
   if (attackers > 1) {
     // Listed attackers a1..aM on the same ring, at least 10 m apart.

@@ -81,5 +81,27 @@ rate=$(sed -n 's/^success (herded, safe, in bounds) *\([0-9.]*\)%.*/\1/p' "$tmp/
 check "safe approach succeeds in >= 95% of 100 random layouts ($rate%)" 'awk -v r="$rate" "BEGIN{exit !(r >= 95)}"'
 check "safe approach never breaches P on them" 'grep -q "^breach of P *0.0%" "$tmp/table_safe"'
 
+# Several attackers (docs/evaluation.md): a scenario with `attacker:` gives the bytes it gave
+# before them, trajectory and summary, for every shipped one-attacker layout.
+while read -r trajectory_sha summary_sha name; do
+  case "$trajectory_sha" in "#"*|"") continue ;; esac
+  "$BIN/herd_sim" "$SRC/scenarios/$name.yaml" --out "$tmp/one_$name" > /dev/null
+  got_t=$(sha256sum < "$tmp/one_$name/trajectory.csv" | cut -c1-64)
+  got_s=$(sha256sum < "$tmp/one_$name/summary.json" | cut -c1-64)
+  check "$name.yaml (one attacker) gives today's trajectory.csv and summary.json bytes" \
+    '[ "$got_t" = "$trajectory_sha" ] && [ "$got_s" = "$summary_sha" ]'
+done < "$SRC/tests/data/one_attacker_sha256.txt"
+
+# Several attackers: rows a1, a2 then d1..d6; summary.json's attackers list; herd_metrics reads it.
+"$BIN/herd_sim" "$SRC/scenarios/two_attackers.yaml" --out "$tmp/two" > "$tmp/two.out"; rc=$?
+check "two_attackers.yaml succeeds (exit $rc)" '[ $rc -eq 0 ] && grep -q "SUCCESS (2/2 attackers herded)" "$tmp/two.out"'
+check "trajectory rows: 8 agents x 15001 states, a1 first" '[ "$(wc -l < "$tmp/two/trajectory.csv")" -eq 120009 ] && [ "$(sed -n 2p "$tmp/two/trajectory.csv" | cut -d, -f2)" = a1 ] && [ "$(sed -n 4p "$tmp/two/trajectory.csv" | cut -d, -f2)" = d1 ]'
+check "summary.json lists both attackers with their teams" \
+  "python3 -c 'import json,sys; a=json.load(open(\"$tmp/two/summary.json\"))[\"attackers\"]; sys.exit(not ([x[\"id\"] for x in a]==[\"a1\",\"a2\"] and all(x[\"herded\"] and not x[\"breached\"] and len(x[\"team\"])==3 and x[\"t_safe\"] for x in a) and sorted(sum([x[\"team\"] for x in a],[]))==sorted([\"d%d\"%i for i in range(1,7)])))'"
+"$BIN/herd_metrics" "$SRC/scenarios/two_attackers.yaml" "$tmp/two/trajectory.csv" > "$tmp/two_metrics"; rc=$?
+check "herd_metrics reads a two-attacker trajectory (exit $rc, 15001 rows)" '[ $rc -eq 0 ] && [ "$(wc -l < "$tmp/two_metrics")" -eq 15002 ]'
+"$BIN/herd_batch" --attackers 2 --count 40 --seed 1 --jobs 2 --approach safe --out "$tmp/batch2" > "$tmp/table2"
+check "herd_batch --attackers 2 says so and counts every attacker" 'grep -q "2 attackers" "$tmp/table2" && grep -q "^attackers herded (of every one)" "$tmp/table2" && awk -F, "NR>1 && \$13!=2 {exit 1}" "$tmp/batch2/batch.csv"'
+
 echo "cli: $passes passed, $fails failed"
 [ $fails -eq 0 ]

@@ -1,0 +1,10 @@
+# expect: attackers_defender_id.yaml:9: attackers[0].id ('d7') is a defender's id (d1..dN)
+name: several
+dt: 0.01
+duration: 150
+protected_area: {center: [0, 0], radius: 2}
+safe_area: {center: [-30, 40], radius: 5}
+obstacles: []
+attackers:
+  - {id: d7, position: [25, 40], radius: 0.1, max_speed: 1.0, sensing_radius: 10}
+defenders: {radius: 0.1, max_speed: 3.0, sensing_radius: 70, positions: [[-4, 3], [3, 4], [0, -4]]}
