@@ -47,7 +47,7 @@ add_executable(intruder intruder_main.cpp)
 target_link_libraries(intruder PRIVATE herding_dds herding_warnings)
 set_target_properties(intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-foreach(case launch_matches_sim by_hand_matches_sim ids join_timeout no_world silent_agent
+foreach(case launch_matches_sim by_hand_matches_sim ids several_attackers join_timeout no_world silent_agent
              realtime interrupt hostile_commands print)
   add_test(NAME distributed_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -52,6 +52,36 @@ ids)
   timeout 10 "$BIN/herd_defender" --id attacker --domain 43 > "$tmp/role" 2>&1; rc=$?
   check "herd_defender refuses the attacker id" '[ $rc -eq 2 ] && grep -q "must be a defender id" "$tmp/role"'
   ;;
+several_attackers)
+  # Several attackers: herd_launch (named ids north, east) and a run started by hand (a1, a2 by
+  # --id) give herd_sim's bytes; the recording exports to them too; an unknown attacker id exits 2.
+  scenario="$SRC/scenarios/two_attackers_obstacles.yaml"
+  "$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
+  timeout 150 "$BIN/herd_launch" "$scenario" --domain 190 --out "$tmp/dist" --record "$tmp/run.mcap" > "$tmp/log" 2>&1; rc=$?
+  check "herd_launch of two attackers exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+  check "trajectory.csv identical to herd_sim, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+  check "summary.json identical to herd_sim (attackers, teams)" 'cmp -s "$tmp/sim/summary.json" "$tmp/dist/summary.json"'
+  check "each attacker process is named by its id" 'grep -q "^\[north\] " "$tmp/log" && grep -q "^\[east\] " "$tmp/log"'
+  "$BIN/herd_logger" export "$tmp/run.mcap" --out "$tmp/exported" > /dev/null 2>&1; rc=$?
+  check "the recording exports to herd_sim's trajectory (rc $rc)" '[ $rc -eq 0 ] && cmp -s "$tmp/sim/trajectory.csv" "$tmp/exported/trajectory.csv"'
+  grep "steps/s" "$tmp/log"
+
+  scenario="$SRC/scenarios/two_attackers.yaml"
+  "$BIN/herd_sim" "$scenario" --out "$tmp/sim2" > /dev/null
+  for j in 6 3 5 1 4 2; do start "$BIN/herd_defender" --id d$j --domain 191; done
+  start "$BIN/herd_attacker" --id a2 --domain 191
+  start "$BIN/herd_attacker" --id a1 --domain 191
+  timeout 30 "$BIN/herd_attacker" --id a3 --domain 191 > "$tmp/unknown" 2>&1 &
+  unknown_pid=$!; pids+=($unknown_pid)
+  timeout 150 "$BIN/herd_world" "$scenario" --domain 191 --out "$tmp/hand" > "$tmp/hand.log" 2>&1; rc=$?
+  check "herd_world with a1, a2 and six defenders by hand exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+  check "by hand: trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim2/trajectory.csv" "$tmp/hand/trajectory.csv"'
+  wait "$unknown_pid"; rc=$?
+  check "an attacker id the scenario lacks exits 2 and names the attackers (rc $rc)" \
+    '[ $rc -eq 2 ] && grep -q "unknown agent id .a3.: scenario .two-attackers. has the attackers a1, a2 and d1..d6" "$tmp/unknown"'
+  timeout 10 "$BIN/herd_attacker" --id d1 --domain 191 > "$tmp/role" 2>&1; rc=$?
+  check "herd_attacker refuses a defender's id" '[ $rc -eq 2 ] && grep -q "must be an attacker.s id" "$tmp/role"'
+  ;;
 join_timeout)
   start "$BIN/herd_attacker" --domain 45
   timeout 30 "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 45 --join-timeout 2 > "$tmp/log" 2>&1; rc=$?
