@@ -7,6 +7,7 @@ add_library(herding_dds STATIC
   process_signals.cpp
   shared_memory.cpp
   security_files.cpp
+  roster.cpp
   writer_partitions.cpp
   herd_agent_main.cpp
   cli_options.cpp

@@ -11,6 +11,7 @@
 
 #include "agents/dds_entities.h"
 #include "agents/latest_sample_writer.h"
+#include "agents/roster.h"
 #include "agents/translators.h"
 #include "common/agent_protocol.h"
 #include "herding.h"
@@ -49,7 +50,7 @@ core::AgentProtocolConfig protocolConfig(const AgentOptions& options) {
 class AgentNode : public fdds::DataReaderListener {
  public:
   AgentNode(const AgentOptions& options, const std::atomic<bool>& stop)
-      : options_(options), stop_(stop), protocol_(protocolConfig(options)) {
+      : options_(options), stop_(stop), roster_(options.security_dir), protocol_(protocolConfig(options)) {
     connect();
   }
 
@@ -95,13 +96,16 @@ class AgentNode : public fdds::DataReaderListener {
   enum class Sender { kListener, kMainLoop };
 
   void connect() {
-    participant_ = std::make_unique<dds::Participant>(options_.domain, dds::agentParticipantName(options_.id),
-                                                      dds::securityFilesIn(options_.security_dir, options_.id),
-                                                      nullptr, dds::Announce::kToThoseHeard);
+    // Secured, the name and the partition are this identity's roster token: nothing in clear says
+    // which agent this is (agents/roster.h).
+    participant_ = std::make_unique<dds::Participant>(options_.domain, roster_.participantNameOf(options_.id),
+                                                      roster_.securityFilesOf(options_.id), nullptr,
+                                                      dds::Announce::kToThoseHeard);
     scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
     state_reader_ = participant_->createReader(dds::TopicKind::kWorldState, {}, 1, false, options_.reliability);
-    command_writer_ = participant_->createWriter(dds::TopicKind::kCommand, options_.id, 16);
-    diagnostics_writer_ = participant_->createWriter(dds::TopicKind::kDiagnostics, options_.id);
+    const std::string partition = roster_.partitionOf(options_.id);
+    command_writer_ = participant_->createWriter(dds::TopicKind::kCommand, partition, 16);
+    diagnostics_writer_ = participant_->createWriter(dds::TopicKind::kDiagnostics, partition);
     heartbeats_ = std::make_unique<dds::LatestSampleWriter<msg::Command>>(command_writer_);
     scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
     {
@@ -211,6 +215,7 @@ class AgentNode : public fdds::DataReaderListener {
 
   AgentOptions options_;
   const std::atomic<bool>& stop_;
+  dds::Roster roster_;  // this agent's names on the wire
   std::mutex mutex_;  // guards protocol_: the listener and the main loop both feed it
   core::AgentProtocol protocol_;
   std::unique_ptr<dds::Participant> participant_;

@@ -48,13 +48,6 @@ enum class Announce {
   kToThoseHeard,   // agents
 };
 
-// The participant name of the agent `id` (what discovery shows of it, e.g. in the world's
-// join-timeout message).
-inline std::string agentParticipantName(const std::string& id) { return "herd_" + id; }
-// The worlds' participant names: a primary's, and a standby's (herd_world --standby).
-inline const char* kWorldParticipantName = "herd_world";
-inline const char* kStandbyParticipantName = "herd_world_standby";
-
 class Participant {
  public:
   // Joins `domain`. Throws DdsError when the middleware refuses. With `security`, the participant

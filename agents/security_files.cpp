@@ -176,7 +176,7 @@ void checkGrant(const std::string& xml, const std::string& subject, const std::s
 SecurityFiles securityFilesFor(const std::string& dir, const std::string& identity) {
   const std::string base = dir.empty() || dir.back() == '/' ? dir : dir + "/";
   return {base + "identity_ca.pem", base + identity + "/cert.pem", base + identity + "/key.pem",
-          base + "permissions_ca.pem", base + "governance.p7s", base + identity + "/permissions.p7s"};
+          base + "permissions_ca.pem", base + "governance.p7s", base + identity + "/permissions.p7s", ""};
 }
 
 std::optional<SecurityFiles> securityFilesIn(const std::string& dir, const std::string& identity) {
@@ -190,6 +190,10 @@ void checkSecurityFiles(const SecurityFiles& files) {
   Cert cert = loadCertificate(files.identity_certificate);
   checkValidity(cert.get(), files.identity_certificate);
   checkIssuedBy(cert.get(), files.identity_certificate, identity_ca.get(), files.identity_ca);
+  if (!files.subject.empty() && subjectOf(cert.get()) != files.subject) {
+    fail(files.identity_certificate, "certificate of '" + subjectOf(cert.get()) + "', not of this identity's '" +
+                                         files.subject + "' (the keystore's roster.txt)");
+  }
 
   const std::string key_pem = readFile(files.private_key);
   Bio key_bio = memory(key_pem);

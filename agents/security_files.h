@@ -20,6 +20,7 @@ struct SecurityFiles {
   std::string permissions_ca;        // signs governance and permissions
   std::string governance;            // S/MIME signed domain rules
   std::string permissions;           // S/MIME signed grant for this identity
+  std::string subject;               // the certificate's subject the roster expects ("": any)
 };
 
 // The layout tools/security/make-keys.sh writes: DIR/{identity_ca,permissions_ca}.pem,
@@ -31,7 +32,8 @@ std::optional<SecurityFiles> securityFilesIn(const std::string& dir, const std::
 // What the plugins would refuse, said up front: a missing or unreadable file, a certificate that
 // is expired, not yet valid, not issued by the identity CA or not matching its key, a document
 // whose signature does not verify against the permissions CA, or permissions that grant nothing
-// to this certificate's subject or are out of their validity. Throws SecurityError naming the file.
+// to this certificate's subject or are out of their validity, or a certificate whose subject is not
+// the one the roster gives this identity. Throws SecurityError naming the file.
 void checkSecurityFiles(const SecurityFiles& files);
 
 }  // namespace herding::dds

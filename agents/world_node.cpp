@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -15,6 +16,7 @@
 
 #include "agents/dds_entities.h"
 #include "agents/latest_sample_writer.h"
+#include "agents/roster.h"
 #include "agents/translators.h"
 #include "agents/writer_partitions.h"
 #include "common/run_output.h"
@@ -59,8 +61,9 @@ class WorldNode : public fdds::DataReaderListener {
       : options_(options),
         stop_(stop),
         standby_(options.protocol.standby),
-        participant_(options.domain, standby_ ? dds::kStandbyParticipantName : dds::kWorldParticipantName,
-                     dds::securityFilesIn(options.security_dir, standby_ ? "standby" : "world"), &writer_partitions_,
+        roster_(options.security_dir),
+        participant_(options.domain, roster_.participantNameOf(standby_ ? "standby" : "world"),
+                     roster_.securityFilesOf(standby_ ? "standby" : "world"), &writer_partitions_,
                      dds::Announce::kToEveryone,
                      // Every world talks UDP only: a peer killed inside a write into a shared-
                      // memory port holds its lock, and every writer into it then waits, again and
@@ -85,9 +88,12 @@ class WorldNode : public fdds::DataReaderListener {
     // recorder must see the whole run (--wait-readers; docs/reliability.md).
     state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", config.wait_readers > 0 ? 1024 : 64,
                                               readers);
-    // Each agent writes in the partition named after it; the world listens to all of them. A
-    // standby reads reliably whatever the choice: its copy of the run must miss nothing.
-    command_reader_ = participant_.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()), false,
+    // Each agent writes in its own partition (its id, or in a secured run its roster token); the
+    // world listens to all of them. A standby reads reliably whatever the choice: its copy of the
+    // run must miss nothing.
+    std::vector<std::string> partitions;
+    for (const std::string& id : ids) partitions.push_back(partition_of_[id] = roster_.partitionOf(id));
+    command_reader_ = participant_.createReader(dds::TopicKind::kCommand, partitions, static_cast<int>(ids.size()), false,
                                                 standby_ ? dds::Reliability::kReliable : options_.reliability);
     // A standby reads the scenario from the start and the primary's states once it hears every
     // agent; a primary reads states only once another writer of them exists (watchOtherWorlds).
@@ -244,7 +250,7 @@ class WorldNode : public fdds::DataReaderListener {
       if (!info.valid_data) continue;
       taken.emplace_back();
       dds::fromWire(command, taken.back().first);
-      taken.back().second = originOf(writer_partitions_.check(info.sample_identity.writer_guid(), command.agent_id()));
+      taken.back().second = originOf(writer_partitions_.check(info.sample_identity.writer_guid(), partitionFor(command.agent_id())));
     }
     if (taken.empty()) return;
     {
@@ -294,7 +300,9 @@ class WorldNode : public fdds::DataReaderListener {
       } else if (const auto* j = std::get_if<core::world_action::JoinTimedOut>(&action)) {
         log(commandReaderStatus());
         log(j->text);
-        for (const std::string& id : j->missing) log("  " + writer_partitions_.describe(id));
+        for (const std::string& id : j->missing) {
+          log("  " + writer_partitions_.describe(id, roster_.participantNameOf(id), partitionFor(id)));
+        }
       } else if (const auto* c = std::get_if<core::world_action::CommandsTimedOut>(&action)) {
         log(c->text + " (" + commandReaderStatus() + ")");
       } else if (const auto* r = std::get_if<core::world_action::RunEnded>(&action)) {
@@ -325,6 +333,13 @@ class WorldNode : public fdds::DataReaderListener {
 
   void log(const std::string& text) { std::cerr << "herd_world: " << text << std::endl; }
 
+  // Where agent `id`'s commands must come from; an id not in the scenario keeps its own name (the
+  // protocol refuses it as unknown).
+  const std::string& partitionFor(const std::string& id) const {
+    const auto it = partition_of_.find(id);
+    return it == partition_of_.end() ? id : it->second;
+  }
+
   // What the middleware says of the command reader, for the messages that say agents went silent.
   std::string commandReaderStatus() const {
     fdds::SubscriptionMatchedStatus matched;
@@ -348,6 +363,8 @@ class WorldNode : public fdds::DataReaderListener {
   std::unique_ptr<core::TrajectoryWriter> trajectory_;
   std::unique_ptr<core::WorldProtocol> protocol_;
   std::optional<int> exit_code_;
+  dds::Roster roster_;  // who is who: the names this world and its agents have on the wire
+  std::map<std::string, std::string> partition_of_;  // agent id -> its command partition
   dds::WriterPartitions writer_partitions_{dds::kCommandTopic, dds::kWorldStateTopic};  // before participant_: its listener
   dds::Participant participant_;
   fdds::DataWriter* scenario_writer_ = nullptr;

@@ -1,6 +1,6 @@
 #include "agents/writer_partitions.h"
 
-#include "agents/dds_entities.h"
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 
 #include <algorithm>
 
@@ -41,9 +41,9 @@ void WriterPartitions::on_participant_discovery(eprosima::fastdds::dds::DomainPa
   }
 }
 
-std::string WriterPartitions::describe(const std::string& id) const {
+std::string WriterPartitions::describe(const std::string& id, const std::string& name,
+                                       const std::string& partition) const {
   std::lock_guard<std::mutex> lock(mutex_);
-  const std::string name = agentParticipantName(id);
   const auto found = participants_.find(name);
   const auto lost = participant_losses_.find(name);
   std::string text = id + ": ";
@@ -52,7 +52,7 @@ std::string WriterPartitions::describe(const std::string& id) const {
   } else {
     int writers = 0;
     for (const auto& [guid, names] : partitions_) {
-      writers += std::find(names.begin(), names.end(), id) != names.end();
+      writers += std::find(names.begin(), names.end(), partition) != names.end();
     }
     text += "participant " + name + " discovered, " +
             (writers == 0 ? std::string("its command writer is not") : "its command writer too, but none of its commands arrived");

@@ -33,9 +33,9 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
   // its discovery has not been heard of yet (a sample can come just before the notification).
   Verdict check(const eprosima::fastrtps::rtps::GUID_t& writer, const std::string& partition) const;
 
-  // What discovery knows of the agent `id` (participant "herd_<id>", a command writer in partition
-  // `id`), for the world's join-timeout message: which step of the way is missing.
-  std::string describe(const std::string& id) const;
+  // What discovery knows of the agent `id` (its participant `name`, a command writer in its
+  // `partition`: agents/roster.h), for the world's join-timeout message: which step is missing.
+  std::string describe(const std::string& id, const std::string& name, const std::string& partition) const;
 
   // How many remote writers of the watched topic discovery reports now.
   int watchedWriters() const { return watched_writers_.load(); }

@@ -4,8 +4,8 @@
 // velocity for SECONDS from the moment its writer first matched a reader. It waits for that match
 // 20 s at most with an identity (secured handshakes take seconds on a loaded machine), SECONDS
 // without one (it never matches a secured run) or without a writer (access control refused it). With KEYSTORE IDENTITY it holds that identity; PARTITION
-// is where it writes (default AS_ID). It prints one summary line; refusals by access control are
-// reported, not fatal.
+// is where it writes: the partition of that agent id (its roster token in a secured run; default
+// AS_ID's). It prints one summary line; refusals by access control are reported, not fatal.
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include <atomic>
@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "agents/dds_entities.h"
+#include "agents/roster.h"
 #include "herding.h"
 
 namespace {
@@ -63,11 +64,13 @@ int main(int argc, char** argv) {
   const double seconds = std::atof(argv[3]);
   const std::string keystore = argc >= 6 ? argv[4] : "";
   const std::string identity = argc >= 6 ? argv[5] : "";
-  const std::string partition = argc == 7 ? argv[6] : as_id;
+  const std::string partition_of = argc == 7 ? argv[6] : as_id;
   EndpointCounter counter;
   try {
+    const herding::dds::Roster roster(keystore);
+    const std::string partition = roster.partitionOf(partition_of);
     // The counter listens from the participant's first moment: it misses no endpoint.
-    dds::Participant participant(domain, "intruder", dds::securityFilesIn(keystore, identity), &counter);
+    dds::Participant participant(domain, "intruder", roster.securityFilesOf(identity), &counter);
     counter.setSelf(participant.get()->guid().guidPrefix);  // before our own endpoints exist
     fdds::DataReader* state_reader = nullptr;
     try {

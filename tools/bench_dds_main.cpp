@@ -24,6 +24,7 @@
 
 #include "agents/cli_options.h"
 #include "agents/dds_entities.h"
+#include "agents/roster.h"
 #include "agents/translators.h"
 #include "common/scenario_loader.h"
 #include "common/world.h"
@@ -61,10 +62,12 @@ class Echo : public eprosima::fastdds::dds::DataReaderListener {
 
 int echo(int domain, const std::string& id, const std::string& security_dir, dds::Reliability reliability) {
   // Announced like an agent, so the floor's discovery is the real run's.
-  dds::Participant participant(domain, "bench_echo_" + id, dds::securityFilesIn(security_dir, id), nullptr,
-                               dds::Announce::kToThoseHeard);
+  // Secured, with the agent's names on the wire (its roster token), as in a real run.
+  const dds::Roster roster(security_dir);
+  dds::Participant participant(domain, roster.secured() ? roster.participantNameOf(id) : "bench_echo_" + id,
+                               roster.securityFilesOf(id), nullptr, dds::Announce::kToThoseHeard);
   auto* reader = participant.createReader(dds::TopicKind::kWorldState, {}, 1, false, reliability);
-  auto* writer = participant.createWriter(dds::TopicKind::kCommand, id);
+  auto* writer = participant.createWriter(dds::TopicKind::kCommand, roster.partitionOf(id));
   Echo echo(writer, id);
   reader->set_listener(&echo);
   const auto give_up = Clock::now() + std::chrono::seconds(600);
@@ -151,10 +154,14 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
   }
   std::vector<double> rtt;
   {
-    dds::Participant participant(domain, "bench_ping", dds::securityFilesIn(security_dir, "world"));
+    const dds::Roster roster(security_dir);
+    dds::Participant participant(domain, roster.secured() ? roster.participantNameOf("world") : "bench_ping",
+                                 roster.securityFilesOf("world"));
     auto* writer = participant.createWriter(dds::TopicKind::kWorldState);
-    auto* reader =
-        participant.createReader(dds::TopicKind::kCommand, ids, static_cast<int>(ids.size()), false, reliability);
+    std::vector<std::string> partitions;
+    for (const std::string& id : ids) partitions.push_back(roster.partitionOf(id));
+    auto* reader = participant.createReader(dds::TopicKind::kCommand, partitions, static_cast<int>(ids.size()), false,
+                                            reliability);
     Answers answers;
     reader->set_listener(&answers);
     herding::core::WorldState world = herding::core::initialState(scenario);

@@ -17,6 +17,7 @@
 
 #include "agents/dds_entities.h"
 #include "agents/process_signals.h"
+#include "agents/roster.h"
 #include "agents/translators.h"
 #include "common/herding_model.h"
 #include "common/run_output.h"
@@ -46,9 +47,19 @@ constexpr std::chrono::seconds kReadersWait{5};
 // How long play retries a sample its readers do not acknowledge before it drops it.
 constexpr std::chrono::seconds kUndeliverableAfter{10};
 
-// --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none).
+// --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none),
+// and the keystore's roster, to tell who is who (agents/roster.h).
 std::string security_dir;
-std::optional<dds::SecurityFiles> loggerSecurity() { return dds::securityFilesIn(security_dir, "logger"); }
+const dds::Roster& roster() {
+  static const dds::Roster loaded(security_dir);
+  return loaded;
+}
+// The logger's participant: secured, its opaque token and identity; unsecured, herd_logger.
+dds::Participant loggerParticipant(int domain, fdds::DomainParticipantListener* listener = nullptr) {
+  return dds::Participant(domain, roster().participantNameOf("logger"), roster().securityFilesOf("logger"), listener);
+}
+// The partition a player writes agent `id`'s samples in: where that agent itself would.
+std::string partitionOf(const std::string& id) { return roster().holds(id) ? roster().partitionOf(id) : id; }
 
 // Readers on the chosen topics; every sample goes to `sink` on the middleware's thread.
 class Taps : public fdds::DataReaderListener {
@@ -155,7 +166,7 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     first.erase(std::remove_if(first.begin(), first.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }),
                 first.end());
   }
-  dds::Participant participant(domain, "herd_logger", loggerSecurity());
+  dds::Participant participant = loggerParticipant(domain);
   Taps taps(participant, first, [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (logger::RawSample& s : samples) {
@@ -234,7 +245,7 @@ int echo(int domain, const std::string& topic, const std::string& id, int every,
   std::mutex mutex;
   long seen = 0, printed = 0;
   std::atomic<bool> done{false};
-  dds::Participant participant(domain, "herd_logger", loggerSecurity());
+  dds::Participant participant = loggerParticipant(domain);
   Taps taps(participant, chosen, [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (const logger::RawSample& s : samples) {
@@ -255,7 +266,7 @@ int echo(int domain, const std::string& topic, const std::string& id, int every,
 int hz(int domain, double duration) {
   std::mutex mutex;
   std::map<dds::TopicKind, long> counts;
-  dds::Participant participant(domain, "herd_logger", loggerSecurity());
+  dds::Participant participant = loggerParticipant(domain);
   Taps taps(participant, logger::topics(), [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (const logger::RawSample& s : samples) ++counts[s.kind];
@@ -284,12 +295,18 @@ int hz(int domain, double duration) {
 }
 
 // ---- list ----
+// What discovery reports of the others: this logger's own participant and endpoints are left out
+// (a participant's listener hears of its own endpoints too).
 class Discovery : public fdds::DomainParticipantListener {
  public:
+  Discovery() {
+    for (const logger::TopicInfo& t : logger::topics()) topics[key(t.topic, t.type_name)];  // shown even at 0
+  }
   std::mutex mutex;
   std::map<std::string, std::string> participants;  // guid prefix -> name
   std::map<std::string, std::pair<int, int>> topics;  // "topic [type]" -> writers, readers
-  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (own(self, info.info.m_guid)) return;
     std::ostringstream guid;
     guid << info.info.m_guid.guidPrefix;
     std::lock_guard<std::mutex> lock(mutex);
@@ -299,17 +316,31 @@ class Discovery : public fdds::DomainParticipantListener {
       participants.erase(guid.str());
     }
   }
-  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+  void on_publisher_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER || own(self, info.info.guid())) return;
     std::lock_guard<std::mutex> lock(mutex);
-    ++topics[info.info.topicName().to_string() + " [" + info.info.typeName().to_string() + "]"].first;
+    ++topics[key(info.info.topicName().to_string(), info.info.typeName().to_string())].first;
   }
-  void on_subscriber_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
+  void on_subscriber_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER || own(self, info.info.guid())) return;
     std::lock_guard<std::mutex> lock(mutex);
-    ++topics[info.info.topicName().to_string() + " [" + info.info.typeName().to_string() + "]"].second;
+    ++topics[key(info.info.topicName().to_string(), info.info.typeName().to_string())].second;
+  }
+
+ private:
+  static std::string key(const std::string& topic, const std::string& type) { return topic + " [" + type + "]"; }
+  static bool own(fdds::DomainParticipant* self, const eprosima::fastrtps::rtps::GUID_t& guid) {
+    return self != nullptr && guid.guidPrefix == self->guid().guidPrefix;
   }
 };
+
+// A participant's line: its name, and with a keystore the id the roster gives it (the name is
+// then an opaque token).
+std::string participantLine(const std::string& name, const std::string& guid) {
+  if (!roster().secured()) return "  " + name + "  " + guid;
+  const std::optional<std::string> id = roster().idOfParticipant(name);
+  return "  " + (id ? *id : name) + "  " + guid + (id ? "  (as " + name + ")" : "  (not in the roster)");
+}
 
 int list(int domain, double duration) {
   Discovery discovery;
@@ -318,7 +349,7 @@ int list(int domain, double duration) {
   {
     // The listener is there from the participant's first moment: set afterwards, it missed the
     // participants discovered in between (a CI run listed none).
-    dds::Participant participant(domain, "herd_logger", loggerSecurity(), &discovery);
+    dds::Participant participant = loggerParticipant(domain, &discovery);
     Taps taps(participant, {*logger::findTopic("world_state")}, [&](std::vector<logger::RawSample>& samples) {
       msg::WorldState s;
       if (logger::decode(samples.back().cdr, s)) {
@@ -332,7 +363,7 @@ int list(int domain, double duration) {
   }
   std::lock_guard<std::mutex> lock(discovery.mutex);
   std::cout << "participants (" << discovery.participants.size() << "):\n";
-  for (const auto& [guid, name] : discovery.participants) std::cout << "  " << name << "  " << guid << "\n";
+  for (const auto& [guid, name] : discovery.participants) std::cout << participantLine(name, guid) << "\n";
   std::cout << "topics (writers/readers seen, besides this logger):\n";
   for (const auto& [name, counts] : discovery.topics) {
     std::cout << "  " << name << "  " << counts.first << " writers, " << counts.second << " readers\n";
@@ -390,7 +421,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
   if (!readMcap(path, file)) return kBadInput;
   std::set<dds::TopicKind> wanted;
   for (const logger::TopicInfo& t : chosen) wanted.insert(t.kind);
-  dds::Participant participant(domain, "herd_logger_play", loggerSecurity());
+  dds::Participant participant = loggerParticipant(domain);
   std::map<std::pair<dds::TopicKind, std::string>, fdds::DataWriter*> writers;
   const auto writerFor = [&](dds::TopicKind kind, const std::string& partition) {
     auto& w = writers[{kind, partition}];
@@ -407,7 +438,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
     const auto kind = channelKind(file.channels[m.channel_id]);
     if (!kind || !wanted.count(*kind)) continue;
     const bool keyed = *kind == dds::TopicKind::kCommand || *kind == dds::TopicKind::kDiagnostics;
-    writerFor(*kind, keyed ? logger::agentOf(*kind, m.data) : "");
+    writerFor(*kind, keyed ? partitionOf(logger::agentOf(*kind, m.data)) : "");
   }
   const auto matched = [&] {
     for (auto& [key, w] : writers) {
@@ -432,7 +463,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
                                                 static_cast<double>(m.log_time - first) / rate)));
     }
     const bool keyed = *kind == dds::TopicKind::kCommand || *kind == dds::TopicKind::kDiagnostics;
-    fdds::DataWriter* w = writerFor(*kind, keyed ? logger::agentOf(*kind, m.data) : "");
+    fdds::DataWriter* w = writerFor(*kind, keyed ? partitionOf(logger::agentOf(*kind, m.data)) : "");
     // A full keep-all history: wait for the readers to acknowledge, a while at most.
     auto result = logger::writeRaw(w, *kind, m.data);
     for (const auto until = Clock::now() + kUndeliverableAfter;

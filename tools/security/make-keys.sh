@@ -2,16 +2,21 @@
 # Makes a DDS Security keystore for one herding team (docs/security.md):
 #   DIR/identity_ca.pem, DIR/permissions_ca.pem   the two CA certificates every process trusts
 #   DIR/governance.p7s                             discovery, liveliness and every topic encrypted
-#   DIR/<id>/cert.pem, key.pem, permissions.p7s    one identity per process: world, attacker,
-#                                                  d1..dN, logger (and standby, for a standby world)
+#   DIR/<id>/cert.pem, key.pem, permissions.p7s    one identity per process: world, attacker (or
+#                                                  a1..aM), d1..dN, logger (and standby)
+#   DIR/roster.txt                                 which opaque token is whose: the only place
 #   DIR/private/                                   the CA keys: keep them off the robots
+# What travels in clear during a secured run's handshakes (certificate subjects, permissions) names
+# tokens only: each identity's token is its certificate's CN, its participant name and the
+# partition it writes in, and only the roster maps tokens to ids (docs/security.md).
 # Every document is signed (S/MIME) by the permissions CA. Needs only openssl.
 set -euo pipefail
 usage() {
   cat <<'TXT'
-usage: tools/security/make-keys.sh DIR [--defenders N] [--standby] [--days D] [--domains MIN-MAX]
+usage: tools/security/make-keys.sh DIR [--defenders N] [--attackers M] [--standby] [--days D] [--domains MIN-MAX]
   DIR            keystore folder (made if missing; an existing keystore is refused)
   --defenders N  identities d1..dN (default 3)
+  --attackers M  identities a1..aM instead of the one identity 'attacker' (default: attacker)
   --standby      an identity for a standby world (herd_world --standby), with the world's rights
   --days D       certificates and permissions valid for D days from now (default 3650)
   --domains A-B  DDS domain ids the governance and permissions cover (default 0-232)
@@ -21,10 +26,11 @@ TXT
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 dir="$1"; shift
-defenders=3; days=3650; domains="0-232"; standby=()
+defenders=3; attackers=""; days=3650; domains="0-232"; standby=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --defenders) defenders="${2:-}"; shift 2 ;;
+    --attackers) attackers="${2:-}"; shift 2 ;;
     --standby) standby=(standby); shift ;;
     --days) days="${2:-}"; shift 2 ;;
     --domains) domains="${2:-}"; shift 2 ;;
@@ -33,6 +39,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [[ "$defenders" =~ ^[0-9]+$ ]] && [ "$defenders" -ge 1 ] || { echo "make-keys.sh: --defenders must be a positive integer, not '$defenders'" >&2; exit 2; }
+[ -z "$attackers" ] || { [[ "$attackers" =~ ^[0-9]+$ ]] && [ "$attackers" -ge 1 ]; } || { echo "make-keys.sh: --attackers must be a positive integer, not '$attackers'" >&2; exit 2; }
 [[ "$days" =~ ^[0-9]+$ ]] && [ "$days" -ge 1 ] || { echo "make-keys.sh: --days must be a positive integer, not '$days'" >&2; exit 2; }
 [[ "$domains" =~ ^([0-9]+)-([0-9]+)$ ]] || { echo "make-keys.sh: --domains must look like 0-232, not '$domains'" >&2; exit 2; }
 dmin="${BASH_REMATCH[1]}"; dmax="${BASH_REMATCH[2]}"
@@ -92,43 +99,72 @@ sign "$dir/governance.xml" "$dir/governance.p7s"
 
 not_before=$(date -u -d "-1 day" +%Y-%m-%dT%H:%M:%S)
 not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
-topics() { for t in "$@"; do printf '<topic>herding/%s</topic>' "$t"; done; }
+# Topic names as fnmatch patterns (what the plugin matches them with): "[w]orld_state" is exactly
+# herding/world_state, without spelling a role in a document every handshake sends in clear.
+topic_pattern() { case "$1" in world_state) echo '[w]orld_state' ;; *) echo "$1" ;; esac; }
+topics() { for t in "$@"; do printf '<topic>herding/%s</topic>' "$(topic_pattern "$t")"; done; }
 partitions() { printf '<partitions>'; for p in "$@"; do printf '<partition>%s</partition>' "$p"; done; printf '</partitions>'; }
+
+# Every identity gets an opaque token: its certificate's CN, its participant name and, for an agent,
+# the partition it writes in. The roster alone says whose token is whose.
+agent_ids=()
+if [ -z "$attackers" ]; then agent_ids+=(attacker); else for k in $(seq 1 "$attackers"); do agent_ids+=("a$k"); done; fi
+for j in $(seq 1 "$defenders"); do agent_ids+=("d$j"); done
+ids=(world "${standby[@]}" "${agent_ids[@]}" logger)
+declare -A token
+for id in "${ids[@]}"; do
+  while :; do
+    t=$(openssl rand -hex 8)
+    [[ "$t" =~ ^[ad][0-9]+$ ]] && continue  # never one that reads like an id (d0123...)
+    for other in "${token[@]}"; do [ "$other" = "$t" ] && continue 2; done
+    break
+  done
+  token[$id]=$t
+done
+# The world's grant lists every agent's partition: sorted tokens, so the order says nothing of roles.
+agent_partitions=($(for id in "${agent_ids[@]}"; do echo "${token[$id]}"; done | sort))
 
 # Who may do what (docs/security.md): the worlds (the world, a standby) alone write the scenario and
 # the world state, read every agent's commands and each other's states; an agent writes commands
-# and diagnostics only in the partition named after it; the logger reads everything, writes nothing.
-agent_ids=(attacker); for j in $(seq 1 "$defenders"); do agent_ids+=("d$j"); done
+# and diagnostics only in its own partition; the logger reads everything, writes nothing.
 rules_for() {
   case "$1" in
     world|standby)
       printf '<publish><topics>%s</topics></publish>' "$(topics scenario world_state)"
       printf '<subscribe><topics>%s</topics></subscribe>' "$(topics scenario world_state)"
-      printf '<subscribe><topics>%s</topics>%s</subscribe>' "$(topics command)" "$(partitions "${agent_ids[@]}")"
+      printf '<subscribe><topics>%s</topics>%s</subscribe>' "$(topics command)" "$(partitions "${agent_partitions[@]}")"
       ;;
     logger)
       printf '<subscribe><topics>%s</topics></subscribe>' "$(topics scenario world_state)"
       printf '<subscribe><topics>%s</topics>%s</subscribe>' "$(topics command diagnostics)" "$(partitions '*')"
       ;;
     *)
-      printf '<publish><topics>%s</topics>%s</publish>' "$(topics command diagnostics)" "$(partitions "$1")"
+      printf '<publish><topics>%s</topics>%s</publish>' "$(topics command diagnostics)" "$(partitions "${token[$1]}")"
       printf '<subscribe><topics>%s</topics></subscribe>' "$(topics scenario world_state)"
       ;;
   esac
 }
-for id in world "${standby[@]}" "${agent_ids[@]}" logger; do
+{
+  echo "# Which identity plays which role: the only place the tokens below are tied to ids."
+  echo "# Each token is that identity's certificate CN, participant name and (agents) partition."
+  echo "# Format: <id> <token>, one identity a line. Keep it with the keystore; it never goes on the wire."
+  for id in "${ids[@]}"; do echo "$id ${token[$id]}"; done
+} > "$dir/roster.txt"
+# In random order: certificates issued a second apart must not say which came first (world, ...).
+for id in $(printf '%s\n' "${ids[@]}" | shuf); do
+  t="${token[$id]}"
   mkdir -p "$dir/$id"
   newkey "$dir/$id/key.pem"
-  openssl req -new -key "$dir/$id/key.pem" -subj "/CN=$id" -out "$work/$id.csr" 2> /dev/null
-  openssl x509 -req -in "$work/$id.csr" -CA "$dir/identity_ca.pem" -CAkey "$dir/private/identity_ca.key.pem" \
+  openssl req -new -key "$dir/$id/key.pem" -subj "/CN=$t" -out "$work/$t.csr" 2> /dev/null
+  openssl x509 -req -in "$work/$t.csr" -CA "$dir/identity_ca.pem" -CAkey "$dir/private/identity_ca.key.pem" \
     -set_serial "0x$(openssl rand -hex 8)" -sha256 -days "$days" -out "$dir/$id/cert.pem" 2> /dev/null
   cat > "$dir/$id/permissions.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_permissions.xsd">
   <permissions>
-    <grant name="$id">
-      <subject_name>CN=$id</subject_name>
+    <grant name="$t">
+      <subject_name>CN=$t</subject_name>
       <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
       <allow_rule>
         <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>
@@ -141,4 +177,4 @@ for id in world "${standby[@]}" "${agent_ids[@]}" logger; do
 XML
   sign "$dir/$id/permissions.xml" "$dir/$id/permissions.p7s"
 done
-echo "make-keys.sh: keystore in $dir for world, ${standby[*]:+standby, }${agent_ids[*]}, logger (valid $days days, domains $dmin-$dmax)"
+echo "make-keys.sh: keystore in $dir for world, ${standby[*]:+standby, }${agent_ids[*]}, logger (valid $days days, domains $dmin-$dmax; roster in $dir/roster.txt)"
