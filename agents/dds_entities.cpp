@@ -179,6 +179,14 @@ void applySecurity(const SecurityFiles& files, fdds::DomainParticipantQos& qos) 
   p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(files.governance));
   p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(files.permissions));
   p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  // Fast DDS built with statistics (Debian's) announces its host name, user and process id in
+  // clear (fastdds.physical_data.*, filled in when present and empty): process ids in launch order
+  // would say which participant is the world, a host name which robot. Absent, nothing is sent.
+  p.erase(std::remove_if(p.begin(), p.end(),
+                         [](const eprosima::fastrtps::rtps::Property& property) {
+                           return property.name().rfind("fastdds.physical_data.", 0) == 0;
+                         }),
+          p.end());
 }
 
 }  // namespace

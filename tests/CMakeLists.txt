@@ -90,7 +90,7 @@ foreach(case multicast discovery_server loss10 loss30 standby_partition standby_
 endforeach()
 
 # DDS Security (each case makes its own keystore; wire needs root for tcpdump and a namespace).
-foreach(case secured_run intruder wrong_identity wire bad_files)
+foreach(case secured_run intruder wrong_identity wire bad_files hidden_roles keystore list_counts)
   add_test(NAME security_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(security_${case} PROPERTIES TIMEOUT 300 LABELS dds SKIP_RETURN_CODE 77)

@@ -7,8 +7,16 @@
 #                   have commands for d1 applied
 #   wire            on UDP loopback (no shared memory), no packet of a secured run holds the
 #                   scenario's name, its YAML or a start position; an unsecured run's do (control)
-#   bad_files       a missing, expired, foreign or mismatched certificate or key, and bad
-#                   permissions: exit 2 with the file and what is wrong
+#   bad_files       a missing, expired, foreign or mismatched certificate or key, bad permissions,
+#                   a missing or bad roster: exit 2 with the file and what is wrong
+#   hidden_roles    a secured run captured with tcpdump (in a network namespace, else on loopback):
+#                   no clear text of any packet (names, properties, certificates, permissions)
+#                   holds an id, a role or herd_, nor does an unsecured herd_logger list; the
+#                   secured list shows every agent by id; control: an unsecured run's do
+#   keystore        make-keys.sh: ids only in the roster, never in a subject or a permissions
+#                   document; --attackers M makes a1..aM instead of attacker
+#   list_counts     herd_logger list on an empty domain counts no endpoint (its own are left out),
+#                   secured or not
 # Each case makes its own keystore with tools/security/make-keys.sh and has its own domain ids.
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
@@ -16,6 +24,13 @@ BIN="$BUILD/bin"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 keys="$tmp/keys"
 "$SRC/tools/security/make-keys.sh" "$keys" > /dev/null || { echo "FAIL: make-keys.sh"; exit 1; }
+token_of() { awk -v id="$1" '$1 == id { print $2 }' "${2:-$keys}/roster.txt"; }  # an id's opaque token
+# Which of the ids matching the regex $1 (and herd_) the text on stdin spells, as whole tokens
+# ("herding/world_state" spells world); base64 lines are skipped (random letters and digits).
+spelled_ids() {
+  local text; text=$(grep -vE '^[A-Za-z0-9+/=]{40,}$' | tr '[:upper:]' '[:lower:]')
+  { grep -o "herd_" <<< "$text"; tr -c 'a-z0-9\n' ' ' <<< "$text" | grep -oE "\b($1)\b"; } | sort -u | paste -sd' '
+}
 short_scenario() {  # $1 duration, $2 output file
   sed "s/^duration: .*/duration: $1/" "$SRC/scenarios/paper.yaml" > "$2"
 }
@@ -76,13 +91,15 @@ wrong_identity)
   wait_for_steps "$tmp/sec" 120 || echo "FAIL: the secured run did not start"
   # d2's identity, writing in d1's partition (refused when the writer is made) and, from its own
   # partition, samples that name d1 (the world refuses them), for 1 s once its writer matched.
+  # (The intruder takes partitions by id: in a secured run, the roster's token of that id.)
   timeout 60 "$BIN/../tests/intruder" 75 d1 1 "$keys" d2 d1 > "$tmp/as_d1.log" 2>&1 &
   timeout 60 "$BIN/../tests/intruder" 75 d1 1 "$keys" d2 d2 > "$tmp/from_d2.log" 2>&1
   wait $!
   kill -INT "$launch"; wait "$launch"; rc=$?
   check "the secured run stops on SIGINT (rc $rc)" '[ $rc -eq 130 ]'
-  check "d2's identity cannot make a writer in d1's partition" \
-    'grep -q "cannot create a writer on herding/command in partition .d1. (refused by access control" "$tmp/as_d1.log"'
+  d1_partition=$(token_of d1)
+  check "d2's identity cannot make a writer in d1's partition (its token $d1_partition)" \
+    'grep -q "cannot create a writer on herding/command in partition .$d1_partition. (refused by access control" "$tmp/as_d1.log"'
   check "d2's identity wrote commands naming d1 from its own partition, once matched" '! grep -q "(0 once matched)" "$tmp/from_d2.log"'
   check "the world refused them" 'grep -q "\"rejected_commands\": [1-9]" "$tmp/sec/summary.json"'
   check "the trajectory is herd_sim's up to the stop" 'prefix_of_sim "$tmp/sec/trajectory.csv"'
@@ -144,7 +161,7 @@ bad_files)
   mkdir -p "$tmp/ca"; : > "$tmp/ca/index.txt"; echo 1000 > "$tmp/ca/serial"
   printf '[ca]\ndefault_ca=c\n[c]\ndatabase=%s/index.txt\nserial=%s/serial\nnew_certs_dir=%s\ndefault_md=sha256\npolicy=p\n[p]\ncommonName=supplied\n' \
     "$tmp/ca" "$tmp/ca" "$tmp/ca" > "$tmp/ca/ca.cnf"
-  openssl req -new -key "$tmp/v/d1/key.pem" -subj "/CN=d1" -out "$tmp/ca/d1.csr" 2> /dev/null
+  openssl req -new -key "$tmp/v/d1/key.pem" -subj "/CN=$(token_of d1)" -out "$tmp/ca/d1.csr" 2> /dev/null
   openssl ca -batch -config "$tmp/ca/ca.cnf" -cert "$keys/identity_ca.pem" -keyfile "$keys/private/identity_ca.key.pem" \
     -in "$tmp/ca/d1.csr" -out "$tmp/v/d1/cert.pem" -startdate 20200101000000Z -enddate 20200102000000Z -notext 2> /dev/null
   expect "expired certificate" "$(run_defender "$tmp/v")" "security: $tmp/v/d1/cert.pem: certificate expired on Jan  2 00:00:00 2020 GMT"
@@ -155,7 +172,21 @@ bad_files)
   variant; cp "$keys/d2/key.pem" "$tmp/v/d1/key.pem"
   expect "key of another identity" "$(run_defender "$tmp/v")" "security: $tmp/v/d1/key.pem: does not belong to the certificate $tmp/v/d1/cert.pem"
   variant; cp "$keys/d2/permissions.p7s" "$tmp/v/d1/permissions.p7s"
-  expect "permissions of another identity" "$(run_defender "$tmp/v")" "security: $tmp/v/d1/permissions.p7s: grants nothing to this identity's subject 'CN=d1'"
+  expect "permissions of another identity" "$(run_defender "$tmp/v")" "security: $tmp/v/d1/permissions.p7s: grants nothing to this identity's subject 'CN=$(token_of d1)'"
+  variant; cp "$keys/d2/cert.pem" "$keys/d2/key.pem" "$tmp/v/d1/"
+  expect "certificate of another identity" "$(run_defender "$tmp/v")" "security: $tmp/v/d1/cert.pem: certificate of 'CN=$(token_of d2)', not of this identity's 'CN=$(token_of d1)' (the keystore's roster.txt)"
+  variant; rm "$tmp/v/roster.txt"
+  expect "missing roster" "$(run_defender "$tmp/v")" "security: $tmp/v/roster.txt: cannot read it (No such file or directory); a keystore made before roles were hidden has none"
+  variant; echo "d7x $(openssl rand -hex 8)" >> "$tmp/v/roster.txt"
+  expect "roster naming an unknown id" "$(run_defender "$tmp/v")" "security: $tmp/v/roster.txt:10: unknown id 'd7x'"
+  variant; sed -i '/^d1 /d' "$tmp/v/roster.txt"
+  expect "roster without this agent" "$(run_defender "$tmp/v")" "security: $tmp/v/roster.txt: no identity for 'd1'"
+  variant; sed -i 's/^d1 .*/d1 d1/' "$tmp/v/roster.txt"
+  expect "a token that is an id" "$(run_defender "$tmp/v")" "security: $tmp/v/roster.txt:6: the token of d1 must be 8 to 64 lowercase hex digits, not 'd1'"
+  timeout 30 "$BIN/herd_world" "$SRC/scenarios/four_defenders.yaml" --domain 78 --join-timeout 1 --security "$keys" > "$tmp/out" 2>&1; rc=$?
+  expect "a world with more agents than the roster" "$rc" "security: $keys/roster.txt: no identity for 'd4'"
+  timeout 30 "$BIN/herd_logger" list --domain 78 --duration 0.1 --security "$tmp/v" > "$tmp/out" 2>&1; rc=$?
+  expect "the logger with a bad roster" "$rc" "security: $tmp/v/roster.txt:6: the token of d1"
   variant; sed -i 's/herding\/command/herding\/world_state/' "$tmp/v/d1/permissions.p7s"
   expect "tampered permissions" "$(run_defender "$tmp/v")" "security: $tmp/v/d1/permissions.p7s: signature does not verify against the permissions CA"
   variant; cp "$tmp/other/governance.p7s" "$tmp/v/governance.p7s"
@@ -166,6 +197,144 @@ bad_files)
   expect "keystore folder missing" "$rc" "--security: Directory does not exist: $tmp/nowhere"
   timeout 30 "$BIN/herd_logger" play "$tmp/none.mcap" --domain 78 --security "$keys" > "$tmp/out" 2>&1; rc=$?
   check "the logger's identity may not write: play is refused (rc $rc)" '[ $rc -ne 0 ]'
+  ;;
+hidden_roles)
+  # Everything an outsider can read of a secured run: participant discovery and the handshakes
+  # (certificates, permissions) travel in clear by design. None of it may say who is who.
+  command -v tcpdump > /dev/null || { echo "tcpdump is not installed (tools/setup.sh installs it)"; exit 77; }
+  [ "$(id -u)" -eq 0 ] || { echo "needs root to capture"; exit 77; }
+  [ -x /usr/bin/python3 ] || { echo "needs /usr/bin/python3 (tools/setup.sh installs it)"; exit 77; }
+  short_scenario 1000 "$tmp/long.yaml"
+  ids=(attacker d1 d2 d3)
+  forbidden="attacker,world,standby,logger,d1,d2,d3"
+  # A host of our own with loopback only, as the wire case; without namespaces, the loopback of this
+  # machine, filtered to the two domains' ports (7400 + 250 d .. + 249).
+  ns="hdroles$$"; in_ns=()
+  if ip netns add "$ns" 2> /dev/null; then
+    trap 'ip netns del "$ns" 2> /dev/null; cleanup' EXIT
+    ip -n "$ns" link set lo up
+    ip -n "$ns" link set lo multicast on
+    ip -n "$ns" route add 224.0.0.0/4 dev lo
+    in_ns=(ip netns exec "$ns"); where="in a network namespace"
+  else
+    where="on this machine's loopback (no network namespace)"
+  fi
+  udp=(env FASTRTPS_DEFAULT_PROFILES_FILE="$SRC/docker/fastdds_udp.xml")  # no shared memory: every packet on the wire
+  start_capture() {  # domain, pcap
+    local base=$((7400 + 250 * $1))
+    "${in_ns[@]}" tcpdump -i "$([ ${#in_ns[@]} -gt 0 ] && echo lo || echo any)" -U -w "$2" \
+      udp portrange "$base-$((base + 249))" > "$tmp/tcpdump_$1.log" 2>&1 &
+    dump=$!; pids+=($dump)
+    wait_for_line "$tmp/tcpdump_$1.log" "listening on" 10 > /dev/null || echo "FAIL: tcpdump did not start"
+  }
+  stop_capture() { kill -INT "$dump"; wait "$dump"; }
+  # The names an unsecured list shows: its participants' first column.
+  listed_names() { sed -n '/^participants/,/^topics/p' "$1" | sed '1d;$d' | awk '{print $1}'; }
+  ids_in_names() { listed_names "$1" | spelled_ids "${forbidden//,/|}"; }
+
+  # Secured: capture the run and a secured list; then an unsecured list (its own announcements,
+  # named herd_logger, are not the run's and stay out of the capture).
+  start_capture 180 "$tmp/secured.pcap"
+  start "${in_ns[@]}" "${udp[@]}" "$BIN/herd_launch" "$tmp/long.yaml" --domain 180 --mode realtime --rate 100 \
+    --security "$keys" --out "$tmp/sec" > "$tmp/launch_180.log" 2>&1
+  launch=${pids[-1]}
+  wait_for_steps "$tmp/sec" 120 || echo "FAIL: the secured run did not start"
+  timeout 30 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 180 --duration 3 --security "$keys" > "$tmp/list_secured" 2>&1
+  stop_capture
+  timeout 30 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 180 --duration 3 > "$tmp/list_outsider" 2>&1
+  kill -INT "$launch"; wait "$launch"; rc=$?
+  check "the secured run stops on SIGINT (rc $rc)" '[ $rc -eq 130 ]'
+  tokens=$(for id in world "${ids[@]}" logger; do token_of "$id"; done | paste -sd,)
+  /usr/bin/python3 "$SRC/tests/clear_text_scan.py" "$tmp/secured.pcap" --words "$forbidden" --substrings herd_ \
+    --expect "$tokens,physical_data" > "$tmp/scan_secured"
+  summary=$(sed -n 's/^summary //p' "$tmp/scan_secured")
+  echo "  secured capture $where: $summary"
+  field() { echo "$summary" | tr ' ' '\n' | sed -n "s/^$1=//p"; }
+  check "the secured capture holds the run's packets ($(field packets), $(field protected) of them protected RTPS messages)" \
+    '[ "$(field packets)" -gt 1000 ] && [ "$(field protected)" -gt 500 ]'
+  check "it holds the handshakes: certificates and permissions in clear ($(field certificates) certificates, $(field permissions) permissions documents)" \
+    '[ "$(field certificates)" -ge 7 ] && [ "$(field permissions)" -ge 6 ]'
+  check "the scan reads the names in clear: every identity's token is there ($(grep -c '^present [0-9a-f]' "$tmp/scan_secured") of 6)" \
+    '[ "$(grep -c "^present [0-9a-f]" "$tmp/scan_secured")" -eq 6 ]'
+  check "no clear text of the secured capture holds an id, a role or herd_ ($(field texts) texts checked)" \
+    '! grep -q "^found" "$tmp/scan_secured"' || grep "^found" "$tmp/scan_secured"
+  check "no participant announces its host, user or process id (fastdds.physical_data.*: launch order tells the world)" \
+    '! grep -q "^present physical_data" "$tmp/scan_secured"'
+  check "the unsecured list sees the run's 5 participants ($(listed_names "$tmp/list_outsider" | wc -l))" \
+    '[ "$(listed_names "$tmp/list_outsider" | wc -l)" -eq 5 ]'
+  found=$(ids_in_names "$tmp/list_outsider")
+  check "their names spell no id, role or herd_ (found: ${found:-nothing})" '[ -z "$found" ]'
+  check "the unsecured list sees no endpoint and no world state" \
+    '! grep -q "[1-9][0-9]* \(writers\|readers\)" "$tmp/list_outsider" && grep -q "^agents: no world state seen" "$tmp/list_outsider"'
+  for id in world "${ids[@]}"; do
+    check "the secured list shows $id's participant by id" 'grep -qE "^  $id  .*\(as $(token_of "$id")\)" "$tmp/list_secured"'
+  done
+  check "the secured list shows every agent by id, alive" \
+    'grep -q "^  attacker  attacker  alive" "$tmp/list_secured" && grep -q "^  d1  defender  alive" "$tmp/list_secured" && grep -q "^  d2  defender  alive" "$tmp/list_secured" && grep -q "^  d3  defender  alive" "$tmp/list_secured"'
+  [ $fails -eq 0 ] || { cat "$tmp/list_secured" "$tmp/list_outsider"; tail -5 "$tmp/launch_180.log"; }
+  [ -z "${HERDING_KEEP_CAPTURE:-}" ] || cp "$tmp/secured.pcap" "$HERDING_KEEP_CAPTURE"  # to look at it by hand
+
+  # Control: the same capture and list of an unsecured run find the ids (the checks can fail).
+  start_capture 181 "$tmp/plain.pcap"
+  start "${in_ns[@]}" "${udp[@]}" "$BIN/herd_launch" "$tmp/long.yaml" --domain 181 --mode realtime --rate 100 --out "$tmp/plain" \
+    > "$tmp/launch_181.log" 2>&1
+  launch=${pids[-1]}
+  wait_for_steps "$tmp/plain" 120 || echo "FAIL: the unsecured run did not start"
+  stop_capture
+  timeout 30 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 181 --duration 2 > "$tmp/list_plain" 2>&1
+  kill -INT "$launch"; wait "$launch"
+  /usr/bin/python3 "$SRC/tests/clear_text_scan.py" "$tmp/plain.pcap" --words "$forbidden" --substrings herd_ > "$tmp/scan_plain"
+  check "control: unsecured, the participants announce their host, user and process id" 'grep -q "physical_data" <(/usr/bin/python3 "$SRC/tests/clear_text_scan.py" "$tmp/plain.pcap" --expect physical_data)'
+  plain_found=$(sed -n 's/^found \([^ ]*\) .*/\1/p' "$tmp/scan_plain" | sort -u | paste -sd' ')
+  echo "  unsecured capture: $(sed -n 's/^summary //p' "$tmp/scan_plain")"
+  check "control: the unsecured capture names the world, the attacker, d1..d3 and herd_ (found: ${plain_found:-nothing})" \
+    '[ "$plain_found" = "attacker d1 d2 d3 herd_ world" ]'
+  found=$(ids_in_names "$tmp/list_plain")
+  check "control: the unsecured run's list names them (found: ${found:-nothing})" '[ "$found" = "attacker d1 d2 d3 herd_ world" ]'
+  # Control for certificates and permissions: an old keystore's (CN=d1, partition d1, the topic
+  # spelled out), amid random bytes, as a capture would hold them.
+  openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -subj /CN=d1 -days 1 \
+    -keyout "$tmp/old_key.pem" -out "$tmp/old_cert.pem" 2> /dev/null
+  { head -c 100000 /dev/urandom; cat "$tmp/old_cert.pem"; head -c 1000 /dev/urandom
+    printf '\0<permissions><grant name="x"><publish><topics><topic>herding/world_state</topic></topics><partitions><partition>d1</partition></partitions></publish></grant></permissions>\0'
+    head -c 1000 /dev/urandom; } > "$tmp/old_handshake.bin"
+  /usr/bin/python3 "$SRC/tests/clear_text_scan.py" "$tmp/old_handshake.bin" --words "$forbidden" > "$tmp/scan_old"
+  check "control: the scan finds d1 in an old certificate's subject" 'grep -q "^found d1 in .subject=CN = d1" "$tmp/scan_old"'
+  check "control: and world and d1 in an old permissions document" \
+    'grep -q "^found world in .*herding/world_state" "$tmp/scan_old" && grep -q "^found d1 in .*<partition>d1<" "$tmp/scan_old"'
+  ;;
+keystore)
+  # No DDS: what make-keys.sh writes. Ids live in the roster (and the folder names) only.
+  texts() {  # every certificate subject and issuer, and every signed permissions document, of $1
+    for f in "$1"/*/cert.pem; do openssl x509 -in "$f" -noout -subject -issuer; done
+    for f in "$1"/*/permissions.p7s; do cat "$f"; done
+  }
+  ids_in() { texts "$1" | spelled_ids "attacker|world|standby|logger|[ad][0-9]+"; }
+  found=$(ids_in "$keys")
+  check "no subject or permissions document names an id (found: ${found:-nothing})" '[ -z "$found" ]'
+  check "the roster holds world, attacker, d1..d3 and logger" \
+    '[ "$(grep -v "^#" "$keys/roster.txt" | awk "{print \$1}" | paste -sd" ")" = "world attacker d1 d2 d3 logger" ]'
+  check "each certificate's subject is its roster token" \
+    '( for id in world attacker d1 d2 d3 logger; do openssl x509 -in "$keys/$id/cert.pem" -noout -subject | grep -q "CN = $(token_of "$id")$" || exit 1; done )'
+  check "the world's grant lists the agents' partitions in sorted order (the order says nothing of roles)" \
+    '[ "$(grep -o "<partition>[0-9a-f]*</partition>" "$keys/world/permissions.xml" | paste -sd" ")" = "$(for id in attacker d1 d2 d3; do echo "<partition>$(token_of "$id")</partition>"; done | sort | paste -sd" ")" ]'
+  "$SRC/tools/security/make-keys.sh" "$tmp/many" --attackers 2 --defenders 2 --standby > /dev/null; rc=$?
+  check "make-keys.sh --attackers 2 exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+  check "it makes a1, a2 and no attacker" '[ -d "$tmp/many/a1" ] && [ -d "$tmp/many/a2" ] && [ ! -e "$tmp/many/attacker" ] && [ -n "$(token_of a2 "$tmp/many")" ] && [ -z "$(token_of attacker "$tmp/many")" ]'
+  found=$(ids_in "$tmp/many")
+  check "and names none of them in clear either (found: ${found:-nothing})" '[ -z "$found" ]'
+  "$SRC/tools/security/make-keys.sh" "$tmp/bad" --attackers 0 > "$tmp/out" 2>&1; rc=$?
+  check "make-keys.sh --attackers 0 is refused (rc $rc)" '[ $rc -eq 2 ] && grep -q "attackers must be a positive integer" "$tmp/out"'
+  ;;
+list_counts)
+  # herd_logger list on an empty domain: its own reader of the world state is not counted.
+  timeout 30 "$BIN/herd_logger" list --domain 182 --duration 1 > "$tmp/list_plain" 2>&1
+  timeout 30 "$BIN/herd_logger" list --domain 183 --duration 1 --security "$keys" > "$tmp/list_secured" 2>&1
+  for kind in plain secured; do
+    check "$kind: the empty domain's list shows the four topics at 0 writers, 0 readers" \
+      '[ "$(grep -c "^  herding/.*  0 writers, 0 readers$" "$tmp/list_$kind")" -eq 4 ] && grep -q "^participants (0)" "$tmp/list_$kind"'
+  done
+  [ $fails -eq 0 ] || cat "$tmp/list_plain" "$tmp/list_secured"
   ;;
 *) echo "unknown case $case_name"; exit 2 ;;
 esac
