@@ -37,6 +37,12 @@ gtest_discover_tests(protocol_sim_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 
+# The keystore's roster (agents/roster.*): no DDS traffic.
+add_executable(roster_test roster_test.cpp)
+target_link_libraries(roster_test PRIVATE herding_dds GTest::gtest_main herding_warnings)
+set_target_properties(roster_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(roster_test DISCOVERY_TIMEOUT 60)
+
 # Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).
 add_executable(hostile_agent hostile_agent_main.cpp)
 target_link_libraries(hostile_agent PRIVATE herding_dds herding_warnings)
