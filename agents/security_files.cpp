@@ -179,11 +179,6 @@ SecurityFiles securityFilesFor(const std::string& dir, const std::string& identi
           base + "permissions_ca.pem", base + "governance.p7s", base + identity + "/permissions.p7s", ""};
 }
 
-std::optional<SecurityFiles> securityFilesIn(const std::string& dir, const std::string& identity) {
-  if (dir.empty()) return std::nullopt;
-  return securityFilesFor(dir, identity);
-}
-
 void checkSecurityFiles(const SecurityFiles& files) {
   Cert identity_ca = loadCertificate(files.identity_ca);
   checkValidity(identity_ca.get(), files.identity_ca);

@@ -24,10 +24,9 @@ struct SecurityFiles {
 };
 
 // The layout tools/security/make-keys.sh writes: DIR/{identity_ca,permissions_ca}.pem,
-// DIR/governance.p7s and DIR/<identity>/{cert.pem,key.pem,permissions.p7s}.
+// DIR/governance.p7s and DIR/<identity>/{cert.pem,key.pem,permissions.p7s} (no subject: Roster::securityFilesOf
+// gives the one its roster expects).
 SecurityFiles securityFilesFor(const std::string& dir, const std::string& identity);
-// The same, or nothing when `dir` is empty (security off).
-std::optional<SecurityFiles> securityFilesIn(const std::string& dir, const std::string& identity);
 
 // What the plugins would refuse, said up front: a missing or unreadable file, a certificate that
 // is expired, not yet valid, not issued by the identity CA or not matching its key, a document

@@ -62,6 +62,7 @@ class WorldNode : public fdds::DataReaderListener {
         stop_(stop),
         standby_(options.protocol.standby),
         roster_(options.security_dir),
+        partition_of_(partitionsOf(roster_, scenario)),  // a roster that lacks an agent stops us before we join
         participant_(options.domain, roster_.participantNameOf(standby_ ? "standby" : "world"),
                      roster_.securityFilesOf(standby_ ? "standby" : "world"), &writer_partitions_,
                      dds::Announce::kToEveryone,
@@ -92,7 +93,7 @@ class WorldNode : public fdds::DataReaderListener {
     // world listens to all of them. A standby reads reliably whatever the choice: its copy of the
     // run must miss nothing.
     std::vector<std::string> partitions;
-    for (const std::string& id : ids) partitions.push_back(partition_of_[id] = roster_.partitionOf(id));
+    for (const std::string& id : ids) partitions.push_back(partition_of_.at(id));
     command_reader_ = participant_.createReader(dds::TopicKind::kCommand, partitions, static_cast<int>(ids.size()), false,
                                                 standby_ ? dds::Reliability::kReliable : options_.reliability);
     // A standby reads the scenario from the start and the primary's states once it hears every
@@ -156,6 +157,14 @@ class WorldNode : public fdds::DataReaderListener {
       ids.push_back(core::slotId(slot));
     }
     return ids;
+  }
+
+  // Each agent's command partition (agents/roster.h); throws SecurityError for an agent the
+  // keystore's roster lacks.
+  static std::map<std::string, std::string> partitionsOf(const dds::Roster& roster, const core::Scenario& scenario) {
+    std::map<std::string, std::string> partitions;
+    for (const std::string& id : agentIds(scenario)) partitions[id] = roster.partitionOf(id);
+    return partitions;
   }
 
   // Other worlds' states: a standby follows them; a primary steps down for a world ahead of it.
