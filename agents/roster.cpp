@@ -17,10 +17,12 @@ constexpr const char* kUnsecuredStandbyName = "herd_world_standby";
   throw SecurityError("security: " + where + ": " + what);
 }
 
-// make-keys.sh makes 16 hex digits; any 8 or more will do, as long as they cannot read as an id.
+// make-keys.sh makes 16 hex digits; any 8 or more will do, as long as they cannot read as one of
+// the project's ids (a role, a1.., d1..).
 bool isToken(const std::string& token) {
   static const std::regex pattern("[0-9a-f]{8,64}");
-  return std::regex_match(token, pattern) && !isRosterId(token);
+  static const std::regex id_like("world|standby|logger|attacker|[ad][0-9]+");
+  return std::regex_match(token, pattern) && !std::regex_match(token, id_like);
 }
 
 std::string joined(const std::vector<std::string>& ids) {
@@ -32,7 +34,9 @@ std::string joined(const std::vector<std::string>& ids) {
 }  // namespace
 
 bool isRosterId(const std::string& id) {
-  static const std::regex pattern("world|standby|logger|attacker|[ad][1-9][0-9]*");
+  // world, standby, logger, or an agent's id as scenarios allow them (attacker, a1.., named
+  // attackers, d1..): 1 to 32 letters, digits, '_' or '-'.
+  static const std::regex pattern("[A-Za-z0-9_-]{1,32}");
   return std::regex_match(id, pattern);
 }
 
@@ -55,7 +59,7 @@ Roster::Roster(const std::string& keystore_dir) {
     if (!(fields >> id)) continue;  // blank or comment
     if (!(fields >> token) || (fields >> extra)) fail(where, "expected '<id> <token>', got '" + line + "'");
     if (!isRosterId(id)) {
-      fail(where, "unknown id '" + id + "' (the ids are world, standby, logger, attacker, a1.., d1..)");
+      fail(where, "'" + id + "' is not an id (world, standby, logger, or an agent's: 1 to 32 letters, digits, '_' or '-')");
     }
     if (!isToken(token)) fail(where, "the token of " + id + " must be 8 to 64 lowercase hex digits, not '" + token + "'");
     if (token_of_.count(id)) fail(where, id + " is listed twice");

@@ -18,7 +18,8 @@ namespace herding::dds {
 
 inline const char* kRosterFile = "roster.txt";
 
-// The ids a roster may hold: world, standby, logger, attacker, a1.., d1...
+// The ids a roster may hold: world, standby, logger, and agents' ids (attacker, a1.., named
+// attackers, d1..): 1 to 32 letters, digits, '_' or '-'.
 bool isRosterId(const std::string& id);
 
 class Roster {

@@ -67,11 +67,11 @@ TEST_F(RosterTest, SecuredNamesAreTheTokens) {
 TEST_F(RosterTest, BadRostersNameTheFileAndTheLine) {
   const std::string path = dir_ + "/roster.txt";
   EXPECT_NE(error().find("security: " + path + ": cannot read it (No such file or directory)"), std::string::npos);
-  write("world 0123456789abcdef\nrobot 1123456789abcdef\n");
-  EXPECT_NE(error().find(path + ":2: unknown id 'robot'"), std::string::npos) << error();
+  write("world 0123456789abcdef\nrobot! 1123456789abcdef\n");
+  EXPECT_NE(error().find(path + ":2: 'robot!' is not an id"), std::string::npos) << error();
   write("world 0123456789abcdef\nd1 XYZ\n");
   EXPECT_NE(error().find(path + ":2: the token of d1 must be 8 to 64 lowercase hex digits, not 'XYZ'"), std::string::npos);
-  write("world d1234567\n");  // a token that reads as an id
+  write("world d12345678\n");  // a token that reads as an id
   EXPECT_NE(error().find(path + ":1: the token of world must be"), std::string::npos) << error();
   write("world 0123456789abcdef\nd1 0123456789abcdef\n");
   EXPECT_NE(error().find(path + ":2: d1 has the token of world"), std::string::npos) << error();
@@ -81,16 +81,21 @@ TEST_F(RosterTest, BadRostersNameTheFileAndTheLine) {
   EXPECT_NE(error().find(path + ":1: expected '<id> <token>'"), std::string::npos) << error();
   write("# nobody\n");
   EXPECT_NE(error().find(path + ": lists no identity"), std::string::npos) << error();
+  write("world 0123456789abcdef\nnorth 1123456789abcdef\n");
+  EXPECT_EQ(Roster(dir_).partitionOf("north"), "1123456789abcdef");
   write("world 0123456789abcdef\n");
   EXPECT_NE(error("d4").find(path + ": no identity for 'd4' (it has world;"), std::string::npos) << error("d4");
   EXPECT_EQ(error("world"), "");
 }
 
 TEST(RosterIds, GenericAgentIds) {
-  for (const char* id : {"world", "standby", "logger", "attacker", "a1", "a12", "d1", "d100"}) {
+  // Not only attacker and a1..aM: scenarios may name their attackers (north, east-2).
+  for (const char* id : {"world", "standby", "logger", "attacker", "a1", "a12", "d1", "d100", "north", "east-2"}) {
     EXPECT_TRUE(herding::dds::isRosterId(id)) << id;
   }
-  for (const char* id : {"", "d0", "d01", "a", "x1", "herd_d1", "World"}) EXPECT_FALSE(herding::dds::isRosterId(id)) << id;
+  for (const char* id : {"", "d 1", "x!", "herd/d1", "abcdefghijklmnopqrstuvwxyz0123456"}) {
+    EXPECT_FALSE(herding::dds::isRosterId(id)) << id;
+  }
 }
 
 }  // namespace
