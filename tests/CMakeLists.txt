@@ -39,6 +39,12 @@ gtest_discover_tests(protocol_sim_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 
+# The keystore's roster (agents/roster.*): no DDS traffic.
+add_executable(roster_test roster_test.cpp)
+target_link_libraries(roster_test PRIVATE herding_dds GTest::gtest_main herding_warnings)
+set_target_properties(roster_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(roster_test DISCOVERY_TIMEOUT 60)
+
 # Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).
 add_executable(hostile_agent hostile_agent_main.cpp)
 target_link_libraries(hostile_agent PRIVATE herding_dds herding_warnings)
@@ -92,7 +98,7 @@ foreach(case multicast discovery_server loss10 loss30 standby_partition standby_
 endforeach()
 
 # DDS Security (each case makes its own keystore; wire needs root for tcpdump and a namespace).
-foreach(case secured_run intruder wrong_identity wire bad_files)
+foreach(case secured_run intruder wrong_identity wire bad_files hidden_roles keystore list_counts)
   add_test(NAME security_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(security_${case} PROPERTIES TIMEOUT 300 LABELS dds SKIP_RETURN_CODE 77)
