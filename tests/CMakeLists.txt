@@ -65,7 +65,7 @@ target_link_libraries(mcap_file_test PRIVATE herding_mcap GTest::gtest_main herd
 set_target_properties(mcap_file_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(mcap_file_test DISCOVERY_TIMEOUT 60)
 
-foreach(case record_export independent_reader play_rerecord kill9 bad_input live_tools)
+foreach(case record_export independent_reader scene play_rerecord kill9 bad_input live_tools)
   add_test(NAME logger_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logger_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(logger_${case} PROPERTIES TIMEOUT 180 LABELS dds)

@@ -103,5 +103,17 @@ check "herd_metrics reads a two-attacker trajectory (exit $rc, 15001 rows)" '[ $
 "$BIN/herd_batch" --attackers 2 --count 40 --seed 1 --jobs 2 --approach safe --out "$tmp/batch2" > "$tmp/table2"
 check "herd_batch --attackers 2 says so and counts every attacker" 'grep -q "2 attackers" "$tmp/table2" && grep -q "^attackers herded (of every one)" "$tmp/table2" && awk -F, "NR>1 && \$13!=2 {exit 1}" "$tmp/batch2/batch.csv"'
 
+# The animation (tools/plot.py --animate): run.gif with one frame per speedup/fps seconds of the run.
+if /usr/bin/python3 -c "import matplotlib, PIL" 2> /dev/null; then
+  "$BIN/herd_sim" "$SRC/scenarios/two_attackers.yaml" --duration 20 --out "$tmp/anim" > /dev/null
+  /usr/bin/python3 "$SRC/tools/plot.py" "$tmp/anim" --scenario "$SRC/scenarios/two_attackers.yaml" --bin "$BIN" \
+    --animate --speedup 10 --fps 5 > "$tmp/anim.out" 2>&1; rc=$?
+  frames=$(/usr/bin/python3 -c "from PIL import Image; im = Image.open('$tmp/anim/run.gif'); print(im.n_frames)" 2> /dev/null)
+  check "plot.py --animate writes run.gif: 20 s at 10x and 5 fps is 11 frames (rc $rc, ${frames:-no} frames)" '[ $rc -eq 0 ] && [ "$frames" = 11 ]'
+  check "plot.py --animate refuses a zero speed-up" '! /usr/bin/python3 "$SRC/tools/plot.py" "$tmp/anim" --scenario "$SRC/scenarios/two_attackers.yaml" --bin "$BIN" --animate --speedup 0 > /dev/null 2>&1'
+else
+  echo "FAIL: /usr/bin/python3 lacks matplotlib or PIL (tools/setup.sh installs them)"; fails=$((fails+1))
+fi
+
 echo "cli: $passes passed, $fails failed"
 [ $fails -eq 0 ]

@@ -32,10 +32,30 @@ record_export)
   cmp -s "$tmp/sim/summary.json" "$tmp/exported/summary.json" || diff "$tmp/sim/summary.json" "$tmp/exported/summary.json" | head -20
   grep "steps/s" "$tmp/launch_61.log" | sed 's/^/  /'
   ;;
+scene)
+  # The scene channel: every message validates against Foxglove's published SceneUpdate schema
+  # (ajv), the recorded schema is that schema, and every agent sits where trajectory.csv says, at
+  # every 10th step; with two attackers too (their own ids and team colours).
+  need_reader
+  [ -d "$SRC/tests/mcap_reader/node_modules/ajv" ] || { echo "FAIL: ajv is not installed (tools/test.sh installs it)"; exit 1; }
+  for scenario in paper two_attackers; do
+    domain=$([ $scenario = paper ] && echo 192 || echo 193)
+    timeout 150 "$BIN/herd_launch" "$SRC/scenarios/$scenario.yaml" --domain $domain --out "$tmp/$scenario" --record "$tmp/$scenario.mcap" > "$tmp/launch_$scenario.log" 2>&1; rc=$?
+    check "$scenario: a recorded run exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+    node "$SRC/tests/mcap_reader/check_scene.mjs" "$tmp/$scenario.mcap" "$tmp/$scenario/trajectory.csv" > "$tmp/scene_$scenario.json" 2> "$tmp/scene_$scenario.err"; rc=$?
+    cat "$tmp/scene_$scenario.err"
+    check "$scenario: every scene message validates against @foxglove/schemas' SceneUpdate (rc $rc)" '[ $rc -eq 0 ]'
+    check "$scenario: the recorded schema is Foxglove's, byte for byte as JSON" '[ "$(json "j.sameSchema" < "$tmp/scene_$scenario.json")" = true ]'
+    check "$scenario: 1501 scenes, the last at t = 150, every agent where trajectory.csv has it ($(json "j.agentsChecked" < "$tmp/scene_$scenario.json") positions)" \
+      '[ "$(json "j.statesMatched+\" \"+j.lastTime" < "$tmp/scene_$scenario.json")" = "1501 150" ]'
+  done
+  ;;
 independent_reader)
   need_reader
   recorded_run 62 "$tmp/run.mcap" "$tmp/dist"
-  written=$(grep -Eo "[0-9]+ written" "$tmp/launch_62.log" | awk '{print $1}')
+  samples=$(grep -Eo "[0-9]+ written" "$tmp/launch_62.log" | awk '{print $1}')
+  scenes=$(grep -Eo "and [0-9]+ scene messages" "$tmp/launch_62.log" | awk '{print $2}')
+  written=$(( ${samples:-0} + ${scenes:-0} ))
   node "$READER" indexed "$tmp/run.mcap" > "$tmp/indexed.json"; rc=$?
   check "@mcap/core opens the file through its summary and indexes" '[ $rc -eq 0 ]'
   check "it lists the four schemas (omgidl)" '[ "$(json "j.schemas.filter(s=>s.endsWith(\"(omgidl)\")).length" < "$tmp/indexed.json")" = 4 ]'
@@ -44,6 +64,7 @@ independent_reader)
   check "its message count ($count) equals what the recorder wrote ($written)" '[ -n "$written" ] && [ "$count" = "$written" ]'
   check "the statistics record agrees" '[ "$(json "j.statistics_messages" < "$tmp/indexed.json")" = "$written" ]'
   check "15001 world states at least (one per step)" '[ "$(json "j.per_channel[\"herding/world_state\"]" < "$tmp/indexed.json")" -ge 15001 ]'
+  check "and the scene channel (foxglove.SceneUpdate, jsonschema, json): 1501 scenes" '[ "$(json "j.schemas.includes(\"foxglove.SceneUpdate (jsonschema)\")+\" \"+j.channels.includes(\"/scene (json)\")+\" \"+j.per_channel[\"/scene\"]" < "$tmp/indexed.json")" = "true true 1501" ]'
   node "$READER" stream "$tmp/run.mcap" > "$tmp/stream.json"
   check "the streaming reader agrees and sees the end" '[ "$(json "j.messages+\" \"+j.complete" < "$tmp/stream.json")" = "$written true" ]'
   ;;

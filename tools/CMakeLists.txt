@@ -23,8 +23,17 @@ file(READ ${PROJECT_SOURCE_DIR}/idl/herding.idl HERDING_IDL_TEXT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/herding.idl)
 configure_file(logger/idl_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp @ONLY)
 
+# The live and recorded scene (foxglove.SceneUpdate JSON): pure, over the core. Foxglove's JSON
+# schema is compiled in from tools/logger/foxglove_scene_update.schema.json.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/logger/foxglove_scene_update.schema.json HERDING_SCENE_SCHEMA)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/logger/foxglove_scene_update.schema.json)
+configure_file(logger/scene_schema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/scene_schema.cpp @ONLY)
+add_library(herding_scene STATIC logger/scene.cpp ${CMAKE_CURRENT_BINARY_DIR}/scene_schema.cpp)
+target_include_directories(herding_scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(herding_scene PUBLIC herding_core PRIVATE nlohmann_json::nlohmann_json herding_warnings)
+
 add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp)
-target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
+target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap herding_scene CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
 
 add_executable(make_scale_scenario make_scale_scenario_main.cpp)
 target_link_libraries(make_scale_scenario PRIVATE herding_core CLI11::CLI11 herding_warnings)

@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """Plots a herding run folder like the paper's figures.
 
-  tools/plot.py RUN_DIR --scenario SCENARIO.yaml [--bin build/bin]
+  tools/plot.py RUN_DIR --scenario SCENARIO.yaml [--bin build/bin] [--animate [--speedup X] [--fps F]]
 
 writes RUN_DIR/trajectories.png (like Fig. herdWithObst1), RUN_DIR/safety.png (like Fig.
-crit_rel_dist_and_speeds) and RUN_DIR/field.png (like Fig. vectFieldDef: arrows of F^f).
+crit_rel_dist_and_speeds) and RUN_DIR/field.png (like Fig. vectFieldDef: arrows of F^f);
+--animate also writes RUN_DIR/run.gif: the same drawing as trajectories.png, the run played at X
+times real time (default 10) with F frames per second (default 10), trails growing.
 Every number plotted comes from the project's own tools (herd_field for F^f and the inflated
 super-ellipses, herd_metrics for the critical ratios): this script computes no equation itself.
 Needs Debian's python3-matplotlib and python3-yaml; run it with /usr/bin/python3.
@@ -124,6 +126,48 @@ def plot_trajectories(run_dir, scenario, outlines, traj, out):
     plt.close(fig)
 
 
+def animate(run_dir, scenario, outlines, traj, out, speedup, fps):
+    """run.gif: trajectories.png's drawing, frame k at simulated time k * speedup / fps."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    summary = json.load(open(os.path.join(run_dir, "summary.json")))
+    colours = agent_colours(traj, summary)
+    attackers = attacker_ids(traj)
+    agents = attackers + defender_ids(traj)
+    t = traj[agents[0]]["t"]
+    fig, ax = plt.subplots(figsize=(7, 8))
+    draw_world(ax, scenario, outlines)
+    xs = np.concatenate([traj[a]["x"] for a in agents])
+    ys = np.concatenate([traj[a]["y"] for a in agents])
+    pad = 5.0
+    ax.set_xlim(min(xs.min(), ax.get_xlim()[0]) - pad, max(xs.max(), ax.get_xlim()[1]) + pad)
+    ax.set_ylim(min(ys.min(), ax.get_ylim()[0]) - pad, max(ys.max(), ax.get_ylim()[1]) + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    trails, heads = {}, {}
+    for agent in agents:
+        colour = colours.get(agent)
+        trails[agent], = ax.plot([], [], color=colour, lw=1.4 if agent in attackers else 1.0, label=agent)
+        heads[agent], = ax.plot([], [], "o", color=trails[agent].get_color(), ms=5 if agent in attackers else 4)
+    ax.legend(loc="best", fontsize=8)
+    title = ax.set_title("")
+    frames = max(1, int(t[-1] * fps / speedup) + 1)
+
+    def draw(k):
+        i = min(len(t) - 1, int(np.searchsorted(t, k * speedup / fps)))
+        for agent in agents:
+            s = traj[agent]
+            trails[agent].set_data(s["x"][: i + 1], s["y"][: i + 1])
+            heads[agent].set_data([s["x"][i]], [s["y"][i]])
+        title.set_text(f"{summary.get('name')}: t = {t[i]:.1f} s ({speedup:g}x)")
+        return list(trails.values()) + list(heads.values()) + [title]
+
+    FuncAnimation(fig, draw, frames=frames, blit=False).save(out, writer=PillowWriter(fps=fps), dpi=80)
+    plt.close(fig)
+    return frames
+
+
 def plot_safety(metrics, scenario, traj, out):
     t = np.array([float(r["t"]) for r in metrics])
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
@@ -189,7 +233,13 @@ def main():
     p.add_argument("--bin", default=os.path.join(here, "..", "build", "bin"),
                    help="folder with herd_field and herd_metrics (default: build/bin)")
     p.add_argument("--field-step", type=float, default=1.5, help="arrow spacing of field.png [m]")
+    p.add_argument("--animate", action="store_true", help="also write RUN_DIR/run.gif")
+    p.add_argument("--speedup", type=float, default=10.0, help="run.gif plays the run this many times faster")
+    p.add_argument("--fps", type=float, default=10.0, help="frames per second of run.gif")
     args = p.parse_args()
+    if not (args.speedup > 0 and args.fps > 0):
+        print("plot.py: --speedup and --fps must be positive", file=sys.stderr)
+        return 2
     herd_field = os.path.join(args.bin, "herd_field")
     herd_metrics = os.path.join(args.bin, "herd_metrics")
     trajectory = os.path.join(args.run_dir, "trajectory.csv")
@@ -205,6 +255,10 @@ def main():
     metrics = run_tool([herd_metrics, args.scenario, trajectory])
     plot_safety(metrics, scenario, traj, os.path.join(args.run_dir, "safety.png"))
     plot_field(args.scenario, scenario, outlines, herd_field, os.path.join(args.run_dir, "field.png"), args.field_step)
+    if args.animate:
+        gif = os.path.join(args.run_dir, "run.gif")
+        frames = animate(args.run_dir, scenario, outlines, traj, gif, args.speedup, args.fps)
+        print(f"plot.py: {gif}: {frames} frames, {args.speedup:g}x real time at {args.fps:g} fps")
     return 0
 
 

@@ -10,7 +10,7 @@ HERDING_PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libyaml-cpp-dev libgtest-dev libcli11-dev nlohmann-json3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  python3-matplotlib python3-numpy python3-yaml
+  python3-matplotlib python3-numpy python3-yaml python3-pil
   libssl-dev openssl tcpdump
   iproute2 iptables psmisc
 )
@@ -31,10 +31,11 @@ herding_install_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# The independent MCAP reader of the logger tests, from the npm registry (no lock file is kept).
+# The independent MCAP reader of the logger tests and the scene's schema check (Foxglove's
+# @foxglove/schemas, ajv), from the npm registry (no lock file is kept).
 herding_install_node_packages() {
   local dir="$HERDING_ROOT/tests/mcap_reader"
-  if [ -d "$dir/node_modules/@mcap/core" ]; then
+  if [ -d "$dir/node_modules/@mcap/core" ] && [ -d "$dir/node_modules/@foxglove/schemas" ] && [ -d "$dir/node_modules/ajv" ]; then
     echo "setup: npm packages present"
     return
   fi

@@ -24,6 +24,7 @@
 #include "common/safety_metrics.h"
 #include "common/scenario_loader.h"
 #include "tools/logger/mcap_file.h"
+#include "tools/logger/scene.h"
 #include "tools/logger/wire_samples.h"
 
 namespace {
@@ -133,6 +134,64 @@ bool timeUp(Clock::time_point start, double duration) {
 }
 
 // ---- record ----
+// The scene channel of a recording (foxglove.SceneUpdate, JSON): built from the recorded scenario,
+// world states and diagnostics of one run, one scene every kSceneEverySteps steps and at the end,
+// logged at the time its world state was received so it sits on the recording's own timeline.
+class SceneRecorder {
+ public:
+  explicit SceneRecorder(mcap::Writer& writer) : writer_(writer) {
+    const std::uint16_t schema = writer_.addSchema(logger::kSceneSchemaName, "jsonschema", logger::sceneUpdateJsonSchema());
+    channel_ = writer_.addChannel(schema, logger::kSceneTopic, "json");
+  }
+
+  void take(const logger::RawSample& s) {
+    if (s.kind == dds::TopicKind::kScenario) {
+      msg::ScenarioDescription d;
+      if (!logger::decode(s.cdr, d) || d.run_id() == run_id_) return;
+      try {
+        scenario_ = dds::scenarioFromWire(d);
+      } catch (const core::ScenarioError&) {
+        return;  // export says why; the scene just has nothing to draw
+      }
+      builder_ = std::make_unique<logger::SceneBuilder>(*scenario_);
+      run_id_ = d.run_id();
+    } else if (s.kind == dds::TopicKind::kDiagnostics && builder_) {
+      msg::Diagnostics d;
+      if (!logger::decode(s.cdr, d) || d.run_id() != run_id_) return;
+      core::DiagnosticsMessage plain;
+      plain.agent_id = d.agent_id();
+      plain.goal = {d.goal().x(), d.goal().y()};
+      builder_->addDiagnostics(plain);
+    } else if (s.kind == dds::TopicKind::kWorldState && builder_) {
+      msg::WorldState w;
+      if (!logger::decode(s.cdr, w) || w.run_id() != run_id_) return;
+      dds::fromWire(w, plain_);
+      std::string why;
+      if (plain_.phase == core::RunPhase::kJoining || !core::readWorldState(plain_, *scenario_, state_, why)) return;
+      const bool finished = plain_.phase == core::RunPhase::kFinished;
+      builder_->setPhase(finished ? "finished" : "running");
+      if (state_.step % logger::kSceneEverySteps != 0 && !finished) {
+        builder_->observe(state_);
+        return;
+      }
+      const std::string json = builder_->update(state_);
+      writer_.write(channel_, s.receive_ns, s.publish_ns, reinterpret_cast<const std::uint8_t*>(json.data()), json.size());
+      ++written_;
+    }
+  }
+  std::uint64_t written() const { return written_; }
+
+ private:
+  mcap::Writer& writer_;
+  std::uint16_t channel_ = 0;
+  std::uint64_t run_id_ = 0;
+  std::optional<core::Scenario> scenario_;
+  std::unique_ptr<logger::SceneBuilder> builder_;
+  core::WorldStateMessage plain_;
+  core::WorldState state_;
+  std::uint64_t written_ = 0;
+};
+
 int record(int domain, const std::string& path, const std::vector<std::string>& names, double duration) {
   std::vector<logger::TopicInfo> chosen;
   if (!chooseTopics(names, chosen)) return kBadInput;
@@ -148,12 +207,17 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     const std::uint16_t schema = writer->addSchema(t.type_name, "omgidl", logger::idlText());
     channel[t.kind] = writer->addChannel(schema, t.topic, "cdr", {{"dds_type", t.type_name}});
   }
+  // A scene needs the scenario and the states (docs/architecture.md, "Recordings").
+  std::unique_ptr<SceneRecorder> scene;
+  if (channel.count(dds::TopicKind::kScenario) && channel.count(dds::TopicKind::kWorldState)) {
+    scene = std::make_unique<SceneRecorder>(*writer);
+  }
   std::mutex mutex;
   std::condition_variable wake;
   std::vector<logger::RawSample> pending;
   std::atomic<bool> finished{false};
   std::uint64_t received = 0;
-  std::optional<std::uint32_t> defender_count;  // of the latest scenario recorded
+  std::optional<std::uint32_t> agent_count;  // of the latest scenario recorded
   // The world state is read only once every agent's command writer is matched (or after
   // kCommandWritersWait): a world started with --wait-readers begins when the recorder reads its
   // state, and a command writer is volatile, so what an agent wrote before it matched the
@@ -173,7 +237,14 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
       if (s.kind == dds::TopicKind::kWorldState && logger::isEndOfRun(s.cdr)) finished = true;
       if (s.kind == dds::TopicKind::kScenario) {
         msg::ScenarioDescription d;
-        if (logger::decode(s.cdr, d)) defender_count = d.defender_count();
+        if (logger::decode(s.cdr, d)) {
+          // Every agent's command writer: the attackers (from the scenario's text) and d1..dN.
+          try {
+            agent_count = static_cast<std::uint32_t>(dds::scenarioFromWire(d).agentCount());
+          } catch (const core::ScenarioError&) {
+            agent_count = d.defender_count() + 1;
+          }
+        }
       }
       pending.push_back(std::move(s));
       ++received;
@@ -187,13 +258,13 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     std::optional<std::uint32_t> count;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      count = defender_count;
+      count = agent_count;
     }
     if (!count) return;
     if (!scenario_at) scenario_at = Clock::now();
     fdds::SubscriptionMatchedStatus matched;
     taps.reader(dds::TopicKind::kCommand)->get_subscription_matched_status(matched);
-    if (matched.current_count < static_cast<int>(*count) + 1 && Clock::now() - *scenario_at < kCommandWritersWait) return;
+    if (matched.current_count < static_cast<int>(*count) && Clock::now() - *scenario_at < kCommandWritersWait) return;
     taps.add(*logger::findTopic("world_state"));
     states_read = true;
   };
@@ -210,6 +281,7 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     }
     for (const logger::RawSample& s : batch) {
       writer->write(channel.at(s.kind), s.receive_ns, s.publish_ns, s.cdr.data(), s.cdr.size());
+      if (scene) scene->take(s);
     }
     batch.clear();
     readStatesWhenReady();
@@ -228,13 +300,16 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     std::lock_guard<std::mutex> lock(mutex);
     for (const logger::RawSample& s : pending) {
       writer->write(channel.at(s.kind), s.receive_ns, s.publish_ns, s.cdr.data(), s.cdr.size());
+      if (scene) scene->take(s);
     }
     pending.clear();
     total = received;
   }
   writer->close();
-  std::cout << "herd_logger: " << total << " samples received, " << writer->messagesWritten() << " written to " << path
-            << (finished ? " (end of run)" : "") << std::endl;
+  const std::uint64_t scenes = scene ? scene->written() : 0;
+  std::cout << "herd_logger: " << total << " samples received, " << writer->messagesWritten() - scenes << " written to "
+            << path << (finished ? " (end of run)" : "") << ", and " << scenes << " scene messages (" << logger::kSceneTopic
+            << ")" << std::endl;
   return kOk;
 }
 

@@ -1,0 +1,177 @@
+#include "tools/logger/scene.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "common/scenario_loader.h"
+#include "common/super_ellipse.h"
+
+namespace herding::logger {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+constexpr std::size_t kTrailPoints = 50;  // 5 s of simulated time at one point per kSceneEverySteps
+constexpr double kAgentDiameter = 0.6;    // m: drawn larger than rho (0.1 m) to be seen at 100 m
+
+Json timeOf(double t) {
+  const double sec = std::floor(t);
+  long long nsec = std::llround((t - sec) * 1e9);
+  long long whole = static_cast<long long>(sec);
+  if (nsec >= 1000000000LL) {
+    ++whole;
+    nsec -= 1000000000LL;
+  }
+  return {{"sec", std::max(0LL, whole)}, {"nsec", nsec}};
+}
+
+Json point(double x, double y, double z = 0.0) { return {{"x", x}, {"y", y}, {"z", z}}; }
+Json pose(double x, double y, double z = 0.0) {
+  return {{"position", point(x, y, z)}, {"orientation", {{"x", 0.0}, {"y", 0.0}, {"z", 0.0}, {"w", 1.0}}}};
+}
+Json colour(double r, double g, double b, double a = 1.0) { return {{"r", r}, {"g", g}, {"b", b}, {"a", a}}; }
+
+Json entity(const std::string& id, const Json& timestamp) {
+  return {{"timestamp", timestamp}, {"frame_id", "world"}, {"id", id},
+          {"lifetime", {{"sec", 0}, {"nsec", 0}}}, {"frame_locked", false},
+          {"metadata", Json::array()}, {"arrows", Json::array()}, {"cubes", Json::array()},
+          {"spheres", Json::array()}, {"cylinders", Json::array()}, {"lines", Json::array()},
+          {"triangles", Json::array()}, {"texts", Json::array()}, {"models", Json::array()}};
+}
+
+Json line(int type, const std::vector<core::Vec2>& points, const Json& c, double thickness) {
+  Json pts = Json::array();
+  for (const core::Vec2& p : points) pts.push_back(point(p.x(), p.y(), 0.05));
+  return {{"type", type}, {"pose", pose(0, 0)}, {"thickness", thickness}, {"scale_invariant", false},
+          {"points", pts}, {"color", c}, {"colors", Json::array()}, {"indices", Json::array()}};
+}
+
+Json text(const core::Vec2& at, double z, const std::string& s, double size, const Json& c) {
+  return {{"pose", pose(at.x(), at.y(), z)}, {"billboard", true}, {"font_size", size},
+          {"scale_invariant", true}, {"color", c}, {"text", s}};
+}
+
+// Attacker i and its team: one strong colour and a lighter one of the same family (plot.py's groups).
+const double kAttackerColours[][3] = {{0.9, 0.1, 0.1}, {1.0, 0.55, 0.0}, {0.55, 0.1, 0.65}, {0.6, 0.3, 0.1}, {1.0, 0.1, 0.6}};
+const double kTeamColours[][3] = {{0.15, 0.4, 0.9}, {0.1, 0.65, 0.25}, {0.35, 0.35, 0.35}, {0.5, 0.3, 0.8}, {0.95, 0.6, 0.2}};
+
+std::string number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3f", v);
+  return buffer;
+}
+
+}  // namespace
+
+SceneBuilder::SceneBuilder(const core::Scenario& scenario)
+    : scenario_(scenario), model_(core::buildHerdingModel(scenario_)), teams_(model_, scenario_) {
+  trails_.resize(scenario_.agentCount());
+  const Json epoch = timeOf(0.0);
+  Json obstacles = entity("obstacles", epoch);
+  for (const core::ObstacleModel& o : model_.obstacles) {
+    obstacles["cubes"].push_back({{"pose", pose(o.rect.center.x(), o.rect.center.y(), 0.5)},
+                                  {"size", point(o.rect.width, o.rect.height, 1.0)},
+                                  {"color", colour(0.35, 0.35, 0.35, 1.0)}});
+    std::vector<core::Vec2> outline;
+    for (int i = 0; i < 72; ++i) {
+      outline.push_back(core::levelSetBoundaryPoint(o.shape, o.formation_levels.lower, 2.0 * core::kPi * i / 72.0));
+    }
+    obstacles["lines"].push_back(line(1, outline, colour(0.5, 0.5, 0.5, 0.8), 0.08));
+  }
+  Json areas = entity("areas", epoch);
+  const auto disc = [&](const core::Circle& c, const Json& col, const std::string& label) {
+    areas["cylinders"].push_back({{"pose", pose(c.center.x(), c.center.y(), 0.01)},
+                                  {"size", point(2 * c.radius, 2 * c.radius, 0.02)},
+                                  {"bottom_scale", 1.0}, {"top_scale", 1.0}, {"color", col}});
+    areas["texts"].push_back(text(c.center, 0.5, label, 14.0, colour(1, 1, 1, 1)));
+  };
+  disc(scenario_.protected_area, colour(0.8, 0.1, 0.8, 0.35), "P");
+  disc(scenario_.safe_area, colour(0.1, 0.75, 0.2, 0.35), "S");
+  static_entities_ = Json::array({obstacles, areas}).dump();
+}
+
+void SceneBuilder::addDiagnostics(const core::DiagnosticsMessage& d) {
+  if (core::isFinite(d.goal)) goals_[d.agent_id] = d.goal;
+}
+
+void SceneBuilder::observe(const core::WorldState& state) {
+  if (state.slotCount() != scenario_.agentCount()) return;
+  if (last_step_ && state.step <= *last_step_) return;  // a repeat or an older state
+  last_step_ = state.step;
+  core::observeForDefender(state, observation_);
+  teams_.update(observation_);
+  now_ = core::safetyRatios(model_, state);
+  worst_.e_ao = std::max(worst_.e_ao, now_.e_ao);
+  worst_.e_do = std::max(worst_.e_do, now_.e_do);
+  worst_.r_dd = std::max(worst_.r_dd, now_.r_dd);
+  worst_.r_ad = std::max(worst_.r_ad, now_.r_ad);
+  if (state.step % kSceneEverySteps != 0) return;
+  for (std::size_t slot = 0; slot < trails_.size(); ++slot) {
+    std::vector<core::Vec2>& trail = trails_[slot];
+    trail.push_back(state.agent(slot).position);
+    if (trail.size() > kTrailPoints) trail.erase(trail.begin());
+  }
+}
+
+std::string SceneBuilder::update(const core::WorldState& state) {
+  observe(state);
+  const Json stamp = timeOf(state.time);
+  Json agents = entity("agents", stamp);
+  Json trails = entity("trails", stamp);
+  Json goals = entity("goals", stamp);
+  const core::TeamPlan& plan = teams_.plan();
+  const std::size_t m = scenario_.attackers.size();
+  for (std::size_t slot = 0; slot < state.slotCount() && slot < scenario_.agentCount(); ++slot) {
+    const core::AgentState& a = state.agent(slot);
+    const std::string id = scenario_.agentId(slot);
+    const double* rgb = kTeamColours[2];
+    if (slot < m) {
+      rgb = kAttackerColours[slot % 5];
+    } else {
+      const int team = plan.attacker_of[slot - m];
+      rgb = team < 0 ? kTeamColours[2] : kTeamColours[static_cast<std::size_t>(team) % 5];
+      if (team < 0 && m == 1) rgb = kTeamColours[0];  // one team: before it forms too
+    }
+    const double alpha = a.alive ? 1.0 : 0.3;
+    agents["spheres"].push_back({{"pose", pose(a.position.x(), a.position.y(), 0.3)},
+                                 {"size", point(kAgentDiameter, kAgentDiameter, kAgentDiameter)},
+                                 {"color", colour(rgb[0], rgb[1], rgb[2], alpha)}});
+    agents["texts"].push_back(text(a.position, 1.0, id, 11.0, colour(rgb[0], rgb[1], rgb[2], 1.0)));
+    agents["metadata"].push_back({{"key", id}, {"value", core::formatDouble(a.position.x()) + "," +
+                                                          core::formatDouble(a.position.y()) +
+                                                          (slot < m ? ",attacker" : ",defender") +
+                                                          (a.alive ? "" : ",lost")}});
+    if (trails_[slot].size() >= 2) trails["lines"].push_back(line(0, trails_[slot], colour(rgb[0], rgb[1], rgb[2], 0.6), 0.12));
+    if (slot >= m) {
+      const auto g = goals_.find(id);
+      if (g != goals_.end()) {
+        goals["spheres"].push_back({{"pose", pose(g->second.x(), g->second.y(), 0.1)},
+                                    {"size", point(0.25, 0.25, 0.25)},
+                                    {"color", colour(rgb[0], rgb[1], rgb[2], 0.5)}});
+      }
+    }
+  }
+  Json status = entity("status", stamp);
+  const std::pair<const char*, double> values[] = {
+      {"E_ao", now_.e_ao}, {"E_do", now_.e_do}, {"R_dd", now_.r_dd}, {"R_ad", now_.r_ad},
+      {"max_E_ao", worst_.e_ao}, {"max_E_do", worst_.e_do}, {"max_R_dd", worst_.r_dd}, {"max_R_ad", worst_.r_ad}};
+  status["metadata"].push_back({{"key", "step"}, {"value", std::to_string(state.step)}});
+  status["metadata"].push_back({{"key", "time"}, {"value", core::formatDouble(state.time)}});
+  status["metadata"].push_back({{"key", "phase"}, {"value", phase_}});
+  for (const auto& [key, value] : values) status["metadata"].push_back({{"key", key}, {"value", core::formatDouble(value)}});
+  const core::Vec2 corner = scenario_.protected_area.center + core::Vec2(0.0, -scenario_.protected_area.radius - 3.0);
+  status["texts"].push_back(text(corner, 2.0,
+                                 "step " + std::to_string(state.step) + ", t = " + number(state.time) + " s, " + phase_ +
+                                     "  E_ao " + number(now_.e_ao) + "  E_do " + number(now_.e_do) + "  R_dd " +
+                                     number(now_.r_dd) + "  R_ad " + number(now_.r_ad),
+                                 12.0, colour(1, 1, 1, 1)));
+  Json entities = Json::parse(static_entities_);
+  for (Json& e : entities) e["timestamp"] = stamp;
+  for (Json* e : {&agents, &trails, &goals, &status}) entities.push_back(std::move(*e));
+  Json out = {{"deletions", Json::array()}, {"entities", entities}};
+  return out.dump();
+}
+
+}  // namespace herding::logger
