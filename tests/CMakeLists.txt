@@ -60,6 +60,12 @@ foreach(case launch_matches_sim by_hand_matches_sim ids several_attackers join_t
   set_tests_properties(distributed_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
 
+add_executable(scene_test scene_test.cpp)
+target_link_libraries(scene_test PRIVATE herding_scene nlohmann_json::nlohmann_json GTest::gtest_main herding_warnings)
+target_compile_definitions(scene_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(scene_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(scene_test DISCOVERY_TIMEOUT 60)
+
 add_executable(mcap_file_test mcap_file_test.cpp)
 target_link_libraries(mcap_file_test PRIVATE herding_mcap GTest::gtest_main herding_warnings)
 set_target_properties(mcap_file_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -1,0 +1,77 @@
+#include "tools/logger/scene.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "common/embedded_simulator.h"
+#include "common/scenario_loader.h"
+#include "test_support.h"
+
+namespace herding::logger {
+namespace {
+
+using Json = nlohmann::json;
+
+const Json& entityOf(const Json& scene, const std::string& id) {
+  for (const Json& e : scene["entities"]) {
+    if (e["id"] == id) return e;
+  }
+  static const Json none;
+  ADD_FAILURE() << "no entity " << id;
+  return none;
+}
+
+// Every agent's sphere and metadata sit exactly at the state's position, stamped with its time.
+TEST(Scene, AgentsAreDrawnWhereTheStateHasThem) {
+  const core::Scenario s = core::loadScenarioFile(testing::sourcePath("scenarios/two_attackers.yaml"));
+  core::EmbeddedSimulator sim(s);
+  SceneBuilder builder(s);
+  Json last;
+  sim.run(1234, [&](const core::WorldState& state) {
+    if (state.step % kSceneEverySteps == 0 || state.step == 1234) last = Json::parse(builder.update(state));
+    else builder.observe(state);
+  });
+  const core::WorldState& state = sim.state();
+  const Json& agents = entityOf(last, "agents");
+  EXPECT_EQ(agents["frame_id"], "world");
+  EXPECT_EQ(agents["timestamp"]["sec"], 12);
+  EXPECT_EQ(agents["timestamp"]["nsec"], 340000000);
+  ASSERT_EQ(agents["spheres"].size(), state.slotCount());
+  for (std::size_t slot = 0; slot < state.slotCount(); ++slot) {
+    EXPECT_EQ(agents["spheres"][slot]["pose"]["position"]["x"].get<double>(), state.agent(slot).position.x());
+    EXPECT_EQ(agents["spheres"][slot]["pose"]["position"]["y"].get<double>(), state.agent(slot).position.y());
+    EXPECT_EQ(agents["metadata"][slot]["key"], s.agentId(slot));
+  }
+  // Static parts: the four P/S texts and discs, no obstacles in this layout.
+  EXPECT_EQ(entityOf(last, "areas")["cylinders"].size(), 2u);
+  EXPECT_TRUE(entityOf(last, "obstacles")["cubes"].empty());
+  // Trails grow to 50 points of one per 10 steps.
+  EXPECT_EQ(entityOf(last, "trails")["lines"][0]["points"].size(), 50u);
+}
+
+// Teams by colour: a team's defenders share their colour, the two teams differ.
+TEST(Scene, EachTeamHasItsColour) {
+  const core::Scenario s = core::loadScenarioFile(testing::sourcePath("scenarios/two_attackers.yaml"));
+  core::EmbeddedSimulator sim(s);
+  SceneBuilder builder(s);
+  Json last;
+  sim.run(100, [&](const core::WorldState& state) { last = Json::parse(builder.update(state)); });
+  const core::TeamPlan& plan = sim.plan();
+  const Json& spheres = entityOf(last, "agents")["spheres"];
+  const std::size_t m = s.attackers.size();
+  for (std::size_t j = 0; j < plan.attacker_of.size(); ++j) {
+    for (std::size_t l = 0; l < plan.attacker_of.size(); ++l) {
+      const bool same_team = plan.attacker_of[j] == plan.attacker_of[l];
+      EXPECT_EQ(spheres[m + j]["color"] == spheres[m + l]["color"], same_team) << "d" << j + 1 << " d" << l + 1;
+    }
+  }
+}
+
+TEST(Scene, TheSchemaIsFoxglovesSceneUpdate) {
+  const Json schema = Json::parse(sceneUpdateJsonSchema());
+  EXPECT_EQ(schema["title"], "foxglove.SceneUpdate");
+  EXPECT_TRUE(schema["properties"].contains("entities"));
+}
+
+}  // namespace
+}  // namespace herding::logger
