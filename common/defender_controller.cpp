@@ -157,6 +157,14 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   const double ahead = formationPsiPrime(m, r_a + shift, obs.time + h, safe_entry_time, count);
   const double behind = formationPsiPrime(m, r_a - shift, obs.time - h, safe_entry_time, count);
   out.psi_prime_rate = wrapPi(ahead - behind) / (2.0 * h);
+  // Several attackers (not in the paper): |psi'_dot| <= psi'_dot_max, the bound Sec. VI's k_d0
+  // assumes. Teams that jostle can push an attacker through r_s before its T_s, where F^f turns
+  // arbitrarily fast: the goal's speed R_ad psi'_dot then reached 38 m/s (3.2% / 7.2% of layouts
+  // with 2 / 3 attackers saturated v_max_d). One attacker keeps the paper's unbounded rate, so its
+  // runs stay what they were, to the byte.
+  if (obs.attacker_positions.size() > 1) {
+    out.psi_prime_rate = std::clamp(out.psi_prime_rate, -d.psi_prime_rate_max, d.psi_prime_rate_max);
+  }
 
   const double alpha = arcAngle(out.psi_prime, arcOffset(rank, count, d.spread));
   out.goal = goalPosition(r_a, d.formation_radius, alpha);

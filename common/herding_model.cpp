@@ -40,6 +40,7 @@ HerdingModel buildHerdingModel(const Scenario& s) {
   d.transition_time = h.transition_time;
   d.trap_eps = h.trap_eps;
   d.defender_triplet = h.defender_defender;
+  d.psi_prime_rate_max = h.psi_prime_rate_max;
   d.approach = h.approach;
   // Inside R_ad, so the detour never touches a defender in formation: (R^m, +40%, +80%) of the gap.
   // (A detour outside the attacker's repulsion range R_d^{a,u}, active only far from the slot,

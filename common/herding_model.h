@@ -20,6 +20,7 @@ struct DefenderModel {
   Triplet defender_triplet;       // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
   FiniteTimeGains gains;
   double rate_step = 1e-3;        // s: half-width of the central difference for psi'_dot
+  double psi_prime_rate_max = 1.0;  // psi'_dot_max of Sec. VI (k_d0 assumes it); enforced with several attackers
   Approach approach = Approach::kPaper;
   Triplet attacker_avoidance;     // safe approach: defenders flow round the attacker inside this
   double formation_tolerance = 0.05;  // safe approach: T_s counts once every |e_j| is below this
