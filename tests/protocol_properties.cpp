@@ -65,7 +65,12 @@ SimPlan planForSeed(std::uint64_t seed) {
   SimPlan p;
   std::ostringstream label;
   const double which = u(rng);
-  const std::string file = which < 0.7 ? "paper.yaml" : which < 0.85 ? "four_defenders.yaml" : "five_defenders.yaml";
+  // Seeds from kSeveralAttackersSeeds on run two_attackers.yaml (a1, a2, six defenders): the same
+  // faults on other slots. The others keep the mix they always had.
+  const std::string file = seed >= kSeveralAttackersSeeds ? "two_attackers.yaml"
+                           : which < 0.7                  ? "paper.yaml"
+                           : which < 0.85                 ? "four_defenders.yaml"
+                                                          : "five_defenders.yaml";
   p.scenario = shipped(file);
   p.scenario.duration = static_cast<double>(pick(2, 4));
   const int n = p.scenario.defenderCount();
@@ -90,7 +95,7 @@ SimPlan planForSeed(std::uint64_t seed) {
   } else if (fault < 0.46) {
     AgentKill kill;
     const double who = u(rng);
-    kill.id = who < 0.2 ? std::string(kAttackerId) : who < 0.6 ? std::string("d1") : last;
+    kill.id = who < 0.2 ? p.scenario.agentId(0) : who < 0.6 ? std::string("d1") : last;
     kill.at_step = pick(1, steps - 20);
     if (u(rng) < 0.5) kill.restart_after = 0.1 + 1.9 * u(rng);
     label << "; kill -9 " << kill.id << " at step " << kill.at_step;
@@ -114,7 +119,7 @@ SimPlan planForSeed(std::uint64_t seed) {
     p.hostile = h;
   } else if (fault < 0.69) {
     Pause pause;
-    pause.who = u(rng) < 0.2 ? std::string(kAttackerId) : defenderId(static_cast<int>(pick(0, n - 1)));
+    pause.who = u(rng) < 0.2 ? p.scenario.agentId(0) : defenderId(static_cast<int>(pick(0, n - 1)));
     pause.at_step = pick(1, steps - 20);
     // Short: within its silence limit (no loss); long: lost, and back when it goes on.
     pause.length = u(rng) < 0.6 ? 0.05 + 0.4 * u(rng) : 1.0 + u(rng);
@@ -382,7 +387,9 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
     const double noticed = r.lost_at.at(kill.id) - killed;
     if (noticed > timeout + max_delay) fail(kill.id + " declared lost " + format(noticed) + " s after its death (limit " + format(timeout) + ")");
     // Re-forming: the first step both neighbours of the gap computed after the loss.
-    if (kill.id != kAttackerId && plan.scenario.defenderCount() >= 3 && r.summary) {
+    // The one arc of one attacker; with several the teams are TeamAssignment's to check.
+    const bool one_arc = plan.scenario.attackerCount() == 1 && kill.id != plan.scenario.agentId(0);
+    if (one_arc && plan.scenario.defenderCount() >= 3 && r.summary) {
       const auto lost = std::find_if(r.summary->lost_agents.begin(), r.summary->lost_agents.end(),
                                      [&](const AgentEvent& e) { return e.id == kill.id; });
       if (lost == r.summary->lost_agents.end()) continue;

@@ -79,7 +79,9 @@ std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false) {
 class SeedShard : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(SeedShard, EveryPropertyHolds) {
-  const std::uint64_t first = GetParam() * kSeedsPerShard + 1;
+  // Shards from kShards on: seeds of two attackers (planForSeed).
+  const std::uint64_t first = GetParam() < kShards ? GetParam() * kSeedsPerShard + 1
+                                                   : kSeveralAttackersSeeds + (GetParam() - kShards) * kSeedsPerShard + 1;
   int failed = 0;
   for (std::uint64_t seed = first; seed < first + kSeedsPerShard; ++seed) {
     const std::string failure = runSeed(seed, false);
@@ -92,6 +94,9 @@ TEST_P(SeedShard, EveryPropertyHolds) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, SeedShard, ::testing::Range<std::uint64_t>(0, kShards));
+// 512 seeds with several attackers: joins, losses, rejoins, claimants and standby takeovers of a1,
+// a2 and d1..d6 keep the run herd_sim's.
+INSTANTIATE_TEST_SUITE_P(SeveralAttackers, SeedShard, ::testing::Range<std::uint64_t>(kShards, kShards + 2));
 
 class WholeRun : public ::testing::TestWithParam<std::uint64_t> {};
 

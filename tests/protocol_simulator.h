@@ -143,6 +143,8 @@ struct SimResult {
 };
 
 // The fault mix of a seed: scenario, clock mode, link faults and at most a few process faults.
+// Seeds from here on plan runs of two_attackers.yaml.
+inline constexpr std::uint64_t kSeveralAttackersSeeds = 1000000;
 SimPlan planForSeed(std::uint64_t seed);
 // Every fault off: the whole scenario over a lossy, reordering, duplicating network.
 SimPlan wholeRunPlan(std::uint64_t seed);
