@@ -100,8 +100,13 @@ check "summary.json lists both attackers with their teams" \
   "python3 -c 'import json,sys; a=json.load(open(\"$tmp/two/summary.json\"))[\"attackers\"]; sys.exit(not ([x[\"id\"] for x in a]==[\"a1\",\"a2\"] and all(x[\"herded\"] and not x[\"breached\"] and len(x[\"team\"])==3 and x[\"t_safe\"] for x in a) and sorted(sum([x[\"team\"] for x in a],[]))==sorted([\"d%d\"%i for i in range(1,7)])))'"
 "$BIN/herd_metrics" "$SRC/scenarios/two_attackers.yaml" "$tmp/two/trajectory.csv" > "$tmp/two_metrics"; rc=$?
 check "herd_metrics reads a two-attacker trajectory (exit $rc, 15001 rows)" '[ $rc -eq 0 ] && [ "$(wc -l < "$tmp/two_metrics")" -eq 15002 ]'
-"$BIN/herd_batch" --attackers 2 --count 40 --seed 1 --jobs 2 --approach safe --out "$tmp/batch2" > "$tmp/table2"
+"$BIN/herd_batch" --attackers 2 --count 100 --seed 1 --jobs 2 --approach safe --out "$tmp/batch2" > "$tmp/table2"
 check "herd_batch --attackers 2 says so and counts every attacker" 'grep -q "2 attackers" "$tmp/table2" && grep -q "^attackers herded (of every one)" "$tmp/table2" && awk -F, "NR>1 && \$13!=2 {exit 1}" "$tmp/batch2/batch.csv"'
+# The goal for two attackers (docs/evaluation.md): at least 90% success with the safe approach, no
+# breach; 100 layouts of seed 1 here (the 500 in the doc).
+rate=$(sed -n 's/^success (herded, safe, in bounds) *\([0-9.]*\)%.*/\1/p' "$tmp/table2")
+check "two attackers: the safe approach succeeds in >= 90% of 100 random layouts ($rate%)" 'awk -v r="$rate" "BEGIN{exit !(r >= 90)}"'
+check "two attackers: no breach of P on them" 'grep -q "^breach of P *0.0%" "$tmp/table2"'
 
 # The animation (tools/plot.py --animate): run.gif with one frame per speedup/fps seconds of the run.
 if /usr/bin/python3 -c "import matplotlib, PIL" 2> /dev/null; then
