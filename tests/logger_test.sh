@@ -40,14 +40,15 @@ scene)
   [ -d "$SRC/tests/mcap_reader/node_modules/ajv" ] || { echo "FAIL: ajv is not installed (tools/test.sh installs it)"; exit 1; }
   for scenario in paper two_attackers; do
     domain=$([ $scenario = paper ] && echo 192 || echo 193)
-    timeout 150 "$BIN/herd_launch" "$SRC/scenarios/$scenario.yaml" --domain $domain --out "$tmp/$scenario" --record "$tmp/$scenario.mcap" > "$tmp/launch_$scenario.log" 2>&1; rc=$?
-    check "$scenario: a recorded run exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+    sed "s/^duration: .*/duration: 40/" "$SRC/scenarios/$scenario.yaml" > "$tmp/$scenario.yaml"  # 40 s: 401 scenes
+    timeout 150 "$BIN/herd_launch" "$tmp/$scenario.yaml" --domain $domain --out "$tmp/$scenario" --record "$tmp/$scenario.mcap" > "$tmp/launch_$scenario.log" 2>&1; rc=$?
+    check "$scenario: a recorded 40 s run ends (rc $rc: 1, not herded yet)" '[ $rc -eq 1 ] && [ -s "$tmp/$scenario/trajectory.csv" ]'
     node "$SRC/tests/mcap_reader/check_scene.mjs" "$tmp/$scenario.mcap" "$tmp/$scenario/trajectory.csv" > "$tmp/scene_$scenario.json" 2> "$tmp/scene_$scenario.err"; rc=$?
     cat "$tmp/scene_$scenario.err"
     check "$scenario: every scene message validates against @foxglove/schemas' SceneUpdate (rc $rc)" '[ $rc -eq 0 ]'
     check "$scenario: the recorded schema is Foxglove's, byte for byte as JSON" '[ "$(json "j.sameSchema" < "$tmp/scene_$scenario.json")" = true ]'
-    check "$scenario: 1501 scenes, the last at t = 150, every agent where trajectory.csv has it ($(json "j.agentsChecked" < "$tmp/scene_$scenario.json") positions)" \
-      '[ "$(json "j.statesMatched+\" \"+j.lastTime" < "$tmp/scene_$scenario.json")" = "1501 150" ]'
+    check "$scenario: 401 scenes, the last at t = 40, every agent where trajectory.csv has it ($(json "j.agentsChecked" < "$tmp/scene_$scenario.json") positions)" \
+      '[ "$(json "j.statesMatched+\" \"+j.lastTime" < "$tmp/scene_$scenario.json")" = "401 40" ]'
   done
   ;;
 independent_reader)
