@@ -23,12 +23,25 @@ file(READ ${PROJECT_SOURCE_DIR}/idl/herding.idl HERDING_IDL_TEXT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/herding.idl)
 configure_file(logger/idl_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp @ONLY)
 
-add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp)
-target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
+# herd_logger serve: the Foxglove WebSocket protocol and HTTP (Boost.Beast, header-only) and the
+# viewer page, embedded from its HTML file.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+add_library(herding_foxglove STATIC logger/foxglove_server.cpp)
+target_include_directories(herding_foxglove PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_features(herding_foxglove PUBLIC cxx_std_17)
+target_link_libraries(herding_foxglove PRIVATE Boost::headers nlohmann_json::nlohmann_json Threads::Threads herding_warnings)
+target_compile_definitions(herding_foxglove PRIVATE BOOST_ASIO_NO_DEPRECATED)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/logger/viewer_page.html HERDING_VIEWER_PAGE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/logger/viewer_page.html)
+configure_file(logger/viewer_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp @ONLY)
+
+add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp
+               logger/serve.cpp logger/scene.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
+target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
 
 add_executable(make_scale_scenario make_scale_scenario_main.cpp)
 target_link_libraries(make_scale_scenario PRIVATE herding_core CLI11::CLI11 herding_warnings)
 
 add_executable(herd_batch herd_batch_main.cpp)
-find_package(Threads REQUIRED)
 target_link_libraries(herd_batch PRIVATE herding_core CLI11::CLI11 Threads::Threads herding_warnings)

@@ -24,6 +24,7 @@
 #include "common/safety_metrics.h"
 #include "common/scenario_loader.h"
 #include "tools/logger/mcap_file.h"
+#include "tools/logger/serve.h"
 #include "tools/logger/wire_samples.h"
 
 namespace {
@@ -572,6 +573,12 @@ int exportRun(const std::string& path, const std::string& out_dir) {
   return kOk;
 }
 
+// ---- serve (tools/logger/serve.*) ----
+int serveLive(int domain, const logger::ServeOptions& options) {
+  dds::Participant participant = loggerParticipant(domain);
+  return logger::serve(participant, options);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -632,6 +639,13 @@ int main(int argc, char** argv) {
   CLI::App* info_cmd = app.add_subcommand("info", "the channels and message counts of an MCAP file");
   info_cmd->add_option("FILE", input, "the MCAP file")->required();
 
+  CLI::App* serve_cmd = app.add_subcommand("serve", "the run live over the Foxglove WebSocket protocol, and a viewer page (http://HOST:PORT/)");
+  domainOption(serve_cmd);
+  logger::ServeOptions serve_options;
+  serve_cmd->add_option("--port", serve_options.port, "TCP port of the WebSocket and the page (0: any free one)");
+  serve_cmd->add_option("--address", serve_options.address, "address to listen on");
+  serve_cmd->add_option("--duration", serve_options.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -646,6 +660,7 @@ int main(int argc, char** argv) {
     if (*play_cmd) return play(domain, input, rate, names);
     if (*export_cmd) return exportRun(input, out_dir);
     if (*info_cmd) return info(input);
+    if (*serve_cmd) return serveLive(domain, serve_options);
   } catch (const std::exception& e) {
     std::cerr << "herd_logger: " << e.what() << "\n";
     return kBadInput;

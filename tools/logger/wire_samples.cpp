@@ -126,6 +126,9 @@ bool decode(const std::vector<std::uint8_t>& cdr, msg::Command& out) {
 bool decode(const std::vector<std::uint8_t>& cdr, msg::ScenarioDescription& out) {
   return deserialize<msg::ScenarioDescriptionPubSubType>(cdr, out);
 }
+bool decode(const std::vector<std::uint8_t>& cdr, msg::Diagnostics& out) {
+  return deserialize<msg::DiagnosticsPubSubType>(cdr, out);
+}
 
 std::string agentOf(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr) {
   if (kind == dds::TopicKind::kCommand) {

@@ -56,5 +56,6 @@ std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, 
 bool decode(const std::vector<std::uint8_t>& cdr, msg::WorldState& out);
 bool decode(const std::vector<std::uint8_t>& cdr, msg::Command& out);
 bool decode(const std::vector<std::uint8_t>& cdr, msg::ScenarioDescription& out);
+bool decode(const std::vector<std::uint8_t>& cdr, msg::Diagnostics& out);
 
 }  // namespace herding::logger

@@ -1,0 +1,236 @@
+#include "tools/logger/serve.h"
+
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <chrono>
+#include <condition_variable>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "agents/process_signals.h"
+#include "agents/translators.h"
+#include "common/scenario_loader.h"
+#include "tools/logger/foxglove_server.h"
+#include "tools/logger/scene.h"
+#include "tools/logger/viewer_page.h"
+#include "tools/logger/wire_samples.h"
+
+namespace herding::logger {
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using Clock = std::chrono::steady_clock;
+
+// The scene is built on a thread of its own from the newest world state (states that come while
+// it builds are skipped): the DDS listener only copies bytes.
+class SceneWorker {
+ public:
+  SceneWorker(foxglove::Server& server, std::uint32_t channel) : server_(server), channel_(channel) {
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~SceneWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  void scenario(const std::vector<std::uint8_t>& cdr) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scenario_cdr_ = cdr;
+  }
+  void diagnostics(const std::vector<std::uint8_t>& cdr) {
+    msg::Diagnostics d;
+    if (!decode(cdr, d)) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    diagnostics_[d.agent_id()] = d;
+  }
+  void state(const RawSample& s) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      state_ = s;
+    }
+    wake_.notify_one();
+  }
+
+ private:
+  void loop() {
+    std::optional<core::Scenario> scenario;
+    std::uint64_t run_id = 0;
+    std::unique_ptr<SceneBuilder> builder;
+    while (true) {
+      std::optional<RawSample> state;
+      std::optional<std::vector<std::uint8_t>> scenario_cdr;
+      std::map<std::string, msg::Diagnostics> diagnostics;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || state_.has_value(); });
+        if (stop_) return;
+        state.swap(state_);
+        scenario_cdr.swap(scenario_cdr_);
+        diagnostics.swap(diagnostics_);
+      }
+      if (scenario_cdr) {
+        msg::ScenarioDescription d;
+        if (decode(*scenario_cdr, d) && (!scenario || d.run_id() != run_id)) {
+          try {
+            scenario = dds::scenarioFromWire(d);
+            run_id = d.run_id();
+            builder = std::make_unique<SceneBuilder>(*scenario);
+          } catch (const std::exception& e) {
+            std::cerr << "herd_logger: the scenario on the wire is invalid, no scene: " << e.what() << std::endl;
+            scenario.reset();
+            builder.reset();
+          }
+        }
+      }
+      if (!builder) continue;
+      for (const auto& [id, d] : diagnostics) {
+        if (d.run_id() != run_id) continue;
+        core::DiagnosticsMessage plain;
+        plain.agent_id = d.agent_id();
+        plain.run_id = d.run_id();
+        plain.step = d.step();
+        plain.psi = d.psi();
+        plain.psi_prime = d.psi_prime();
+        plain.psi_prime_rate = d.psi_prime_rate();
+        plain.goal = {d.goal().x(), d.goal().y()};
+        plain.mode = d.mode();
+        builder->addDiagnostics(plain);
+      }
+      msg::WorldState wire;
+      core::WorldStateMessage plain;
+      core::WorldState world;
+      std::string why;
+      if (!decode(state->cdr, wire)) continue;
+      dds::fromWire(wire, plain);
+      if (plain.run_id != run_id || !core::readWorldState(plain, *scenario, world, why)) continue;
+      if (!server_.hasSubscribers(channel_)) continue;
+      server_.publish(channel_, state->receive_ns, builder->update(world));
+    }
+  }
+
+  foxglove::Server& server_;
+  std::uint32_t channel_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::optional<RawSample> state_;
+  std::optional<std::vector<std::uint8_t>> scenario_cdr_;
+  std::map<std::string, msg::Diagnostics> diagnostics_;
+  std::thread thread_;
+};
+
+// One reader per topic, keep-last: a serve that falls behind skips samples instead of queueing
+// them. The listener copies the bytes to the server and the scene worker, and returns.
+class Feed : public fdds::DataReaderListener {
+ public:
+  Feed(dds::Participant& participant, foxglove::Server& server, SceneWorker& scene, const std::map<dds::TopicKind, std::uint32_t>& channels)
+      : server_(server), scene_(scene), channels_(channels) {
+    for (const TopicInfo& t : topics()) {
+      const bool keyed = t.kind == dds::TopicKind::kCommand || t.kind == dds::TopicKind::kDiagnostics;
+      fdds::DataReader* r = participant.createReader(
+          t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{}, keyed ? 256 : 1);
+      kinds_[r] = t.kind;
+      readers_.push_back(r);
+    }
+    for (fdds::DataReader* r : readers_) r->set_listener(this);  // kinds_ is complete before any callback
+  }
+  ~Feed() override {
+    for (fdds::DataReader* r : readers_) r->set_listener(nullptr);
+  }
+  void on_data_available(fdds::DataReader* reader) override {
+    const dds::TopicKind kind = kinds_.at(reader);
+    std::vector<RawSample> samples;
+    takeRaw(reader, kind, samples);
+    for (const RawSample& s : samples) {
+      server_.publish(channels_.at(kind), s.receive_ns, s.cdr.data(), s.cdr.size());
+      if (kind == dds::TopicKind::kScenario) scene_.scenario(s.cdr);
+      if (kind == dds::TopicKind::kDiagnostics) scene_.diagnostics(s.cdr);
+    }
+    if (kind == dds::TopicKind::kWorldState && !samples.empty()) {
+      scene_.state(samples.back());
+      std::lock_guard<std::mutex> lock(latency_mutex_);
+      for (const RawSample& s : samples) {
+        if (latency_us_.size() < kLatencySamples && s.receive_ns >= s.publish_ns) {
+          latency_us_.push_back(static_cast<double>(s.receive_ns - s.publish_ns) * 1e-3);
+        }
+      }
+    }
+    received_ += samples.size();
+  }
+  std::uint64_t received() const { return received_; }
+  // The world states' DDS leg: serve's receive time minus the world's source timestamp.
+  std::string latencyLine() {
+    std::lock_guard<std::mutex> lock(latency_mutex_);
+    if (latency_us_.empty()) return "no world states";
+    std::vector<double> v = latency_us_;
+    std::sort(v.begin(), v.end());
+    const auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))]; };
+    char line[160];
+    std::snprintf(line, sizeof line, "world state DDS latency (receive - source time) over %zu: median %.0f us, p90 %.0f us, p99 %.0f us",
+                  v.size(), at(0.5), at(0.9), at(0.99));
+    return line;
+  }
+
+ private:
+  foxglove::Server& server_;
+  SceneWorker& scene_;
+  std::map<dds::TopicKind, std::uint32_t> channels_;
+  std::map<fdds::DataReader*, dds::TopicKind> kinds_;
+  std::vector<fdds::DataReader*> readers_;
+  std::atomic<std::uint64_t> received_{0};
+  static constexpr std::size_t kLatencySamples = 1 << 21;
+  std::mutex latency_mutex_;
+  std::vector<double> latency_us_;
+};
+
+}  // namespace
+
+int serve(dds::Participant& participant, const ServeOptions& options) {
+  std::unique_ptr<foxglove::Server> server;
+  try {
+    server = std::make_unique<foxglove::Server>(foxglove::ServerOptions{options.address, options.port, "herd_logger", viewerPage()});
+  } catch (const std::exception& e) {
+    std::cerr << "herd_logger: " << e.what() << "\n";
+    return 2;
+  }
+  std::map<dds::TopicKind, std::uint32_t> channels;
+  for (const TopicInfo& t : topics()) {
+    const bool latched = t.kind == dds::TopicKind::kScenario || t.kind == dds::TopicKind::kWorldState;
+    channels[t.kind] = server->addChannel({t.topic, "cdr", t.type_name, idlText(), "omgidl", latched});
+  }
+  const std::uint32_t scene_channel =
+      server->addChannel({kSceneTopic, "json", kSceneSchemaName, sceneUpdateJsonSchema(), "jsonschema", true});
+  const std::string host = options.address == "0.0.0.0" || options.address == "::" ? "HOST" : options.address;
+  std::cerr << "herd_logger: serving on ws://" << host << ":" << server->port() << "/ (Foxglove) and http://" << host << ":"
+            << server->port() << "/ (viewer)" << std::endl;
+  {
+    SceneWorker scene(*server, scene_channel);
+    Feed feed(participant, *server, scene, channels);
+    const auto start = Clock::now();
+    while (!agents::stopFlag() &&
+           (options.duration <= 0 || std::chrono::duration<double>(Clock::now() - start).count() < options.duration)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    const foxglove::ServerStats s = server->stats();
+    std::cout << "herd_logger: served " << s.clients_total << " clients (" << s.clients_now << " connected), "
+              << feed.received() << " samples received, " << s.messages_sent << " messages sent, " << s.messages_dropped
+              << " dropped for slow clients, " << s.publishes_dropped << " dropped behind, " << s.status_sent << " status answers, "
+              << s.http_requests << " HTTP requests" << std::endl;
+    std::cout << "herd_logger: " << feed.latencyLine() << std::endl;
+  }
+  return 0;
+}
+
+}  // namespace herding::logger
