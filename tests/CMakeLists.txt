@@ -104,6 +104,14 @@ foreach(case secured_run intruder wrong_identity wire bad_files hidden_roles key
   set_tests_properties(security_${case} PROPERTIES TIMEOUT 300 LABELS dds SKIP_RETURN_CODE 77)
 endforeach()
 
+# herd_logger serve: a Foxglove client, slow and vanished clients, bad client messages, the page in
+# headless Chromium (domains 200-203, ports 18765-18768).
+foreach(case foxglove_client slow_clients malformed browser)
+  add_test(NAME serve_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(serve_${case} PROPERTIES TIMEOUT 300 LABELS dds)
+endforeach()
+
 # Multi-process DDS cases run one at a time: on two cores a neighbouring run's six processes would
 # decide their deadlines (detection, rejoin, shutdown, wall-clock rate) and starve recorders.
 get_property(herding_all_tests DIRECTORY PROPERTY TESTS)

@@ -13,6 +13,7 @@ HERDING_PACKAGES=(
   python3-matplotlib python3-numpy python3-yaml
   libssl-dev openssl tcpdump
   iproute2 iptables psmisc
+  libboost-dev chromium
 )
 
 herding_install_packages() {
@@ -31,10 +32,13 @@ herding_install_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# The independent MCAP reader of the logger tests, from the npm registry (no lock file is kept).
+# The npm packages of the tests (no lock file is kept): the independent MCAP reader of the logger
+# tests, and the Foxglove WebSocket client, CDR decoder and Chromium driver of the serve tests.
 herding_install_node_packages() {
-  local dir="$HERDING_ROOT/tests/mcap_reader"
-  if [ -d "$dir/node_modules/@mcap/core" ]; then
+  local dirs=()
+  [ -d "$HERDING_ROOT/tests/mcap_reader/node_modules/@mcap/core" ] || dirs+=("$HERDING_ROOT/tests/mcap_reader")
+  [ -d "$HERDING_ROOT/tests/serve_client/node_modules/playwright-core" ] || dirs+=("$HERDING_ROOT/tests/serve_client")
+  if [ ${#dirs[@]} -eq 0 ]; then
     echo "setup: npm packages present"
     return
   fi
@@ -44,7 +48,10 @@ herding_install_node_packages() {
     $sudo apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
   fi
-  (cd "$dir" && npm install --no-audit --no-fund --no-package-lock --loglevel=error)
+  local dir
+  for dir in "${dirs[@]}"; do
+    (cd "$dir" && npm install --no-audit --no-fund --no-package-lock --loglevel=error)
+  done
 }
 
 herding_build() {

@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# herd_logger serve end to end: a Foxglove WebSocket client (@foxglove/ws-protocol, decoding with
+# @foxglove/omgidl-serialization), slow and vanished clients, malformed client messages, and the
+# viewer page in headless Chromium. Usage: serve_test.sh CASE BUILD_DIR SOURCE_DIR. Each case has
+# its own DDS domain (200-209) and TCP port; every process a case starts is killed when it ends.
+set -u
+case_name="$1"; BUILD="$2"; SRC="$3"
+BIN="$BUILD/bin"
+CLIENTS="$SRC/tests/serve_client"
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+json() { node -e "const j=JSON.parse(require('fs').readFileSync(0,'utf8')); console.log($1)"; }
+if [ ! -d "$CLIENTS/node_modules/@foxglove/ws-protocol" ] || [ ! -d "$CLIENTS/node_modules/playwright-core" ]; then
+  echo "FAIL: the npm packages of tests/serve_client are not installed (tools/test.sh installs them)"; exit 1
+fi
+client() { node "$CLIENTS/client.mjs" "$@"; }
+start_logged() { local log="$1"; shift; setsid "$@" > "$log" 2>&1 & pids+=($!); }  # like start, output to LOG
+watcher() {  # NAME [OPTIONS]: a Foxglove client in the background (tmp/NAME.json at its end), subscribed when this returns
+  local name="$1"; shift
+  start_logged "$tmp/$name.log" node "$CLIENTS/client.mjs" watch "ws://127.0.0.1:$port/" "$tmp/$name.json" "$@"
+  [ "$(wait_for_line "$tmp/$name.log" subscribed 30)" != -1 ] || { cat "$tmp/$name.log"; echo "FAIL: client $name did not subscribe"; exit 1; }
+}
+serve() {  # DOMAIN PORT: a server in the background, ready when this returns
+  port="$2"
+  setsid "$BIN/herd_logger" serve --domain "$1" --port "$2" > "$tmp/serve.out" 2> "$tmp/serve.err" & pids+=($!)
+  serve_pid=${pids[-1]}
+  [ "$(wait_for_line "$tmp/serve.err" "serving on" 20)" != -1 ] || { cat "$tmp/serve.err"; echo "FAIL: serve did not start"; exit 1; }
+}
+stop_serve() {  # its last lines: the counts and the DDS latency
+  kill -INT "$serve_pid" 2>/dev/null
+  for _ in $(seq 100); do kill -0 "$serve_pid" 2>/dev/null || break; sleep 0.05; done
+  sed 's/^/  serve: /' "$tmp/serve.out"
+}
+launch() {  # DOMAIN OUT_DIR: the paper run, in the foreground
+  timeout 150 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain "$1" --out "$2" > "$tmp/launch.log" 2>&1
+}
+topics_ok() {  # OUT.json of a watch client: the four herding channels (cdr, omgidl) and the scene
+  [ "$(json "j.channels.filter(c=>c.topic.startsWith('herding/')&&c.encoding==='cdr'&&c.schemaEncoding==='omgidl'&&c.schemaName.startsWith('herding::msg::')).length" < "$1")" = 4 ] &&
+  [ "$(json "j.channels.filter(c=>c.topic==='/scene'&&c.encoding==='json'&&c.schemaEncoding==='jsonschema'&&c.schemaName==='foxglove.SceneUpdate').length" < "$1")" = 1 ]
+}
+wait_file() { wait_for_size "$1" 1 "$2"; }
+
+case "$case_name" in
+foxglove_client)
+  serve 200 18765
+  watcher c
+  launch 200 "$tmp/dist"; rc=$?
+  check "the run exits 0" '[ $rc -eq 0 ]'
+  grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
+  wait_file "$tmp/c.json" 30
+  client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
+  check "the client lists the four herding channels (cdr, omgidl) and the scene (json, jsonschema)" 'topics_ok "$tmp/c.json"'
+  check "the serverInfo names herd_logger" '[ "$(json "j.serverInfo.name" < "$tmp/c.json")" = herd_logger ]'
+  check "it decoded 1000 world states at least" '[ "$(json "j.states" < "$tmp/check.json")" -ge 1000 ]'
+  check "every decoded position and velocity equals trajectory.csv's row" '[ "$(json "j.mismatched" < "$tmp/check.json")" = 0 ] && [ "$(json "j.compared" < "$tmp/check.json")" -gt 0 ]'
+  check "the last state it got is the end of the run" '[ "$(json "j.last_phase" < "$tmp/check.json")" = PHASE_FINISHED ]'
+  check "scene messages came too (JSON)" '[ "$(json "j.scenes" < "$tmp/check.json")" -gt 0 ]'
+  stop_serve
+  ;;
+slow_clients)
+  "$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/sim" > /dev/null
+  serve 201 18766
+  watcher paused --pause-after 50 --resume-file "$tmp/resume" --deadline 200
+  watcher killed --kill-after 300
+  killed_pid=${pids[-1]}
+  watcher normal
+  launch 201 "$tmp/dist"; rc=$?
+  check "the run exits 0" '[ $rc -eq 0 ]'
+  grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
+  check "its trajectory equals herd_sim's byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+  check "the killed client is gone (SIGKILL after 300 states)" 'st=$(ps -o stat= -p $killed_pid); { [ -z "$st" ] || [[ "$st" == Z* ]]; } && [ ! -f "$tmp/killed.json" ]'
+  wait_file "$tmp/normal.json" 30
+  client check "$tmp/normal.json" "$tmp/dist/trajectory.csv" > "$tmp/normal.check"; cat "$tmp/normal.check"
+  # A normal rate: the other client got states all along the run (no stall beside the paused one).
+  gap=$(node -e "const j=JSON.parse(require('fs').readFileSync('$tmp/normal.json','utf8'));let g=0;for(let i=1;i<j.states.length;i++)g=Math.max(g,j.states[i].client_ns-j.states[i-1].client_ns);console.log((g/1e6).toFixed(1))")
+  echo "  the normal client's largest gap between two states: $gap ms"
+  check "the normal client got 1000 states at least, all equal to trajectory.csv, up to the end" \
+    '[ "$(json "j.states" < "$tmp/normal.check")" -ge 1000 ] && [ "$(json "j.mismatched" < "$tmp/normal.check")" = 0 ] && [ "$(json "j.last_phase" < "$tmp/normal.check")" = PHASE_FINISHED ]'
+  check "and never waited 2 s for one" 'awk "BEGIN{exit !($gap < 2000)}"'
+  # The paused client: resumed after the run, it gets the newest states and the end, not the backlog.
+  touch "$tmp/resume"
+  wait_file "$tmp/paused.json" 60
+  client check "$tmp/paused.json" "$tmp/dist/trajectory.csv" > "$tmp/paused.check"; cat "$tmp/paused.check"
+  check "the paused client, resumed, gets to the end of the run" '[ "$(json "j.last_phase" < "$tmp/paused.check")" = PHASE_FINISHED ] && [ "$(json "j.mismatched" < "$tmp/paused.check")" = 0 ]'
+  check "with far fewer states than the normal one (the rest was dropped)" \
+    '[ "$(json "j.states" < "$tmp/paused.check")" -lt "$(json "j.states" < "$tmp/normal.check")" ]'
+  check "the server still answers" '[ "$(curl -s -o /dev/null -w "%{http_code}" http://127.0.0.1:18766/)" = 200 ]'
+  stop_serve
+  check "it counted messages dropped for the slow client" 'grep -Eq " [1-9][0-9]* dropped for slow clients" "$tmp/serve.out"'
+  ;;
+malformed)
+  serve 202 18767
+  "$BIN/herd_logger" serve --domain 202 --port 18767 > /dev/null 2> "$tmp/second.err"; rc=$?
+  check "a second server on the same port exits 2, saying why" '[ $rc -eq 2 ] && grep -q "cannot listen on 0.0.0.0:18767" "$tmp/second.err"'
+  start_logged "$tmp/bad.log" node "$CLIENTS/client.mjs" malformed ws://127.0.0.1:18767/ "$tmp/bad.json" --deadline 120
+  bad_pid=${pids[-1]}
+  wait_for_line "$tmp/bad.log" subscribed 30 > /dev/null
+  # Not HTTP at all, and a request cut short: the connection closes, the server goes on.
+  exec 3<> /dev/tcp/127.0.0.1/18767; printf 'NOT HTTP AT ALL\r\n\r\n' >&3; exec 3>&-
+  exec 3<> /dev/tcp/127.0.0.1/18767; printf 'GET / HT' >&3; exec 3>&-
+  check "GET /missing is a 404" '[ "$(curl -s -o /dev/null -w "%{http_code}" http://127.0.0.1:18767/missing)" = 404 ]'
+  check "POST / is a 405" '[ "$(curl -s -o /dev/null -w "%{http_code}" -X POST -d x http://127.0.0.1:18767/)" = 405 ]'
+  launch 202 "$tmp/dist"; rc=$?
+  check "the run exits 0" '[ $rc -eq 0 ]'
+  kill -TERM "$bad_pid"; wait_file "$tmp/bad.json" 10
+  cat "$tmp/bad.json" | head -c 3000; echo
+  check "the subprotocol is foxglove.websocket.v1" '[ "$(json "j.protocol" < "$tmp/bad.json")" = foxglove.websocket.v1 ]'
+  check "each of the 14 bad messages got a status message (warning or error)" \
+    '[ "$(json "j.statuses.filter(s=>s.level>=1&&typeof s.message===\"string\").length" < "$tmp/bad.json")" = 14 ]'
+  check "and the same connection then got its subscribed states" '[ "$(json "j.binary" < "$tmp/bad.json")" -gt 0 ]'
+  check "the page is still served" '[ "$(curl -s -o /dev/null -w "%{http_code}" http://127.0.0.1:18767/)" = 200 ]'
+  check "the server is still there" 'kill -0 $serve_pid'
+  stop_serve
+  ;;
+browser)
+  [ -x /usr/bin/chromium ] || { echo "FAIL: /usr/bin/chromium is missing (tools/setup.sh installs it)"; exit 1; }
+  serve 203 18768
+  start_logged "$tmp/page.log" node "$CLIENTS/page.mjs" http://127.0.0.1:18768/ "$tmp/page.json" "$tmp/page.png" --deadline 240
+  check "headless Chromium opened the page and it connected" '[ "$(wait_for_line "$tmp/page.log" "page connected" 120)" != -1 ]'
+  launch 203 "$tmp/dist"; rc=$?
+  check "the run exits 0" '[ $rc -eq 0 ]'
+  wait_file "$tmp/page.json" 60
+  cat "$tmp/page.log"
+  node "$CLIENTS/page.mjs" check "$tmp/page.json" "$tmp/dist/trajectory.csv" > "$tmp/page.check"; cat "$tmp/page.check"
+  check "the page took 3 snapshots at least, and received states" '[ "$(json "j.snapshots" < "$tmp/page.check")" -ge 3 ] && [ "$(json "j.states_received" < "$tmp/page.check")" -gt 0 ]'
+  check "every agent it drew is where trajectory.csv has it at that step" '[ "$(json "j.mismatched" < "$tmp/page.check")" = 0 ] && [ "$(json "j.compared" < "$tmp/page.check")" -gt 0 ]'
+  check "drawn inside the canvas, at the page's own transform" '[ "$(json "j.placedWrong" < "$tmp/page.check")" = 0 ]'
+  check "and the canvas has the agent's colour there" '[ "$(json "j.pixelsWrong" < "$tmp/page.check")" = 0 ] && [ "$(json "j.pixels" < "$tmp/page.check")" -gt 0 ]'
+  check "the page shows the end of the run, with no script error" '[ "$(json "j.last_phase" < "$tmp/page.check")" = FINISHED ] && [ "$(json "j.page_errors.length" < "$tmp/page.check")" = 0 ]'
+  [ -n "${SERVE_TEST_KEEP:-}" ] && cp "$tmp/page.png" "$SERVE_TEST_KEEP"
+  stop_serve
+  ;;
+*)
+  echo "unknown case $case_name"; exit 2 ;;
+esac
+finish
