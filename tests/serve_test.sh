@@ -115,7 +115,9 @@ browser)
   [ -x /usr/bin/chromium ] || { echo "FAIL: /usr/bin/chromium is missing (tools/setup.sh installs it)"; exit 1; }
   serve 203 18768
   start_logged "$tmp/page.log" node "$CLIENTS/page.mjs" http://127.0.0.1:18768/ "$tmp/page.json" "$tmp/page.png" --deadline 240
-  check "headless Chromium opened the page and it connected" '[ "$(wait_for_line "$tmp/page.log" "page connected" 120)" != -1 ]'
+  waited=$(wait_for_line "$tmp/page.log" "page connected" 120)
+  echo "  the page connected after $waited ms"
+  check "headless Chromium opened the page and it connected" "[ $waited != -1 ]"
   launch 203 "$tmp/dist"; rc=$?
   check "the run exits 0" '[ $rc -eq 0 ]'
   wait_file "$tmp/page.json" 60
