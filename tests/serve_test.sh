@@ -81,8 +81,8 @@ slow_clients)
   wait_file "$tmp/paused.json" 60
   client check "$tmp/paused.json" "$tmp/dist/trajectory.csv" > "$tmp/paused.check"; cat "$tmp/paused.check"
   check "the paused client, resumed, gets to the end of the run" '[ "$(json "j.last_phase" < "$tmp/paused.check")" = PHASE_FINISHED ] && [ "$(json "j.mismatched" < "$tmp/paused.check")" = 0 ]'
-  check "with far fewer states than the normal one (the rest was dropped)" \
-    '[ "$(json "j.states" < "$tmp/paused.check")" -lt "$(json "j.states" < "$tmp/normal.check")" ]'
+  check "with far fewer states than the normal one, at most half (the rest was dropped)" \
+    '[ $(( 2 * $(json "j.states" < "$tmp/paused.check") )) -le "$(json "j.states" < "$tmp/normal.check")" ]'
   check "the server still answers" '[ "$(curl -s -o /dev/null -w "%{http_code}" http://127.0.0.1:18766/)" = 200 ]'
   stop_serve
   check "it counted messages dropped for the slow client" 'grep -Eq " [1-9][0-9]* dropped for slow clients" "$tmp/serve.out"'

@@ -35,6 +35,7 @@ enum StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
 constexpr std::size_t kControlBacklogBytes = 256 * 1024;
 // Publishes handed to the server's thread and not yet fanned out; beyond this they are dropped.
 constexpr int kMaxPendingPublishes = 10000;
+constexpr int kSocketSendBuffer = 64 * 1024;
 
 struct Message {
   std::uint32_t channel;
@@ -429,6 +430,9 @@ void Server::Impl::accept() {
     if (!ec) {
       beast::error_code ignored;
       socket.set_option(tcp::no_delay(true), ignored);
+      // A small kernel send buffer: what a stalled client has not read piles up in our bounded
+      // backlog (newest kept), not in megabytes of autotuned socket buffer (15 s of old states).
+      socket.set_option(net::socket_base::send_buffer_size(kSocketSendBuffer), ignored);
       std::make_shared<HttpSession>(*this, std::move(socket))->run();
     }
     accept();
