@@ -42,11 +42,11 @@ wait_file() { wait_for_size "$1" 1 "$2"; }
 case "$case_name" in
 foxglove_client)
   serve 200 18765
-  watcher c
+  watcher c --all
   launch 200 "$tmp/dist"; rc=$?
   check "the run exits 0" '[ $rc -eq 0 ]'
   grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
-  wait_file "$tmp/c.json" 30
+  wait_file "$tmp/c.json" 60 || { echo "no result from the client:"; tail -5 "$tmp/c.log"; }
   client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
   check "the client lists the four herding channels (cdr, omgidl) and the scene (json, jsonschema)" 'topics_ok "$tmp/c.json"'
   check "the serverInfo names herd_logger" '[ "$(json "j.serverInfo.name" < "$tmp/c.json")" = herd_logger ]'
@@ -54,6 +54,9 @@ foxglove_client)
   check "every decoded position and velocity equals trajectory.csv's row" '[ "$(json "j.mismatched" < "$tmp/check.json")" = 0 ] && [ "$(json "j.compared" < "$tmp/check.json")" -gt 0 ]'
   check "the last state it got is the end of the run" '[ "$(json "j.last_phase" < "$tmp/check.json")" = PHASE_FINISHED ]'
   check "scene messages came too (JSON)" '[ "$(json "j.scenes" < "$tmp/check.json")" -gt 0 ]'
+  check "and the commands of every agent and the diagnostics of every defender, decoded" \
+    '[ "$(json "[\"attacker\",\"d1\",\"d2\",\"d3\"].filter(a=>j.others[\"herding/command \"+a]>100).length" < "$tmp/check.json")" = 4 ] &&
+     [ "$(json "[\"d1\",\"d2\",\"d3\"].filter(a=>j.others[\"herding/diagnostics \"+a]>100).length" < "$tmp/check.json")" = 3 ]'
   stop_serve
   ;;
 slow_clients)
@@ -68,7 +71,7 @@ slow_clients)
   grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
   check "its trajectory equals herd_sim's byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   check "the killed client is gone (SIGKILL after 300 states)" 'st=$(ps -o stat= -p $killed_pid); { [ -z "$st" ] || [[ "$st" == Z* ]]; } && [ ! -f "$tmp/killed.json" ]'
-  wait_file "$tmp/normal.json" 30
+  wait_file "$tmp/normal.json" 60 || { echo "no result from the client:"; tail -5 "$tmp/normal.log"; }
   client check "$tmp/normal.json" "$tmp/dist/trajectory.csv" > "$tmp/normal.check"; cat "$tmp/normal.check"
   # A normal rate: the other client got states all along the run (no stall beside the paused one).
   gap=$(node -e "const j=JSON.parse(require('fs').readFileSync('$tmp/normal.json','utf8'));let g=0;for(let i=1;i<j.states.length;i++)g=Math.max(g,j.states[i].client_ns-j.states[i-1].client_ns);console.log((g/1e6).toFixed(1))")

@@ -32,8 +32,9 @@ function watch(url, out) {
   const deadline = Number(opt("--deadline", 120));
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const client = new FoxgloveClient({ ws });
-  const result = { serverInfo: null, channels: [], statuses: [], states: [], scenes: 0, paused_at: null, resumed_at: null };
+  const result = { serverInfo: null, channels: [], statuses: [], states: [], scenes: 0, paused_at: null, resumed_at: null, others: {} };
   let reader = null, worldSub = null, sceneSub = null, finished = false, paused = false;
+  const others = new Map();  // subscription id -> topic and its reader
   const done = () => {
     fs.writeFileSync(out, JSON.stringify(result));
     process.exit(0);
@@ -52,6 +53,13 @@ function watch(url, out) {
       worldSub = client.subscribe(world.id);
     }
     if (scene && sceneSub === null) sceneSub = client.subscribe(scene.id);
+    // --all: the other channels too, each decoded with its own schema (counted in result.others).
+    if (rest.includes("--all")) {
+      for (const c of channels) {
+        if (c === world || c === scene) continue;
+        others.set(client.subscribe(c.id), { topic: c.topic, reader: new MessageReader(c.schemaName, parseIDL(c.schema)) });
+      }
+    }
     if (worldSub !== null && sceneSub !== null) console.log("subscribed");
   });
   client.on("message", ({ subscriptionId, timestamp, data }) => {
@@ -59,6 +67,13 @@ function watch(url, out) {
     if (subscriptionId === sceneSub) {
       JSON.parse(new TextDecoder().decode(data));
       result.scenes += 1;
+      return;
+    }
+    if (others.has(subscriptionId)) {
+      const o = others.get(subscriptionId);
+      const m = o.reader.readMessage(data);
+      const key = o.topic + (m.agent_id !== undefined ? " " + m.agent_id : "");
+      result.others[key] = (result.others[key] || 0) + 1;
       return;
     }
     if (subscriptionId !== worldSub) return;
@@ -160,7 +175,7 @@ function check(outFile, csvFile) {
     compared, mismatched, max_abs_diff: maxDiff, first_mismatch: firstBad,
     last_phase: got.states.length ? got.states[got.states.length - 1].phase : null,
     channels: got.channels.map((c) => `${c.topic} ${c.encoding} ${c.schemaEncoding} ${c.schemaName}`),
-    scenes: got.scenes, statuses: got.statuses.length, paused_at: got.paused_at, resumed_at: got.resumed_at,
+    scenes: got.scenes, others: got.others, statuses: got.statuses.length, paused_at: got.paused_at, resumed_at: got.resumed_at,
     latency_ms: { n: lat.length, median: q(0.5), p90: q(0.9), p99: q(0.99), max: lat[lat.length - 1] },
   }));
 }

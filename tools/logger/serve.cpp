@@ -131,26 +131,46 @@ class SceneWorker {
   std::thread thread_;
 };
 
-// One reader per topic, keep-last: a serve that falls behind skips samples instead of queueing
-// them. The listener copies the bytes to the server and the scene worker, and returns.
+// Readers, keep-last: a serve that falls behind skips samples instead of queueing them. The
+// per-step topics are read best effort: a viewer wants the newest sample, and no acknowledgments
+// to the world and the agents keep its cost to the run low. The scenario and the world state are
+// read from the start; commands and diagnostics (most of the samples: N + M per step each) only
+// once a client wants them (add()), and from then on. The listener copies the bytes to the server
+// and the scene worker, and returns.
 class Feed : public fdds::DataReaderListener {
  public:
   Feed(dds::Participant& participant, foxglove::Server& server, SceneWorker& scene, const std::map<dds::TopicKind, std::uint32_t>& channels)
-      : server_(server), scene_(scene), channels_(channels) {
-    for (const TopicInfo& t : topics()) {
-      const bool keyed = t.kind == dds::TopicKind::kCommand || t.kind == dds::TopicKind::kDiagnostics;
-      fdds::DataReader* r = participant.createReader(
-          t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{}, keyed ? 256 : 1);
-      kinds_[r] = t.kind;
-      readers_.push_back(r);
-    }
-    for (fdds::DataReader* r : readers_) r->set_listener(this);  // kinds_ is complete before any callback
+      : participant_(participant), server_(server), scene_(scene), channels_(channels) {
+    add(dds::TopicKind::kScenario);
+    add(dds::TopicKind::kWorldState);
   }
   ~Feed() override {
-    for (fdds::DataReader* r : readers_) r->set_listener(nullptr);
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [r, kind] : kinds_) r->set_listener(nullptr);
+  }
+  void add(dds::TopicKind kind) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& [r, k] : kinds_) {
+        if (k == kind) return;
+      }
+    }
+    const bool keyed = kind == dds::TopicKind::kCommand || kind == dds::TopicKind::kDiagnostics;
+    fdds::DataReader* r = participant_.createReader(
+        kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{}, keyed ? 256 : 1,
+        false, dds::Reliability::kBestEffort);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      kinds_[r] = kind;
+    }
+    r->set_listener(this);  // after kinds_ knows it
   }
   void on_data_available(fdds::DataReader* reader) override {
-    const dds::TopicKind kind = kinds_.at(reader);
+    dds::TopicKind kind;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      kind = kinds_.at(reader);
+    }
     std::vector<RawSample> samples;
     takeRaw(reader, kind, samples);
     for (const RawSample& s : samples) {
@@ -184,11 +204,12 @@ class Feed : public fdds::DataReaderListener {
   }
 
  private:
+  dds::Participant& participant_;
   foxglove::Server& server_;
   SceneWorker& scene_;
   std::map<dds::TopicKind, std::uint32_t> channels_;
+  std::mutex mutex_;  // kinds_: readers are added while others are heard from
   std::map<fdds::DataReader*, dds::TopicKind> kinds_;
-  std::vector<fdds::DataReader*> readers_;
   std::atomic<std::uint64_t> received_{0};
   static constexpr std::size_t kLatencySamples = 1 << 21;
   std::mutex latency_mutex_;
@@ -222,6 +243,11 @@ int serve(dds::Participant& participant, const ServeOptions& options) {
     while (!agents::stopFlag() &&
            (options.duration <= 0 || std::chrono::duration<double>(Clock::now() - start).count() < options.duration)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (server->hasSubscribers(channels[dds::TopicKind::kCommand])) feed.add(dds::TopicKind::kCommand);
+      // The scene draws each defender's goal from the diagnostics.
+      if (server->hasSubscribers(channels[dds::TopicKind::kDiagnostics]) || server->hasSubscribers(scene_channel)) {
+        feed.add(dds::TopicKind::kDiagnostics);
+      }
     }
     const foxglove::ServerStats s = server->stats();
     std::cout << "herd_logger: served " << s.clients_total << " clients (" << s.clients_now << " connected), "
