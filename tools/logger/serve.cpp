@@ -131,9 +131,9 @@ class SceneWorker {
   std::thread thread_;
 };
 
-// Readers, keep-last: a serve that falls behind skips samples instead of queueing them. The
-// per-step topics are read best effort: a viewer wants the newest sample, and no acknowledgments
-// to the world and the agents keep its cost to the run low. The scenario and the world state are
+// Readers, keep-last: a serve that falls behind skips samples instead of queueing them. Commands
+// are read best effort (no acknowledgments for N + M writers to handle); the world state reliably
+// (best effort lost the run's end now and then, which the world says only a few times). The scenario and the world state are
 // read from the start; commands and diagnostics (most of the samples: N + M per step each) only
 // once a client wants them (add()), and from then on. The listener copies the bytes to the server
 // and the scene worker, and returns.
@@ -158,7 +158,7 @@ class Feed : public fdds::DataReaderListener {
     const bool keyed = kind == dds::TopicKind::kCommand || kind == dds::TopicKind::kDiagnostics;
     fdds::DataReader* r = participant_.createReader(
         kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{}, keyed ? 256 : 1,
-        false, dds::Reliability::kBestEffort);
+        false, kind == dds::TopicKind::kWorldState ? dds::Reliability::kReliable : dds::Reliability::kBestEffort);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       kinds_[r] = kind;
