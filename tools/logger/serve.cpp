@@ -108,6 +108,7 @@ class SceneWorker {
         plain.mode = d.mode();
         builder->addDiagnostics(plain);
       }
+      if (!server_.hasSubscribers(channel_)) continue;  // nobody sees it: no work
       msg::WorldState wire;
       core::WorldStateMessage plain;
       core::WorldState world;
@@ -115,7 +116,6 @@ class SceneWorker {
       if (!decode(state->cdr, wire)) continue;
       dds::fromWire(wire, plain);
       if (plain.run_id != run_id || !core::readWorldState(plain, *scenario, world, why)) continue;
-      if (!server_.hasSubscribers(channel_)) continue;
       server_.publish(channel_, state->receive_ns, builder->update(world));
     }
   }
