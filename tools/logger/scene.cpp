@@ -11,6 +11,7 @@ const std::string& sceneUpdateJsonSchema() {
 
 SceneBuilder::SceneBuilder(const core::Scenario&) {}
 void SceneBuilder::addDiagnostics(const core::DiagnosticsMessage&) {}
+void SceneBuilder::observe(const core::WorldState&) {}
 std::string SceneBuilder::update(const core::WorldState&) { return R"({"deletions":[],"entities":[]})"; }
 
 }  // namespace herding::logger

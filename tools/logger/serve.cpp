@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <deque>
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
@@ -30,8 +31,9 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
-// The scene is built on a thread of its own from the newest world state (states that come while
-// it builds are skipped): the DDS listener only copies bytes.
+// The scene is built on a thread of its own: every world state is observed in order (trails and
+// teams), only the newest one drawn and sent, and only while a client subscribes (states that come
+// while it builds wait, 4,096 at most: past that the oldest go). The DDS listener only copies bytes.
 class SceneWorker {
  public:
   SceneWorker(foxglove::Server& server, std::uint32_t channel) : server_(server), channel_(channel) {
@@ -58,7 +60,8 @@ class SceneWorker {
   void state(const RawSample& s) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      state_ = s;
+      states_.push_back(s);
+      if (states_.size() > kMaxPendingStates) states_.pop_front();
     }
     wake_.notify_one();
   }
@@ -69,14 +72,14 @@ class SceneWorker {
     std::uint64_t run_id = 0;
     std::unique_ptr<SceneBuilder> builder;
     while (true) {
-      std::optional<RawSample> state;
+      std::deque<RawSample> states;
       std::optional<std::vector<std::uint8_t>> scenario_cdr;
       std::map<std::string, msg::Diagnostics> diagnostics;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || state_.has_value(); });
+        wake_.wait(lock, [&] { return stop_ || !states_.empty(); });
         if (stop_) return;
-        state.swap(state_);
+        states.swap(states_);
         scenario_cdr.swap(scenario_cdr_);
         diagnostics.swap(diagnostics_);
       }
@@ -108,15 +111,25 @@ class SceneWorker {
         plain.mode = d.mode();
         builder->addDiagnostics(plain);
       }
-      if (!server_.hasSubscribers(channel_)) continue;  // nobody sees it: no work
-      msg::WorldState wire;
-      core::WorldStateMessage plain;
-      core::WorldState world;
-      std::string why;
-      if (!decode(state->cdr, wire)) continue;
-      dds::fromWire(wire, plain);
-      if (plain.run_id != run_id || !core::readWorldState(plain, *scenario, world, why)) continue;
-      server_.publish(channel_, state->receive_ns, builder->update(world));
+      const bool wanted = server_.hasSubscribers(channel_);
+      for (std::size_t i = 0; i < states.size(); ++i) {
+        msg::WorldState wire;
+        core::WorldStateMessage plain;
+        core::WorldState world;
+        std::string why;
+        if (!decode(states[i].cdr, wire)) continue;
+        dds::fromWire(wire, plain);
+        if (plain.run_id != run_id || plain.phase == core::RunPhase::kJoining ||
+            !core::readWorldState(plain, *scenario, world, why)) {
+          continue;
+        }
+        builder->setPhase(plain.phase == core::RunPhase::kFinished ? "finished" : "running");
+        if (!wanted || i + 1 < states.size()) {
+          builder->observe(world);
+          continue;
+        }
+        server_.publish(channel_, states[i].receive_ns, builder->update(world));
+      }
     }
   }
 
@@ -125,7 +138,8 @@ class SceneWorker {
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stop_ = false;
-  std::optional<RawSample> state_;
+  static constexpr std::size_t kMaxPendingStates = 4096;
+  std::deque<RawSample> states_;
   std::optional<std::vector<std::uint8_t>> scenario_cdr_;
   std::map<std::string, msg::Diagnostics> diagnostics_;
   std::thread thread_;
