@@ -7,6 +7,7 @@
 #include "agents/agent_node.h"
 #include "agents/cli_options.h"
 #include "agents/process_signals.h"
+#include "common/scenario.h"
 
 namespace herding::agents {
 
@@ -42,8 +43,7 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : core::kAgentExitBadInput;
   }
-  const bool defender_like = options.id.size() >= 2 && options.id[0] == 'd' &&
-                             options.id.find_first_not_of("0123456789", 1) == std::string::npos;
+  const bool defender_like = core::looksLikeDefenderId(options.id);
   if (defender && !defender_like) {
     std::cerr << program << ": --id must be a defender id d1..dN, not '" << options.id << "'\n";
     return core::kAgentExitBadInput;

@@ -65,7 +65,11 @@ RunMonitor::RunMonitor(const Scenario& scenario, const HerdingModel& model)
       teams_(model, scenario) {
   summary_.name = scenario.name;
   summary_.lists_attackers = scenario.listsAttackers();
-  for (const AttackerSpec& a : scenario.attackers) summary_.attackers.push_back({a.id});
+  for (const AttackerSpec& a : scenario.attackers) {
+    AttackerOutcome outcome;
+    outcome.id = a.id;
+    summary_.attackers.push_back(outcome);
+  }
   in_safe_.assign(scenario.attackers.size(), false);
   for (int j = 0; j < scenario.defenderCount(); ++j) defender_ids_.push_back(defenderId(j));
 }

@@ -17,6 +17,10 @@ std::int64_t Scenario::stepCount() const {
 }
 
 std::string defenderId(int index) { return "d" + std::to_string(index + 1); }
+bool looksLikeDefenderId(const std::string& id) {
+  return id.size() >= 2 && id[0] == 'd' && id.find_first_not_of("0123456789", 1) == std::string::npos;
+}
+
 std::string listedAttackerId(int index) { return "a" + std::to_string(index + 1); }
 
 std::string Scenario::agentId(std::size_t slot) const {
@@ -143,9 +147,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
                                      "') must be 1 to 32 letters, digits, '_' or '-'");
       sane = false;
     }
-    const bool defender_like = a.id.size() >= 2 && a.id[0] == 'd' &&
-                               std::all_of(a.id.begin() + 1, a.id.end(), [](char c) { return c >= '0' && c <= '9'; });
-    if (defender_like) {
+    if (looksLikeDefenderId(a.id)) {
       fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id + "') is a defender's id (d1..dN)");
       sane = false;
     }

@@ -80,6 +80,9 @@ struct Scenario {
 
 // "d1".."dN" for index 0..N-1.
 std::string defenderId(int index);
+// Whether `id` has the form of a defender's id: "d" and digits (d1, d17; also d0, d01, which no
+// scenario has). Such an id is never an attacker's.
+bool looksLikeDefenderId(const std::string& id);
 // "a1".."aM" for index 0..M-1: the ids of `attackers:` entries without an `id`.
 std::string listedAttackerId(int index);
 inline const char* kAttackerId = "attacker";
