@@ -101,13 +101,20 @@ kill9)
   start "$BIN/herd_logger" record -o "$tmp/cut.mcap" --domain 65
   recorder=${pids[0]}
   start "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 65
-  # A few chunks (one every 0.5 s) in the file, then the recorder dies mid-run.
-  wait_for_size "$tmp/cut.mcap" 400000 120 || echo "FAIL: the recording did not grow"
+  # Two whole chunks (one every 0.5 s) in the file, then the recorder dies mid-run. The count of
+  # messages a size holds is not fixed (a scene is 30-50 KB, a command 55 bytes): wait for chunks.
+  chunks_on_disk() { node "$READER" chunks "$tmp/cut.mcap" 2>/dev/null | node -e "try { console.log(JSON.parse(require('fs').readFileSync(0,'utf8')).chunks) } catch { console.log(0) }"; }
+  t0=$(now_ms)
+  until [ "$(chunks_on_disk)" -ge 2 ]; do
+    [ $(( $(now_ms) - t0 )) -gt 120000 ] && { echo "FAIL: the recording did not grow"; break; }
+  done
   kill -9 "$recorder"
   node "$READER" stream "$tmp/cut.mcap" > "$tmp/stream.json"; rc=$?
   check "a recorder killed with -9 leaves a file the streaming reader opens" '[ $rc -eq 0 ]'
+  node "$READER" chunks "$tmp/cut.mcap" > "$tmp/chunks.json"
   messages=$(json "j.messages" < "$tmp/stream.json")
-  check "with the messages up to its last chunk ($messages)" '[ "$messages" -gt 1000 ]'
+  in_chunks=$(json "j.messages" < "$tmp/chunks.json")
+  check "with every message of its $(json "j.chunks" < "$tmp/chunks.json") whole chunks ($messages of $in_chunks)" '[ "$messages" -eq "$in_chunks" ] && [ "$messages" -gt 0 ]'
   check "and no summary (the stream did not end)" '[ "$(json "j.complete" < "$tmp/stream.json")" = false ]'
   "$BIN/herd_logger" info "$tmp/cut.mcap" > /dev/null 2> "$tmp/info.err"; rc=$?
   check "herd_logger says it is truncated, exit 2" '[ $rc -eq 2 ] && grep -q "truncated" "$tmp/info.err"'

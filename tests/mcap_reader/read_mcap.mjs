@@ -1,13 +1,15 @@
 // Reads an MCAP file with @mcap/core, an implementation independent of the project's writer.
 //   node read_mcap.mjs indexed FILE   # seeks through the summary and message indexes
 //   node read_mcap.mjs stream FILE    # reads records in order; tolerates a missing summary
+//   node read_mcap.mjs chunks FILE    # walks the top-level records by hand (not @mcap/core):
+//                                     # the complete chunks and the messages they hold
 // Prints one JSON object: schemas, channels, message count (and whether the stream ended).
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { open, readFile } from "node:fs/promises";
 
 const [mode, path] = process.argv.slice(2);
 if (!mode || !path) {
-  console.error("usage: node read_mcap.mjs indexed|stream FILE");
+  console.error("usage: node read_mcap.mjs indexed|stream|chunks FILE");
   process.exit(2);
 }
 try {
@@ -39,6 +41,29 @@ try {
       per_channel: perChannel,
     }));
     await handle.close();
+  } else if (mode === "chunks") {
+    // Records are opcode (1 byte), length (uint64 LE), body; a chunk body is start and end time,
+    // uncompressed size and CRC, a compression string, then its records. Stops at the first
+    // record the file does not hold whole (a cut file's tail).
+    const data = await readFile(path);
+    const view = new DataView(data.buffer, data.byteOffset, data.byteLength);
+    const u64 = (at) => Number(view.getBigUint64(at, true));
+    let at = 8, chunks = 0, messages = 0;
+    while (at + 9 <= data.length) {
+      const opcode = data[at], length = u64(at + 1), body = at + 9;
+      if (body + length > data.length) break;
+      if (opcode === 0x06) {
+        const compression = view.getUint32(body + 28, true);
+        if (compression !== 0) throw new Error("compressed chunk");
+        const recordsLength = u64(body + 32);
+        for (let r = body + 40; r + 9 <= body + 40 + recordsLength; r += 9 + u64(r + 1)) {
+          if (data[r] === 0x05) messages++;
+        }
+        chunks++;
+      }
+      at = body + length;
+    }
+    console.log(JSON.stringify({ chunks, messages, tail_bytes: data.length - at }));
   } else {
     const reader = new McapStreamReader({ validateCrcs: true });
     reader.append(await readFile(path));
