@@ -41,9 +41,13 @@ Json entity(const std::string& id, const Json& timestamp) {
           {"triangles", Json::array()}, {"texts", Json::array()}, {"models", Json::array()}};
 }
 
+// Drawn points to the millimetre: a scene with full doubles was 44 KB, most of it outline and trail
+// digits nobody sees (the agents' own positions stay exact, in their spheres and metadata).
+double millimetres(double v) { return std::round(v * 1000.0) / 1000.0; }
+
 Json line(int type, const std::vector<core::Vec2>& points, const Json& c, double thickness) {
   Json pts = Json::array();
-  for (const core::Vec2& p : points) pts.push_back(point(p.x(), p.y(), 0.05));
+  for (const core::Vec2& p : points) pts.push_back(point(millimetres(p.x()), millimetres(p.y()), 0.05));
   return {{"type", type}, {"pose", pose(0, 0)}, {"thickness", thickness}, {"scale_invariant", false},
           {"points", pts}, {"color", c}, {"colors", Json::array()}, {"indices", Json::array()}};
 }
