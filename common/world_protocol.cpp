@@ -656,15 +656,20 @@ bool WorldProtocol::followStep(double now, bool force) {
   }
   if (config_.mode != ClockMode::kLockstep) return false;
   // A live agent's missing answer: if it answered a later step, it was alive and its command is
-  // only late (wait for it, or for the primary's state). If it answered nothing since, it is lost
-  // (the primary cannot have gone on without it otherwise), once the primary's states are not
-  // coming and the grace is over: a late answer is the likelier while they come.
+  // only late (wait for it, or for the primary's state). If it answered nothing since and this
+  // copy has not heard it for about the silence limit either (the primary loses nobody sooner;
+  // time this standby's own intake stalled is credited, creditStalls), it is lost (the primary
+  // cannot have gone on without it otherwise), once the primary's states are not coming and the
+  // grace is over: a late answer is the likelier while they come. Without the silence rule a
+  // standby deaf for 0.9 s after the primary's kill -9 lost an agent whose answer the primary had,
+  // and published that copy at takeover (docs/reliability.md).
   bool complete = true, lost_only = true;
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) {
     const Answer* answer = answerFor(slot, state_.step);
     if (!alive(slot) || (answer && answer->owner == agents_[slot].owner)) continue;
     complete = false;
-    lost_only &= newest_by_slot_[slot] < state_.step;
+    const bool silent = force || now - agents_[slot].last_heard >= config_.agent_timeout - kAnswerGrace;
+    lost_only &= newest_by_slot_[slot] < state_.step && silent;
   }
   if (!complete) {
     if (!lost_only) return skipToPrimaryState(now, force);

@@ -1,5 +1,6 @@
 // The fault mix of each seed and the properties every simulated run must have.
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <map>
 #include <random>
@@ -71,11 +72,15 @@ SimPlan planForSeed(std::uint64_t seed) {
                            : which < 0.7                  ? "paper.yaml"
                            : which < 0.85                 ? "four_defenders.yaml"
                                                           : "five_defenders.yaml";
-  p.scenario = shipped(file);
+  // HERDING_SIM_SCENARIO=FILE puts every seed's faults on another shipped scenario: a new mix
+  // to explore with (it found the deaf standby's loss, ProtocolSim.AStandbyDeaf...).
+  const char* other = std::getenv("HERDING_SIM_SCENARIO");
+  const std::string used = other ? other : file;
+  p.scenario = shipped(used);
   p.scenario.duration = static_cast<double>(pick(2, 4));
   const int n = p.scenario.defenderCount();
   const std::int64_t steps = p.scenario.stepCount();
-  label << file << " " << steps << " steps";
+  label << used << " " << steps << " steps";
   if (u(rng) < 0.15) {
     p.world.mode = ClockMode::kRealtime;
     label << ", real time";
@@ -464,8 +469,15 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
     const double limit = pause.intake_only     ? kIntakeStallLimit + 2.0 * kHeartbeatPeriod + timeout - max_delay - 0.05
                          : pause.who == "world" ? kSilenceLimit + plan.world_timeout - 0.1
                                                 : timeout - kHeartbeatPeriod - max_delay;
-    const bool short_pause = pause.length < limit;
-    if (short_pause && !r.lost_at.empty()) fail("a pause of " + format(pause.length) + " s of " + pause.who + " lost " + r.lost_at.begin()->first);
+    if (pause.length >= limit) continue;
+    for (const auto& [id, when] : r.lost_at) {
+      // Over a lossy network another agent may go unheard for the whole timeout (the false-loss
+      // check below holds the world to that): not the pause's doing. Seed 739 on
+      // two_attackers_obstacles.yaml: d1 paused 0.3 s at step 20, d3 unheard 0.75 s at t = 26 s.
+      if (plan.faults.loss > 0.0 && pause.who != "world" && id != pause.who) continue;
+      fail("a pause of " + format(pause.length) + " s of " + pause.who + " lost " + id);
+      break;
+    }
   }
 
   // A second claimant of a live id is refused and disturbs nobody.

@@ -5,6 +5,7 @@
 // A failing seed prints the command that replays it alone:
 //   HERDING_SIM_SEED=S build/tests/protocol_sim_test --gtest_filter=ProtocolSim.Replay
 // (HERDING_SIM_WHOLE=1 for a whole-run seed), which also prints the world's log.
+// HERDING_SIM_SCENARIO=five_defenders.yaml runs every seed's faults on that scenario instead.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -47,7 +48,9 @@ std::string describeFailure(std::uint64_t seed, bool whole, const SimPlan& plan,
   std::ostringstream out;
   out << "seed " << seed << " (" << plan.label << "):\n";
   for (const std::string& f : failures) out << "  " << f << "\n";
+  const char* scenario = std::getenv("HERDING_SIM_SCENARIO");
   out << "  replay: HERDING_SIM_SEED=" << seed << (whole ? " HERDING_SIM_WHOLE=1" : "")
+      << (scenario ? std::string(" HERDING_SIM_SCENARIO=") + scenario : std::string())
       << " tests/protocol_sim_test --gtest_filter=ProtocolSim.Replay\n";
   (void)result;
   return out.str();
@@ -159,6 +162,28 @@ TEST(ProtocolSim, SamplesOfAnEarlierRunFromTheHoldersOwnNonceAreIgnored) {
   plan.ghost = true;
   plan.faults.loss = 0.05;
   EXPECT_EQ(runPlan(plan, 3, false), "");
+}
+
+TEST(ProtocolSim, AStandbyDeafAfterThePrimarysKillLosesNobodyThePrimaryHeard) {
+  // Seed 312 with five_defenders.yaml (a trial of another scenario mix): the primary, killed at
+  // step 124, held the lock of the standby's port; the deaf standby took d4, whose answer to 122
+  // it lacked, for lost at 122, and at takeover published its own steps 123 and 124 beside the
+  // primary's. A standby now loses only an agent it has not heard for the silence limit either.
+  SimPlan plan = plainPlan("five_defenders.yaml", 2.0, "kill -9 the world at step 124, the standby deaf 0.904 s");
+  plan.faults.repair = true;
+  plan.faults.loss = 0.037046263711954464;
+  plan.faults.repair_delay = 0.017083912790233913;
+  plan.faults.delay_min = 0.00028698171164234597;
+  plan.faults.delay_max = 0.003406915511626361;
+  plan.start_spread = 0.32854307924445136;
+  plan.standby = true;
+  plan.world_timeout = core::kStandbyWorldTimeout;
+  WorldEnd end;
+  end.at_step = 124;
+  end.standby_deaf = 0.90389114658716696;
+  plan.world_end = end;
+  plan.world_partition = WorldPartition{162, 1.8411413618830621};
+  EXPECT_EQ(runPlan(plan, 312, false), "");
 }
 
 // One seed, with the world's and every process's log: HERDING_SIM_SEED=S [HERDING_SIM_WHOLE=1].

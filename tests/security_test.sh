@@ -325,6 +325,18 @@ keystore)
   check "and names none of them in clear either (found: ${found:-nothing})" '[ -z "$found" ]'
   "$SRC/tools/security/make-keys.sh" "$tmp/bad" --attackers 0 > "$tmp/out" 2>&1; rc=$?
   check "make-keys.sh --attackers 0 is refused (rc $rc)" '[ $rc -eq 2 ] && grep -q "attackers must be a positive integer" "$tmp/out"'
+  # Attackers named as a scenario names them (two_attackers_obstacles.yaml: north, east).
+  "$SRC/tools/security/make-keys.sh" "$tmp/named" --attacker-ids north,east --defenders 4 > /dev/null; rc=$?
+  check "make-keys.sh --attacker-ids north,east exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+  check "the roster holds world, north, east, d1..d4 and logger" \
+    '[ "$(grep -v "^#" "$tmp/named/roster.txt" | awk "{print \$1}" | paste -sd" ")" = "world north east d1 d2 d3 d4 logger" ] && [ -d "$tmp/named/north" ] && [ ! -e "$tmp/named/attacker" ]'
+  found=$(texts "$tmp/named" | spelled_ids "north|east|attacker|world|logger|[ad][0-9]+")
+  check "and names none of them in clear (found: ${found:-nothing})" '[ -z "$found" ]'
+  for bad in "north,d2:is a defender's id" "north,north:is given twice" "north east:is not an id" \
+             "logger:is reserved for another identity"; do
+    "$SRC/tools/security/make-keys.sh" "$tmp/bad_ids" --attacker-ids "${bad%%:*}" > "$tmp/out" 2>&1; rc=$?
+    check "--attacker-ids '${bad%%:*}' is refused: ${bad#*:} (rc $rc)" '[ $rc -eq 2 ] && grep -q -- "${bad#*:}" "$tmp/out" && [ ! -e "$tmp/bad_ids/identity_ca.pem" ]'
+  done
   ;;
 list_counts)
   # herd_logger list on an empty domain: its own reader of the world state is not counted.

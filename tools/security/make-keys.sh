@@ -13,10 +13,11 @@
 set -euo pipefail
 usage() {
   cat <<'TXT'
-usage: tools/security/make-keys.sh DIR [--defenders N] [--attackers M] [--standby] [--days D] [--domains MIN-MAX]
+usage: tools/security/make-keys.sh DIR [--defenders N] [--attackers M | --attacker-ids A,B,..] [--standby] [--days D] [--domains MIN-MAX]
   DIR            keystore folder (made if missing; an existing keystore is refused)
   --defenders N  identities d1..dN (default 3)
   --attackers M  identities a1..aM instead of the one identity 'attacker' (default: attacker)
+  --attacker-ids A,B,..  identities named as the scenario's attackers: ids (e.g. north,east)
   --standby      an identity for a standby world (herd_world --standby), with the world's rights
   --days D       certificates and permissions valid for D days from now (default 3650)
   --domains A-B  DDS domain ids the governance and permissions cover (default 0-232)
@@ -26,11 +27,12 @@ TXT
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 dir="$1"; shift
-defenders=3; attackers=""; days=3650; domains="0-232"; standby=()
+defenders=3; attackers=""; attacker_ids=""; days=3650; domains="0-232"; standby=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --defenders) defenders="${2:-}"; shift 2 ;;
     --attackers) attackers="${2:-}"; shift 2 ;;
+    --attacker-ids) attacker_ids="${2:-}"; [ -n "$attacker_ids" ] || { echo "make-keys.sh: --attacker-ids needs a list of ids (north,east)" >&2; exit 2; }; shift 2 ;;
     --standby) standby=(standby); shift ;;
     --days) days="${2:-}"; shift 2 ;;
     --domains) domains="${2:-}"; shift 2 ;;
@@ -40,6 +42,21 @@ while [ $# -gt 0 ]; do
 done
 [[ "$defenders" =~ ^[0-9]+$ ]] && [ "$defenders" -ge 1 ] || { echo "make-keys.sh: --defenders must be a positive integer, not '$defenders'" >&2; exit 2; }
 [ -z "$attackers" ] || { [[ "$attackers" =~ ^[0-9]+$ ]] && [ "$attackers" -ge 1 ]; } || { echo "make-keys.sh: --attackers must be a positive integer, not '$attackers'" >&2; exit 2; }
+[ -z "$attackers" ] || [ -z "$attacker_ids" ] || { echo "make-keys.sh: --attackers and --attacker-ids are both given; use one" >&2; exit 2; }
+named_attackers=()
+if [ -n "$attacker_ids" ]; then
+  IFS=',' read -r -a named_attackers <<< "$attacker_ids"
+  declare -A seen_id
+  for id in "${named_attackers[@]}"; do
+    # What a scenario allows (1-32 letters, digits, _ or -, never a defender's dN), and never the
+    # name of a non-agent identity.
+    [[ "$id" =~ ^[A-Za-z0-9_-]{1,32}$ ]] || { echo "make-keys.sh: --attacker-ids: '$id' is not an id (1-32 letters, digits, _ or -)" >&2; exit 2; }
+    [[ "$id" =~ ^d[0-9]+$ ]] && { echo "make-keys.sh: --attacker-ids: '$id' is a defender's id" >&2; exit 2; }
+    case "$id" in world|standby|logger|private) echo "make-keys.sh: --attacker-ids: '$id' is reserved for another identity" >&2; exit 2 ;; esac
+    [ -z "${seen_id[$id]:-}" ] || { echo "make-keys.sh: --attacker-ids: '$id' is given twice" >&2; exit 2; }
+    seen_id[$id]=1
+  done
+fi
 [[ "$days" =~ ^[0-9]+$ ]] && [ "$days" -ge 1 ] || { echo "make-keys.sh: --days must be a positive integer, not '$days'" >&2; exit 2; }
 [[ "$domains" =~ ^([0-9]+)-([0-9]+)$ ]] || { echo "make-keys.sh: --domains must look like 0-232, not '$domains'" >&2; exit 2; }
 dmin="${BASH_REMATCH[1]}"; dmax="${BASH_REMATCH[2]}"
@@ -108,7 +125,9 @@ partitions() { printf '<partitions>'; for p in "$@"; do printf '<partition>%s</p
 # Every identity gets an opaque token: its certificate's CN, its participant name and, for an agent,
 # the partition it writes in. The roster alone says whose token is whose.
 agent_ids=()
-if [ -z "$attackers" ]; then agent_ids+=(attacker); else for k in $(seq 1 "$attackers"); do agent_ids+=("a$k"); done; fi
+if [ ${#named_attackers[@]} -gt 0 ]; then agent_ids+=("${named_attackers[@]}")
+elif [ -z "$attackers" ]; then agent_ids+=(attacker)
+else for k in $(seq 1 "$attackers"); do agent_ids+=("a$k"); done; fi
 for j in $(seq 1 "$defenders"); do agent_ids+=("d$j"); done
 ids=(world "${standby[@]}" "${agent_ids[@]}" logger)
 declare -A token
