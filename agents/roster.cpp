@@ -77,7 +77,8 @@ const std::string& Roster::tokenOf(const std::string& id) const {
   const auto it = token_of_.find(id);
   if (it == token_of_.end()) {
     fail(path_, "no identity for '" + id + "' (it has " + joined(ids_) +
-                    "; make a keystore with them all: tools/security/make-keys.sh --defenders N --attackers M)");
+                    "; make a keystore with them all: tools/security/make-keys.sh --defenders N, with --attackers M "
+                    "for a1..aM or --attacker-ids A,B,.. for named attackers)");
   }
   return it->second;
 }
