@@ -3,6 +3,7 @@
 # @foxglove/omgidl-serialization), slow and vanished clients, malformed client messages, and the
 # viewer page in headless Chromium. Usage: serve_test.sh CASE BUILD_DIR SOURCE_DIR. Each case has
 # its own DDS domain (200-209) and TCP port; every process a case starts is killed when it ends.
+# `secured` watches a secured run with the logger identity (by hand: not in ctest, see CMakeLists).
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
@@ -19,9 +20,9 @@ watcher() {  # NAME [OPTIONS]: a Foxglove client in the background (tmp/NAME.jso
   start_logged "$tmp/$name.log" node "$CLIENTS/client.mjs" watch "ws://127.0.0.1:$port/" "$tmp/$name.json" "$@"
   [ "$(wait_for_line "$tmp/$name.log" subscribed 30)" != -1 ] || { cat "$tmp/$name.log"; echo "FAIL: client $name did not subscribe"; exit 1; }
 }
-serve() {  # DOMAIN PORT: a server in the background, ready when this returns
+serve() {  # DOMAIN PORT [OPTIONS]: a server in the background, ready when this returns
   port="$2"
-  setsid "$BIN/herd_logger" serve --domain "$1" --port "$2" > "$tmp/serve.out" 2> "$tmp/serve.err" & pids+=($!)
+  setsid "$BIN/herd_logger" serve --domain "$1" --port "$2" "${@:3}" > "$tmp/serve.out" 2> "$tmp/serve.err" & pids+=($!)
   serve_pid=${pids[-1]}
   [ "$(wait_for_line "$tmp/serve.err" "serving on" 20)" != -1 ] || { cat "$tmp/serve.err"; echo "FAIL: serve did not start"; exit 1; }
 }
@@ -30,8 +31,8 @@ stop_serve() {  # its last lines: the counts and the DDS latency
   for _ in $(seq 100); do kill -0 "$serve_pid" 2>/dev/null || break; sleep 0.05; done
   sed 's/^/  serve: /' "$tmp/serve.out"
 }
-launch() {  # DOMAIN OUT_DIR: the paper run, in the foreground
-  timeout 150 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain "$1" --out "$2" > "$tmp/launch.log" 2>&1
+launch() {  # DOMAIN OUT_DIR [SCENARIO [OPTIONS]]: the paper run (or SCENARIO), in the foreground
+  timeout 150 "$BIN/herd_launch" "${3:-$SRC/scenarios/paper.yaml}" --domain "$1" --out "$2" "${@:4}" > "$tmp/launch.log" 2>&1
 }
 topics_ok() {  # OUT.json of a watch client: the four herding channels (cdr, omgidl) and the scene
   [ "$(json "j.channels.filter(c=>c.topic.startsWith('herding/')&&c.encoding==='cdr'&&c.schemaEncoding==='omgidl'&&c.schemaName.startsWith('herding::msg::')).length" < "$1")" = 4 ] &&
@@ -132,6 +133,28 @@ browser)
   check "and the canvas has the agent's colour there" '[ "$(json "j.pixelsWrong" < "$tmp/page.check")" = 0 ] && [ "$(json "j.pixels" < "$tmp/page.check")" -gt 0 ]'
   check "the page shows the end of the run, with no script error" '[ "$(json "j.last_phase" < "$tmp/page.check")" = FINISHED ] && [ "$(json "j.page_errors.length" < "$tmp/page.check")" = 0 ]'
   [ -n "${SERVE_TEST_KEEP:-}" ] && cp "$tmp/page.png" "$SERVE_TEST_KEEP"
+  stop_serve
+  ;;
+secured)
+  # A secured run watched live: serve with the logger identity decrypts the run, and every agent
+  # comes by id (the ids travel inside the protected data, not in the clear).
+  "$SRC/tools/security/make-keys.sh" "$tmp/keys" --attacker-ids north,east --defenders 6 > /dev/null || { echo "FAIL: make-keys.sh"; exit 1; }
+  sed "s/^duration: .*/duration: 40/" "$SRC/scenarios/two_attackers_obstacles.yaml" > "$tmp/forty.yaml"
+  serve 204 18769 --security "$tmp/keys"
+  watcher c --all
+  launch 204 "$tmp/dist" "$tmp/forty.yaml" --security "$tmp/keys"; rc=$?
+  # 40 s do not herd both attackers: exit 1 (not herded) is the run's own verdict, as herd_sim's.
+  "$BIN/herd_sim" "$tmp/forty.yaml" --out "$tmp/sim" > /dev/null
+  check "the secured two-attacker run is herd_sim's, byte for byte (rc $rc)" '[ $rc -eq 1 ] && cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+  grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
+  wait_file "$tmp/c.json" 60 || { echo "no result from the client:"; tail -5 "$tmp/c.log"; }
+  client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
+  check "the client lists the four herding channels and the scene" 'topics_ok "$tmp/c.json"'
+  check "it decoded 1000 world states at least, each equal to trajectory.csv's row" \
+    '[ "$(json "j.states" < "$tmp/check.json")" -ge 1000 ] && [ "$(json "j.mismatched" < "$tmp/check.json")" = 0 ] && [ "$(json "j.compared" < "$tmp/check.json")" -gt 0 ]'
+  check "the last state it got is the end of the run" '[ "$(json "j.last_phase" < "$tmp/check.json")" = PHASE_FINISHED ]'
+  check "the commands of north, east and d1..d6 came, by id" \
+    '[ "$(json "[\"north\",\"east\",\"d1\",\"d2\",\"d3\",\"d4\",\"d5\",\"d6\"].filter(a=>j.others[\"herding/command \"+a]>100).length" < "$tmp/check.json")" = 8 ]'
   stop_serve
   ;;
 *)
