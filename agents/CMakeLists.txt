@@ -9,6 +9,7 @@ add_library(herding_dds STATIC
   security_files.cpp
   roster.cpp
   writer_partitions.cpp
+  handshake_watch.cpp
   herd_agent_main.cpp
   cli_options.cpp
 )

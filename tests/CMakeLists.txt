@@ -111,14 +111,13 @@ foreach(case secured_run intruder wrong_identity wire bad_files hidden_roles key
 endforeach()
 
 # herd_logger serve: a Foxglove client, slow and vanished clients, bad client messages, the page in
-# headless Chromium (domains 200-203, ports 18765-18768). Not here: `serve_test.sh secured` (domain
-# 204, port 18769), by hand only: Fast DDS 2.9 leaves a pair of secured participants unmatched now
-# and then (docs/security.md), with eleven of them serve missed an agent in 7 of 13 runs.
-foreach(case foxglove_client slow_clients malformed browser)
+# headless Chromium, a secured run watched live (domains 200-204, ports 18765-18769).
+foreach(case foxglove_client slow_clients malformed browser secured)
   add_test(NAME serve_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(serve_${case} PROPERTIES TIMEOUT 300 LABELS dds)
 endforeach()
+set_tests_properties(serve_secured PROPERTIES TIMEOUT 400)  # a whole 150 s run at 175-230 steps/s
 
 # Multi-process DDS cases run one at a time: on two cores a neighbouring run's six processes would
 # decide their deadlines (detection, rejoin, shutdown, wall-clock rate) and starve recorders.

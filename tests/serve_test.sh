@@ -3,7 +3,8 @@
 # @foxglove/omgidl-serialization), slow and vanished clients, malformed client messages, and the
 # viewer page in headless Chromium. Usage: serve_test.sh CASE BUILD_DIR SOURCE_DIR. Each case has
 # its own DDS domain (200-209) and TCP port; every process a case starts is killed when it ends.
-# `secured` watches a secured run with the logger identity (by hand: not in ctest, see CMakeLists).
+# `secured` watches a secured run with the logger identity, which renews its participant when a
+# handshake is stuck (Fast DDS 2.9, docs/security.md).
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
@@ -31,8 +32,8 @@ stop_serve() {  # its last lines: the counts and the DDS latency
   for _ in $(seq 100); do kill -0 "$serve_pid" 2>/dev/null || break; sleep 0.05; done
   sed 's/^/  serve: /' "$tmp/serve.out"
 }
-launch() {  # DOMAIN OUT_DIR [SCENARIO [OPTIONS]]: the paper run (or SCENARIO), in the foreground
-  timeout 150 "$BIN/herd_launch" "${3:-$SRC/scenarios/paper.yaml}" --domain "$1" --out "$2" "${@:4}" > "$tmp/launch.log" 2>&1
+launch() {  # DOMAIN OUT_DIR: the paper run, in the foreground
+  timeout 150 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain "$1" --out "$2" > "$tmp/launch.log" 2>&1
 }
 topics_ok() {  # OUT.json of a watch client: the four herding channels (cdr, omgidl) and the scene
   [ "$(json "j.channels.filter(c=>c.topic.startsWith('herding/')&&c.encoding==='cdr'&&c.schemaEncoding==='omgidl'&&c.schemaName.startsWith('herding::msg::')).length" < "$1")" = 4 ] &&
@@ -139,13 +140,15 @@ secured)
   # A secured run watched live: serve with the logger identity decrypts the run, and every agent
   # comes by id (the ids travel inside the protected data, not in the clear).
   "$SRC/tools/security/make-keys.sh" "$tmp/keys" --attacker-ids north,east --defenders 6 > /dev/null || { echo "FAIL: make-keys.sh"; exit 1; }
-  sed "s/^duration: .*/duration: 40/" "$SRC/scenarios/two_attackers_obstacles.yaml" > "$tmp/forty.yaml"
   serve 204 18769 --security "$tmp/keys"
   watcher c --all
-  launch 204 "$tmp/dist" "$tmp/forty.yaml" --security "$tmp/keys"; rc=$?
-  # 40 s do not herd both attackers: exit 1 (not herded) is the run's own verdict, as herd_sim's.
-  "$BIN/herd_sim" "$tmp/forty.yaml" --out "$tmp/sim" > /dev/null
-  check "the secured two-attacker run is herd_sim's, byte for byte (rc $rc)" '[ $rc -eq 1 ] && cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
+  # The whole run (15,000 steps, a minute here): serve renews its participant 10 s after a stuck
+  # handshake, and the run must outlast that (a 40 s run ended in the middle of a renewal).
+  # 175-230 steps/s here (eleven secured participants and a Node client on two cores): room for 100.
+  timeout 240 "$BIN/herd_launch" "$SRC/scenarios/two_attackers_obstacles.yaml" --domain 204 --out "$tmp/dist" \
+    --security "$tmp/keys" > "$tmp/launch.log" 2>&1; rc=$?
+  "$BIN/herd_sim" "$SRC/scenarios/two_attackers_obstacles.yaml" --out "$tmp/sim" > /dev/null
+  check "the secured two-attacker run succeeds and is herd_sim's, byte for byte (rc $rc)" '[ $rc -eq 0 ] && cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
   wait_file "$tmp/c.json" 60 || { echo "no result from the client:"; tail -5 "$tmp/c.log"; }
   client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
@@ -153,6 +156,7 @@ secured)
   check "it decoded 1000 world states at least, each equal to trajectory.csv's row" \
     '[ "$(json "j.states" < "$tmp/check.json")" -ge 1000 ] && [ "$(json "j.mismatched" < "$tmp/check.json")" = 0 ] && [ "$(json "j.compared" < "$tmp/check.json")" -gt 0 ]'
   check "the last state it got is the end of the run" '[ "$(json "j.last_phase" < "$tmp/check.json")" = PHASE_FINISHED ]'
+  grep "renewing" "$tmp/serve.err" | sed 's/^/  /'
   check "the commands of north, east and d1..d6 came, by id" \
     '[ "$(json "[\"north\",\"east\",\"d1\",\"d2\",\"d3\",\"d4\",\"d5\",\"d6\"].filter(a=>j.others[\"herding/command \"+a]>100).length" < "$tmp/check.json")" = 8 ]'
   stop_serve

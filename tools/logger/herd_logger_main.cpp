@@ -44,6 +44,9 @@ constexpr int kBadInput = 2;
 // How long a recorder waits for every agent's command writer before it reads the world state anyway
 // (an agent that is dead, or not started yet).
 constexpr std::chrono::seconds kCommandWritersWait{10};
+// serve, secured: a roster peer discovered this long ago and still not authenticated is a stuck
+// handshake (a secured join takes 0.4-3.1 s here); a fresh participant gets a fresh one.
+constexpr double kHandshakeRenewal = 10.0;
 // How long play waits for a reader of each topic it plays before it starts anyway.
 constexpr std::chrono::seconds kReadersWait{5};
 // How long play retries a sample its readers do not acknowledge before it drops it.
@@ -649,9 +652,17 @@ int exportRun(const std::string& path, const std::string& out_dir) {
 }
 
 // ---- serve (tools/logger/serve.*) ----
-int serveLive(int domain, const logger::ServeOptions& options) {
-  dds::Participant participant = loggerParticipant(domain);
-  return logger::serve(participant, options);
+int serveLive(int domain, logger::ServeOptions options) {
+  if (roster().secured()) {
+    options.renew_after = kHandshakeRenewal;
+    options.id_of = [](const std::string& name) { return roster().idOfParticipant(name); };
+  }
+  return logger::serve(
+      [domain](fdds::DomainParticipantListener* listener) {
+        return std::make_unique<dds::Participant>(domain, roster().participantNameOf("logger"),
+                                                  roster().securityFilesOf("logger"), listener);
+      },
+      options);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <optional>
 #include <thread>
 
+#include "agents/handshake_watch.h"
 #include "agents/process_signals.h"
 #include "agents/translators.h"
 #include "common/scenario_loader.h"
@@ -232,7 +233,7 @@ class Feed : public fdds::DataReaderListener {
 
 }  // namespace
 
-int serve(dds::Participant& participant, const ServeOptions& options) {
+int serve(const ParticipantFactory& make_participant, const ServeOptions& options) {
   std::unique_ptr<foxglove::Server> server;
   try {
     server = std::make_unique<foxglove::Server>(foxglove::ServerOptions{options.address, options.port, "herd_logger", viewerPage()});
@@ -252,23 +253,49 @@ int serve(dds::Participant& participant, const ServeOptions& options) {
             << server->port() << "/ (viewer)" << std::endl;
   {
     SceneWorker scene(*server, scene_channel);
-    Feed feed(participant, *server, scene, channels);
+    // Declared in this order so that the feed goes before its participant, the participant before
+    // the listener it reports to.
+    std::unique_ptr<dds::HandshakeWatch> watch;
+    std::unique_ptr<dds::Participant> participant;
+    std::unique_ptr<Feed> feed;
+    const auto join = [&] {
+      if (options.renew_after > 0) watch = std::make_unique<dds::HandshakeWatch>(options.id_of);
+      participant = make_participant(watch.get());
+      feed = std::make_unique<Feed>(*participant, *server, scene, channels);
+    };
+    join();
+    std::uint64_t received_before = 0;
+    int renewals = 0;
+    const auto renew_after = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.renew_after));
     const auto start = Clock::now();
     while (!agents::stopFlag() &&
            (options.duration <= 0 || std::chrono::duration<double>(Clock::now() - start).count() < options.duration)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      if (server->hasSubscribers(channels[dds::TopicKind::kCommand])) feed.add(dds::TopicKind::kCommand);
+      if (server->hasSubscribers(channels[dds::TopicKind::kCommand])) feed->add(dds::TopicKind::kCommand);
       // The scene draws each defender's goal from the diagnostics.
       if (server->hasSubscribers(channels[dds::TopicKind::kDiagnostics]) || server->hasSubscribers(scene_channel)) {
-        feed.add(dds::TopicKind::kDiagnostics);
+        feed->add(dds::TopicKind::kDiagnostics);
       }
+      if (!watch) continue;
+      const std::vector<std::string> stuck = watch->unauthenticatedFor(renew_after);
+      if (stuck.empty()) continue;
+      std::string who;
+      for (const std::string& id : stuck) who += (who.empty() ? "" : ", ") + id;
+      std::cerr << "herd_logger: no handshake with " << who << " in " << options.renew_after
+                << " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant" << std::endl;
+      received_before += feed->received();
+      feed.reset();
+      participant.reset();
+      join();
+      ++renewals;
     }
     const foxglove::ServerStats s = server->stats();
     std::cout << "herd_logger: served " << s.clients_total << " clients (" << s.clients_now << " connected), "
-              << feed.received() << " samples received, " << s.messages_sent << " messages sent, " << s.messages_dropped
-              << " dropped for slow clients, " << s.publishes_dropped << " dropped behind, " << s.status_sent << " status answers, "
-              << s.http_requests << " HTTP requests" << std::endl;
-    std::cout << "herd_logger: " << feed.latencyLine() << std::endl;
+              << received_before + feed->received() << " samples received, " << s.messages_sent << " messages sent, "
+              << s.messages_dropped << " dropped for slow clients, " << s.publishes_dropped << " dropped behind, "
+              << s.status_sent << " status answers, " << s.http_requests << " HTTP requests, " << renewals
+              << " participant renewals" << std::endl;
+    std::cout << "herd_logger: " << feed->latencyLine() << std::endl;
   }
   return 0;
 }

@@ -2,6 +2,9 @@
 // herd_logger serve: the run's topics and its scene, live, over the Foxglove WebSocket protocol
 // (tools/logger/foxglove_server.h), and the viewer page on the same port.
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 
 #include "agents/dds_entities.h"
@@ -12,10 +15,18 @@ struct ServeOptions {
   std::string address = "0.0.0.0";
   std::uint16_t port = 8765;
   double duration = 0;  // s; 0: until SIGINT or SIGTERM
+  // Secured: a peer of the roster (`id_of` maps a participant name to its id) discovered but not
+  // authenticated for this long makes serve renew its participant (agents/handshake_watch.h);
+  // 0: never.
+  double renew_after = 0;
+  std::function<std::optional<std::string>(const std::string&)> id_of;
 };
 
-// Reads every topic with `participant` until stopped; returns the exit code (2: the port cannot
-// be bound).
-int serve(dds::Participant& participant, const ServeOptions& options);
+// A participant of the logger's identity that reports discovery to `listener`.
+using ParticipantFactory = std::function<std::unique_ptr<dds::Participant>(eprosima::fastdds::dds::DomainParticipantListener*)>;
+
+// Reads every topic with a participant from `make_participant` until stopped (and makes a fresh
+// one when a handshake is stuck); returns the exit code (2: the port cannot be bound).
+int serve(const ParticipantFactory& make_participant, const ServeOptions& options);
 
 }  // namespace herding::logger
