@@ -1,4 +1,4 @@
-# Shared by the multi-process test scripts: result counting and process cleanup.
+# Shared by the multi-process test scripts: result counting, process cleanup, waiting, JSON fields.
 # Source it after setting case_name; it makes $tmp and kills every started process on exit.
 tmp=$(mktemp -d)
 pids=()
@@ -17,6 +17,7 @@ trap cleanup EXIT
 check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
 finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
 start() { setsid "$@" & pids+=($!); }   # a background process (group) that cleanup() will kill
+json() { node -e "const j=JSON.parse(require('fs').readFileSync(0,'utf8')); console.log($1)"; }  # EXPR of the JSON j on stdin
 
 # Waiting for what a test needs, with a deadline, instead of sleeping.
 now_ms() { echo $(( $(date +%s%N) / 1000000 )); }

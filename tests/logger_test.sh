@@ -7,7 +7,6 @@ case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
 READER="$SRC/tests/mcap_reader/read_mcap.mjs"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-json() { node -e "const j=JSON.parse(require('fs').readFileSync(0,'utf8')); console.log($1)"; }
 need_reader() {
   if [ ! -d "$SRC/tests/mcap_reader/node_modules/@mcap/core" ]; then
     echo "FAIL: @mcap/core is not installed (tools/test.sh installs it)"; exit 1

@@ -10,7 +10,6 @@ case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
 CLIENTS="$SRC/tests/serve_client"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-json() { node -e "const j=JSON.parse(require('fs').readFileSync(0,'utf8')); console.log($1)"; }
 if [ ! -d "$CLIENTS/node_modules/@foxglove/ws-protocol" ] || [ ! -d "$CLIENTS/node_modules/playwright-core" ]; then
   echo "FAIL: the npm packages of tests/serve_client are not installed (tools/test.sh installs them)"; exit 1
 fi
