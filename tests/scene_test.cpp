@@ -67,6 +67,37 @@ TEST(Scene, EachTeamHasItsColour) {
   }
 }
 
+// Every entity, the static ones (obstacles, P, S) included, is stamped with the state's time: a
+// viewer seeking to any one scene shows all of it at that time.
+TEST(Scene, EveryEntityIsStampedWithTheStatesTime) {
+  const core::Scenario s = core::loadScenarioFile(testing::sourcePath("scenarios/paper.yaml"));
+  core::EmbeddedSimulator sim(s);
+  SceneBuilder builder(s);
+  std::vector<Json> scenes;
+  sim.run(250, [&](const core::WorldState& state) {
+    if (state.step % 50 == 0) scenes.push_back(Json::parse(builder.update(state)));
+    else builder.observe(state);
+  });
+  ASSERT_EQ(scenes.size(), 6u);
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    ASSERT_EQ(scenes[k].size(), 2u);
+    EXPECT_TRUE(scenes[k]["deletions"].empty());
+    std::vector<std::string> ids;
+    for (const Json& e : scenes[k]["entities"]) {
+      ids.push_back(e["id"]);
+      EXPECT_EQ(e["timestamp"]["sec"], k / 2) << e["id"] << " in scene " << k;
+      EXPECT_EQ(e["timestamp"]["nsec"], k % 2 == 0 ? 0 : 500000000) << e["id"] << " in scene " << k;
+    }
+    EXPECT_EQ(ids, (std::vector<std::string>{"obstacles", "areas", "agents", "trails", "goals", "status"}));
+    // The static entities are the same every time but for their timestamp.
+    Json obstacles = entityOf(scenes[k], "obstacles"), first = entityOf(scenes[0], "obstacles");
+    obstacles.erase("timestamp");
+    first.erase("timestamp");
+    EXPECT_EQ(obstacles, first);
+    EXPECT_EQ(entityOf(scenes[k], "obstacles")["cubes"].size(), s.obstacles.size());
+  }
+}
+
 TEST(Scene, TheSchemaIsFoxglovesSceneUpdate) {
   const Json schema = Json::parse(sceneUpdateJsonSchema());
   EXPECT_EQ(schema["title"], "foxglove.SceneUpdate");

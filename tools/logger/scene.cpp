@@ -93,7 +93,12 @@ SceneBuilder::SceneBuilder(const core::Scenario& scenario)
   };
   disc(scenario_.protected_area, colour(0.8, 0.1, 0.8, 0.35), "P");
   disc(scenario_.safe_area, colour(0.1, 0.75, 0.2, 0.35), "S");
-  static_entities_ = Json::array({obstacles, areas}).dump();
+  // Each static entity is dumped once, without its leading timestamp, which update() writes in front.
+  for (const Json* e : {&obstacles, &areas}) {
+    Json rest = *e;
+    rest.erase("timestamp");
+    static_entities_after_timestamp_.push_back(rest.dump().substr(1));  // `"frame_id":...}`
+  }
 }
 
 void SceneBuilder::addDiagnostics(const core::DiagnosticsMessage& d) {
@@ -171,11 +176,14 @@ std::string SceneBuilder::update(const core::WorldState& state) {
                                      "  E_ao " + number(now_.e_ao) + "  E_do " + number(now_.e_do) + "  R_dd " +
                                      number(now_.r_dd) + "  R_ad " + number(now_.r_ad),
                                  12.0, colour(1, 1, 1, 1)));
-  Json entities = Json::parse(static_entities_);
-  for (Json& e : entities) e["timestamp"] = stamp;
-  for (Json* e : {&agents, &trails, &goals, &status}) entities.push_back(std::move(*e));
-  Json out = {{"deletions", Json::array()}, {"entities", entities}};
-  return out.dump();
+  // The JSON of {"deletions": [], "entities": [static..., agents, trails, goals, status]}, written
+  // directly: parsing and copying the static part each time was most of a scene's cost.
+  const std::string stamp_text = stamp.dump();
+  std::string out = R"({"deletions":[],"entities":[)";
+  for (const std::string& rest : static_entities_after_timestamp_) out += R"({"timestamp":)" + stamp_text + "," + rest + ",";
+  for (const Json* e : {&agents, &trails, &goals, &status}) out += e->dump() + ",";
+  out.back() = ']';
+  return out + "}";
 }
 
 }  // namespace herding::logger

@@ -52,7 +52,8 @@ class SceneBuilder {
   std::optional<std::int64_t> last_step_;
   core::SafetyRatios now_, worst_;
   std::string phase_ = "running";
-  std::string static_entities_;  // obstacles, outlines, P, S: the same JSON every time
+  // Obstacles, outlines, P, S: the same JSON every time but for the timestamp, which is first.
+  std::vector<std::string> static_entities_after_timestamp_;
 };
 
 }  // namespace herding::logger
