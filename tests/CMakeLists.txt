@@ -66,6 +66,11 @@ target_compile_definitions(scene_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOUR
 set_target_properties(scene_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(scene_test DISCOVERY_TIMEOUT 60)
 
+add_executable(record_gate_test record_gate_test.cpp)
+target_link_libraries(record_gate_test PRIVATE herding_record_gate GTest::gtest_main herding_warnings)
+set_target_properties(record_gate_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(record_gate_test DISCOVERY_TIMEOUT 60)
+
 add_executable(mcap_file_test mcap_file_test.cpp)
 target_link_libraries(mcap_file_test PRIVATE herding_mcap GTest::gtest_main herding_warnings)
 set_target_properties(mcap_file_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

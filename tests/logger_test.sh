@@ -29,7 +29,18 @@ record_export)
   check "exported summary.json equals herd_sim's" 'cmp -s "$tmp/sim/summary.json" "$tmp/exported/summary.json"'
   # A rare failure here was never explained: show how they differ when they do.
   cmp -s "$tmp/sim/summary.json" "$tmp/exported/summary.json" || diff "$tmp/sim/summary.json" "$tmp/exported/summary.json" | head -20
+  check "and says nothing of missing commands" '! grep -q "no command of" "$tmp/export.err"'
   grep "steps/s" "$tmp/launch_61.log" | sed 's/^/  /'
+  # A recorder that never heard an agent (a stuck secured handshake did that, 2 of 6 runs): the
+  # trajectory is still the run's (it comes from the states), the summary's command figures are
+  # not, and export says so by name.
+  need_reader
+  node "$READER" without "$tmp/run.mcap" d2 "$tmp/without_d2.mcap" > /dev/null
+  "$BIN/herd_logger" export "$tmp/without_d2.mcap" --out "$tmp/exported_without" > /dev/null 2> "$tmp/export_without.err"; rc=$?
+  cat "$tmp/export_without.err"
+  check "a recording without d2's commands exports (rc $rc) the same trajectory" '[ $rc -eq 0 ] && cmp -s "$tmp/sim/trajectory.csv" "$tmp/exported_without/trajectory.csv"'
+  check "and warns that d2's commands are missing, naming no other agent" \
+    'grep -q "warning: .*without_d2.mcap: no command of d2 is in the recording (15000 steps alive" "$tmp/export_without.err" && [ "$(grep -c "no command of" "$tmp/export_without.err")" = 1 ]'
   ;;
 scene)
   # The scene channel: every message validates against Foxglove's published SceneUpdate schema

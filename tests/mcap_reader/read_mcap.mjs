@@ -3,13 +3,16 @@
 //   node read_mcap.mjs stream FILE    # reads records in order; tolerates a missing summary
 //   node read_mcap.mjs chunks FILE    # walks the top-level records by hand (not @mcap/core):
 //                                     # the complete chunks and the messages they hold
+//   node read_mcap.mjs without FILE AGENT OUT  # writes OUT (@mcap/core's writer): FILE less the
+//                                     # herding/command messages of AGENT (a recorder that never
+//                                     # heard it)
 // Prints one JSON object: schemas, channels, message count (and whether the stream ended).
-import { McapIndexedReader, McapStreamReader } from "@mcap/core";
-import { open, readFile } from "node:fs/promises";
+import { McapIndexedReader, McapStreamReader, McapWriter } from "@mcap/core";
+import { open, readFile, writeFile } from "node:fs/promises";
 
 const [mode, path] = process.argv.slice(2);
 if (!mode || !path) {
-  console.error("usage: node read_mcap.mjs indexed|stream|chunks FILE");
+  console.error("usage: node read_mcap.mjs indexed|stream|chunks FILE | without FILE AGENT OUT");
   process.exit(2);
 }
 try {
@@ -41,6 +44,35 @@ try {
       per_channel: perChannel,
     }));
     await handle.close();
+  } else if (mode === "without") {
+    const [agent, out] = process.argv.slice(4);
+    const reader = new McapStreamReader({ validateCrcs: true });
+    reader.append(await readFile(path));
+    const parts = [];
+    let size = 0n;
+    const writer = new McapWriter({ writable: { position: () => size, write: async (b) => { parts.push(b.slice()); size += BigInt(b.length); } } });
+    await writer.start({ profile: "", library: "read_mcap without" });
+    const schemaIds = new Map(), channelIds = new Map(), topics = new Map();
+    let kept = 0, dropped = 0;
+    // A Command's CDR: 4 header bytes, then agent_id as a uint32 length (with its NUL) and its chars.
+    const agentOf = (d) => Buffer.from(d.subarray(8, 8 + new DataView(d.buffer, d.byteOffset).getUint32(4, true) - 1)).toString();
+    for (let record; (record = reader.nextRecord()) !== undefined;) {
+      if (record.type === "Schema") {
+        schemaIds.set(record.id, await writer.registerSchema({ name: record.name, encoding: record.encoding, data: record.data }));
+      } else if (record.type === "Channel") {
+        topics.set(record.id, record.topic);
+        channelIds.set(record.id, await writer.registerChannel({
+          schemaId: schemaIds.get(record.schemaId) ?? 0, topic: record.topic, messageEncoding: record.messageEncoding, metadata: record.metadata,
+        }));
+      } else if (record.type === "Message") {
+        if (topics.get(record.channelId) === "herding/command" && agentOf(record.data) === agent) { dropped++; continue; }
+        await writer.addMessage({ ...record, channelId: channelIds.get(record.channelId) });
+        kept++;
+      }
+    }
+    await writer.end();
+    await writeFile(out, Buffer.concat(parts));
+    console.log(JSON.stringify({ kept, dropped }));
   } else if (mode === "chunks") {
     // Records are opcode (1 byte), length (uint64 LE), body; a chunk body is start and end time,
     // uncompressed size and CRC, a compression string, then its records. Stops at the first

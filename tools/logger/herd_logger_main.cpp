@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "agents/dds_entities.h"
+#include "agents/handshake_watch.h"
 #include "agents/process_signals.h"
 #include "agents/roster.h"
 #include "agents/translators.h"
@@ -24,6 +25,7 @@
 #include "common/safety_metrics.h"
 #include "common/scenario_loader.h"
 #include "tools/logger/mcap_file.h"
+#include "tools/logger/record_gate.h"
 #include "tools/logger/scene.h"
 #include "tools/logger/serve.h"
 #include "tools/logger/wire_samples.h"
@@ -41,9 +43,6 @@ namespace fdds = eprosima::fastdds::dds;
 
 constexpr int kOk = 0;
 constexpr int kBadInput = 2;
-// How long a recorder waits for every agent's command writer before it reads the world state anyway
-// (an agent that is dead, or not started yet).
-constexpr std::chrono::seconds kCommandWritersWait{10};
 // serve, secured: a roster peer discovered this long ago and still not authenticated is a stuck
 // handshake (a secured join takes 0.4-3.1 s here); a fresh participant gets a fresh one.
 constexpr double kHandshakeRenewal = 10.0;
@@ -222,10 +221,8 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
   std::atomic<bool> finished{false};
   std::uint64_t received = 0;
   std::optional<std::uint32_t> agent_count;  // of the latest scenario recorded
-  // The world state is read only once every agent's command writer is matched (or after
-  // kCommandWritersWait): a world started with --wait-readers begins when the recorder reads its
-  // state, and a command writer is volatile, so what an agent wrote before it matched the
-  // recorder, step 0's commands among it, would be missing from the recording.
+  std::vector<std::uint8_t> last_scenario;    // its CDR: a renewed participant gets it again
+  // The world state is read once every agent's command writer is matched (logger::RecordGate).
   const bool defer_states = std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }) &&
                             std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kCommand; }) &&
                             std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kScenario; });
@@ -234,12 +231,13 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     first.erase(std::remove_if(first.begin(), first.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }),
                 first.end());
   }
-  dds::Participant participant = loggerParticipant(domain);
-  Taps taps(participant, first, [&](std::vector<logger::RawSample>& samples) {
+  const auto sink = [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (logger::RawSample& s : samples) {
       if (s.kind == dds::TopicKind::kWorldState && logger::isEndOfRun(s.cdr)) finished = true;
       if (s.kind == dds::TopicKind::kScenario) {
+        if (s.cdr == last_scenario) continue;
+        last_scenario = s.cdr;
         msg::ScenarioDescription d;
         if (logger::decode(s.cdr, d)) {
           // Every agent's command writer: the attackers (from the scenario's text) and d1..dN.
@@ -254,22 +252,54 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
       ++received;
     }
     wake.notify_one();
-  });
-  std::optional<Clock::time_point> scenario_at;
+  };
+  // Declared in this order so that the taps go before their participant, the participant before
+  // the listener it reports to. Secured, a watch on the handshakes tells a stuck one.
+  std::unique_ptr<dds::HandshakeWatch> watch;
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<Taps> taps;
+  const auto join = [&] {
+    if (roster().secured()) {
+      watch = std::make_unique<dds::HandshakeWatch>([](const std::string& name) { return roster().idOfParticipant(name); });
+    }
+    participant = std::make_unique<dds::Participant>(domain, roster().participantNameOf("logger"),
+                                                     roster().securityFilesOf("logger"), watch.get());
+    taps = std::make_unique<Taps>(*participant, first, sink);
+  };
+  join();
+  logger::RecordGate gate;
   bool states_read = !defer_states;
   const auto readStatesWhenReady = [&] {
     if (states_read) return;
-    std::optional<std::uint32_t> count;
+    logger::RecordGate::Seen seen;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      count = agent_count;
+      if (agent_count) seen.agents = static_cast<int>(*agent_count);
     }
-    if (!count) return;
-    if (!scenario_at) scenario_at = Clock::now();
     fdds::SubscriptionMatchedStatus matched;
-    taps.reader(dds::TopicKind::kCommand)->get_subscription_matched_status(matched);
-    if (matched.current_count < static_cast<int>(*count) && Clock::now() - *scenario_at < kCommandWritersWait) return;
-    taps.add(*logger::findTopic("world_state"));
+    taps->reader(dds::TopicKind::kCommand)->get_subscription_matched_status(matched);
+    seen.command_writers = matched.current_count;
+    if (watch) seen.stuck_peers = watch->unauthenticatedFor(logger::RecordGate::kStuckAfter);
+    switch (gate.next(seen, Clock::now())) {
+      case logger::RecordGate::Action::kWait: return;
+      case logger::RecordGate::Action::kRenew: {
+        std::string who;
+        for (const std::string& id : seen.stuck_peers) who += (who.empty() ? "" : ", ") + id;
+        std::cerr << "herd_logger: no handshake with " << who << " in "
+                  << std::chrono::duration_cast<std::chrono::seconds>(logger::RecordGate::kStuckAfter).count()
+                  << " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant before the run" << std::endl;
+        taps.reset();
+        participant.reset();
+        join();
+        return;
+      }
+      case logger::RecordGate::Action::kReadStates: break;
+    }
+    if (!gate.shortfall().empty()) {
+      std::cerr << "herd_logger: warning: " << gate.shortfall()
+                << ": reading the world state anyway; the missing agents' commands are not in the recording" << std::endl;
+    }
+    taps->add(*logger::findTopic("world_state"));
     states_read = true;
   };
   std::cerr << "herd_logger: recording " << chosen.size() << " topics on domain " << domain << " to " << path << std::endl;
@@ -619,6 +649,8 @@ int exportRun(const std::string& path, const std::string& out_dir) {
     core::makeDirectories(out_dir);
     core::TrajectoryWriter trajectory(out_dir + "/trajectory.csv", core::agentIds(*scenario));
     std::int64_t expected = 0;
+    std::map<std::string, std::int64_t> unanswered;  // steps an agent was alive with no command recorded
+    std::set<std::string> answering;
     for (const auto& [step, state] : states) {
       if (step != expected) {
         std::cerr << "herd_logger: " << path << ": world state " << expected << " is missing from the recording\n";
@@ -633,8 +665,11 @@ int exportRun(const std::string& path, const std::string& out_dir) {
         applied.attackers.assign(before.attackers.size(), core::Vec2::Zero());
         applied.defenders.assign(before.defenders.size(), core::Vec2::Zero());
         for (std::size_t slot = 0; slot < before.slotCount(); ++slot) {
-          const auto it = recorded.find(scenario->agentId(slot));
+          const std::string& id = scenario->agentId(slot);
+          const auto it = recorded.find(id);
           applied.setSlot(slot, it == recorded.end() ? core::Vec2::Zero() : it->second);
+          if (before.agent(slot).alive && it == recorded.end()) ++unanswered[id];
+          if (it != recorded.end()) answering.insert(id);
         }
         monitor.observeCommands(before, applied);
       }
@@ -643,6 +678,15 @@ int exportRun(const std::string& path, const std::string& out_dir) {
     }
     trajectory.close();
     core::writeSummaryFile(out_dir + "/summary.json", monitor.summary());
+    // The trajectory comes from the states alone; the commands only feed the summary's command
+    // figures. An agent with none at all was never heard by the recorder: say so, not silently.
+    for (const auto& [id, steps] : unanswered) {
+      if (answering.count(id)) continue;
+      std::cerr << "herd_logger: warning: " << path << ": no command of " << id << " is in the recording (" << steps
+                << " steps alive; the recorder never matched its writer): summary.json's max_defender_speed_ratio and "
+                   "rejected_commands leave it out"
+                << std::endl;
+    }
   } catch (const std::exception& e) {
     std::cerr << "herd_logger: " << e.what() << "\n";
     return kBadInput;
