@@ -5,7 +5,13 @@ namespace herding::dds {
 using eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
 
-void HandshakeWatch::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*, ParticipantDiscoveryInfo&& info) {
+void HandshakeWatch::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                                              ParticipantDiscoveryInfo&& info) {
+  track(info);
+  if (next_) next_->on_participant_discovery(participant, std::move(info));
+}
+
+void HandshakeWatch::track(const ParticipantDiscoveryInfo& info) {
   const auto& guid = info.info.m_guid;
   std::lock_guard<std::mutex> lock(mutex_);
   switch (info.status) {

@@ -12,14 +12,18 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "agents/dds_entities.h"
+#include "agents/handshake_watch.h"
 #include "agents/latest_sample_writer.h"
 #include "agents/roster.h"
 #include "agents/translators.h"
 #include "agents/writer_partitions.h"
 #include "common/run_output.h"
+#include "common/scenario_loader.h"
+#include "common/state_read_gate.h"
 #include "herding.h"
 
 namespace herding::agents {
@@ -63,57 +67,40 @@ class WorldNode : public fdds::DataReaderListener {
         standby_(options.protocol.standby),
         roster_(options.security_dir),
         partition_of_(partitionsOf(roster_, scenario)),  // a roster that lacks an agent stops us before we join
-        participant_(options.domain, roster_.participantNameOf(standby_ ? "standby" : "world"),
-                     roster_.securityFilesOf(standby_ ? "standby" : "world"), &writer_partitions_,
-                     dds::Announce::kToEveryone,
-                     // Every world talks UDP only: a peer killed inside a write into a shared-
-                     // memory port holds its lock, and every writer into it then waits, again and
-                     // again (docs/reliability.md); over UDP a dead agent blocks no one. It costs
-                     // about 10% of lockstep steps/s with 3 defenders, nothing measurable at 100.
-                     dds::Participant::Transport::kUdpOnly) {
+        ids_(core::agentIds(scenario)),
+        // A standby waits for every agent's command writer as long as the join timeout, and renews
+        // its participant at most 3 times meanwhile: the primary waits for it as long.
+        read_gate_(core::StateReadGate::Config{core::StateReadGate::Config{}.stuck_after,
+                                               std::chrono::duration_cast<core::StateReadGate::Clock::duration>(
+                                                   std::chrono::duration<double>(options.protocol.join_timeout)),
+                                               3}) {
     if (!options_.out_dir.empty()) {
       core::makeDirectories(options_.out_dir);
       trajectory_path_ = options_.out_dir + "/" + (standby_ ? kStandbyTrajectoryFile : kTrajectoryFile);
-      trajectory_ = std::make_unique<core::TrajectoryWriter>(trajectory_path_, core::agentIds(scenario));
+      trajectory_ = std::make_unique<core::TrajectoryWriter>(trajectory_path_, ids_);
     }
     core::WorldProtocolConfig config = options_.protocol;
     config.where = "on domain " + std::to_string(options_.domain);
     protocol_ = std::make_unique<core::WorldProtocol>(scenario, config, randomNonce(), [this](const core::WorldState& s) {
       if (trajectory_) trajectory_->write(s);
     });
-    const std::vector<std::string> ids = core::agentIds(scenario);
-    const int readers = std::max(static_cast<int>(ids.size()), config.wait_readers);  // agents and recorders
-    scenario_writer_ = participant_.createWriter(dds::TopicKind::kScenario, "", 1, readers);
-    // A deeper history than the agents need: a recorder that falls behind under load can still
-    // have a dropped state repaired (agents only ever answer the newest), deeper still when a
-    // recorder must see the whole run (--wait-readers; docs/reliability.md).
-    state_writer_ = participant_.createWriter(dds::TopicKind::kWorldState, "", config.wait_readers > 0 ? 1024 : 64,
-                                              readers);
-    // Each agent writes in its own partition (its id, or in a secured run its roster token); the
-    // world listens to all of them. A standby reads reliably whatever the choice: its copy of the
-    // run must miss nothing.
-    std::vector<std::string> partitions;
-    for (const std::string& id : ids) partitions.push_back(partition_of_.at(id));
-    command_reader_ = participant_.createReader(dds::TopicKind::kCommand, partitions, static_cast<int>(ids.size()), false,
-                                                standby_ ? dds::Reliability::kReliable : options_.reliability);
-    // A standby reads the scenario from the start and the primary's states once it hears every
-    // agent; a primary reads states only once another writer of them exists (watchOtherWorlds).
-    agent_count_ = static_cast<int>(ids.size());
-    created_at_ = now();
-    if (standby_) scenario_reader_ = participant_.createReader(dds::TopicKind::kScenario);
-    scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
-    state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);
+    agent_count_ = static_cast<int>(ids_.size());
+    join();
   }
 
   ~WorldNode() override {
     stopListening();
-    participant_.get()->set_listener(nullptr);
+    participant_->get()->set_listener(nullptr);
   }
 
   void on_data_available(fdds::DataReader* reader) override {
-    if (reader == command_reader_) takeCommands();
-    else if (reader == state_reader_.load()) takeStates();
-    else if (reader == scenario_reader_) takeScenarios();
+    ++listener_calls_;  // before renewing_ is read: renew() either sees this call or this call sees it
+    if (!renewing_) {
+      if (reader == command_reader_) takeCommands();
+      else if (reader == state_reader_.load()) takeStates();
+      else if (reader == scenario_reader_) takeScenarios();
+    }
+    --listener_calls_;
   }
 
   int run() {
@@ -159,6 +146,64 @@ class WorldNode : public fdds::DataReaderListener {
     return partitions;
   }
 
+  // The participant and its entities. A secured standby watches its handshakes (renew()).
+  void join() {
+    if (standby_ && roster_.secured()) {
+      watch_ = std::make_unique<dds::HandshakeWatch>([this](const std::string& name) { return roster_.idOfParticipant(name); },
+                                                     &writer_partitions_);
+    }
+    participant_ = std::make_unique<dds::Participant>(
+        options_.domain, roster_.participantNameOf(standby_ ? "standby" : "world"),
+        roster_.securityFilesOf(standby_ ? "standby" : "world"),
+        watch_ ? static_cast<fdds::DomainParticipantListener*>(watch_.get()) : &writer_partitions_, dds::Announce::kToEveryone,
+        // Every world talks UDP only: a peer killed inside a write into a shared-memory port holds
+        // its lock, and every writer into it then waits, again and again (docs/reliability.md);
+        // over UDP a dead agent blocks no one. It costs about 10% of lockstep steps/s with 3
+        // defenders, nothing measurable at 100.
+        dds::Participant::Transport::kUdpOnly);
+    const int wait_readers = options_.protocol.wait_readers;
+    const int readers = std::max(agent_count_, wait_readers);  // agents and recorders
+    scenario_writer_ = participant_->createWriter(dds::TopicKind::kScenario, "", 1, readers);
+    // A deeper history than the agents need: a recorder that falls behind under load can still
+    // have a dropped state repaired (agents only ever answer the newest), deeper still when a
+    // recorder must see the whole run (--wait-readers; docs/reliability.md).
+    state_writer_ = participant_->createWriter(dds::TopicKind::kWorldState, "", wait_readers > 0 ? 1024 : 64, readers);
+    // Each agent writes in its own partition (its id, or in a secured run its roster token); the
+    // world listens to all of them. A standby reads reliably whatever the choice: its copy of the
+    // run must miss nothing.
+    std::vector<std::string> partitions;
+    for (const std::string& id : ids_) partitions.push_back(partition_of_.at(id));
+    command_reader_ = participant_->createReader(dds::TopicKind::kCommand, partitions, agent_count_, false,
+                                                 standby_ ? dds::Reliability::kReliable : options_.reliability);
+    // A standby reads the scenario from the start and the primary's states once it hears every
+    // agent; a primary reads states only once another writer of them exists (watchOtherWorlds).
+    if (standby_) scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
+    scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
+    state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);
+    if (listening_) {
+      for (fdds::DataReader* r : {command_reader_, scenario_reader_}) {
+        if (r) r->set_listener(this);
+      }
+    }
+  }
+
+  // A fresh participant, so fresh handshakes: only a following standby before it reads the
+  // primary's states does this (core::StateReadGate), when it has written nothing and the agents'
+  // answers do not reach it yet. Listener calls under way on the old readers finish first.
+  void renew() {
+    renewing_ = true;
+    stopListening();
+    while (listener_calls_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    state_out_.reset();
+    scenario_out_.reset();
+    participant_->get()->set_listener(nullptr);
+    participant_.reset();
+    scenario_writer_ = state_writer_ = nullptr;
+    command_reader_ = scenario_reader_ = nullptr;
+    join();
+    renewing_ = false;
+  }
+
   // Other worlds' states: a standby follows them; a primary steps down for a world ahead of it.
   // Keep-all: a standby gets the primary's history (its last states) when it joins, and every state
   // after, even while it falls behind for a moment. A participant's reader gets its own writers'
@@ -166,7 +211,7 @@ class WorldNode : public fdds::DataReaderListener {
   // take of each of its own states (paper: 4,971 against 3,793 steps/s), so it has none alone.
   void createStateReader() {
     try {
-      state_reader_ = participant_.createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
+      state_reader_ = participant_->createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
     } catch (const dds::DdsError& e) {
       if (standby_) throw;
       // A keystore made before standbys existed: its world may not read states. It runs, blind to
@@ -186,11 +231,28 @@ class WorldNode : public fdds::DataReaderListener {
       // only then, so the standby hears every answer from the first step on. (Started after the
       // agents on a loaded machine, it once matched them only after the primary had been killed,
       // and left for want of agents.)
+      // A secured standby whose handshake with an agent is stuck renews its participant first.
       fdds::SubscriptionMatchedStatus writers;
       command_reader_->get_subscription_matched_status(writers);
-      if (writers.current_count < agent_count_ && now() - created_at_ < options_.protocol.join_timeout) return;
+      core::StateReadGate::Seen seen;
+      seen.agents = agent_count_;
+      seen.command_writers = writers.current_count;
+      if (watch_) seen.stuck_peers = watch_->unauthenticatedFor(read_gate_.config().stuck_after);
+      switch (read_gate_.next(seen, core::StateReadGate::Clock::now())) {
+        case core::StateReadGate::Action::kWait: return;
+        case core::StateReadGate::Action::kRenew: {
+          std::string who;
+          for (const std::string& id : seen.stuck_peers) who += (who.empty() ? "" : ", ") + id;
+          log("no handshake with " + who + " in " +
+              core::formatDouble(std::chrono::duration<double>(read_gate_.config().stuck_after).count()) +
+              " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant before reading the primary's states");
+          renew();
+          return;
+        }
+        case core::StateReadGate::Action::kReadStates: break;
+      }
       log("hears " + std::to_string(writers.current_count) + " of " + std::to_string(agent_count_) +
-          " agents: reading the primary's states");
+          " agents: reading the primary's states" + (read_gate_.shortfall().empty() ? "" : " (" + read_gate_.shortfall() + ")"));
       createStateReader();
       return;
     }
@@ -274,6 +336,7 @@ class WorldNode : public fdds::DataReaderListener {
     fdds::SubscriptionMatchedStatus writers;
     command_reader_->get_subscription_matched_status(writers);
     link.command_writers = writers.current_count;
+    link.reading_states = state_reader_.load() != nullptr || state_reader_failed_;
     link.end_acknowledged = state_out_->idle() &&
                             state_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) ==
                                 ReturnCode_t::RETCODE_OK;
@@ -366,15 +429,20 @@ class WorldNode : public fdds::DataReaderListener {
   std::optional<int> exit_code_;
   dds::Roster roster_;  // who is who: the names this world and its agents have on the wire
   std::map<std::string, std::string> partition_of_;  // agent id -> its command partition
-  dds::WriterPartitions writer_partitions_{dds::kCommandTopic, dds::kWorldStateTopic};  // before participant_: its listener
-  dds::Participant participant_;
+  std::vector<std::string> ids_;
+  core::StateReadGate read_gate_;  // a standby's: when to read the primary's states, when to renew
+  std::atomic<bool> renewing_{false};
+  std::atomic<int> listener_calls_{0};
+  // Before participant_: its listeners.
+  dds::WriterPartitions writer_partitions_{dds::kCommandTopic, dds::kWorldStateTopic};
+  std::unique_ptr<dds::HandshakeWatch> watch_;  // a secured standby's, forwarding to writer_partitions_
+  std::unique_ptr<dds::Participant> participant_;
   fdds::DataWriter* scenario_writer_ = nullptr;
   fdds::DataWriter* state_writer_ = nullptr;
   fdds::DataReader* command_reader_ = nullptr;
   std::atomic<fdds::DataReader*> state_reader_{nullptr};  // made on the main loop, read by listeners
   bool state_reader_failed_ = false;
   int agent_count_ = 0;
-  double created_at_ = 0.0;
   bool listening_ = false;
   fdds::DataReader* scenario_reader_ = nullptr;
   std::unique_ptr<dds::LatestSampleWriter<msg::ScenarioDescription>> scenario_out_;

@@ -22,6 +22,7 @@ add_library(herding_core
   protocol_messages.cpp
   world_protocol.cpp
   agent_protocol.cpp
+  state_read_gate.cpp
   random_scenario.cpp
   run_output.cpp
 )

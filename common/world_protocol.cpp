@@ -754,6 +754,7 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
     progress_at_ = std::min(now, progress_at_ + stalled);
     agent_heard_ = std::min(now, agent_heard_ + stalled);
   }
+  if (following_ && !link.reading_states) primary_heard_ = progress_at_ = now;  // not listening yet
   if (!following_) {
     if (now - started_ >= config_.join_timeout) {
       log("no primary world of scenario '" + scenario_.name + "' appeared within " +

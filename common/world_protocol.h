@@ -47,6 +47,10 @@ struct WorldLinkStatus {
   int state_readers = 0;          // readers matched with the world-state writer (agents, recorders)
   int command_writers = 0;        // command writers matched with the world's reader
   bool end_acknowledged = false;  // every reliable reader acknowledged the last state written
+  // A standby's node reads the primary's states only once it hears every agent (a stuck secured
+  // handshake can take it a renewal or the join timeout): until then the primary's states cannot
+  // reach it, and their absence is no silence.
+  bool reading_states = true;
 };
 
 namespace world_action {

@@ -28,6 +28,7 @@ herding_core_test(random_scenario_test)
 herding_core_test(protocol_messages_test)
 herding_core_test(world_protocol_test)
 herding_core_test(agent_protocol_test)
+herding_core_test(state_read_gate_test)
 
 # The run protocol over a simulated network, 2,048 seeds in 8 shards plus 20 whole runs.
 add_executable(protocol_sim_test protocol_sim_test.cpp protocol_simulator.cpp protocol_properties.cpp)
@@ -65,11 +66,6 @@ target_link_libraries(scene_test PRIVATE herding_scene nlohmann_json::nlohmann_j
 target_compile_definitions(scene_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(scene_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(scene_test DISCOVERY_TIMEOUT 60)
-
-add_executable(record_gate_test record_gate_test.cpp)
-target_link_libraries(record_gate_test PRIVATE herding_record_gate GTest::gtest_main herding_warnings)
-set_target_properties(record_gate_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-gtest_discover_tests(record_gate_test DISCOVERY_TIMEOUT 60)
 
 add_executable(mcap_file_test mcap_file_test.cpp)
 target_link_libraries(mcap_file_test PRIVATE herding_mcap GTest::gtest_main herding_warnings)

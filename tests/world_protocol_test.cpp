@@ -610,6 +610,39 @@ TEST_F(StandbyTest, LeavesWithoutWritingWhenNoAgentIsHeardEither) {
   EXPECT_GE(t_ - 64.0, kIntakeStallLimit) << "not before hearing nobody for the intake limit";
 }
 
+// A standby's node reads the primary's states only once it hears every agent; the primary waits for
+// that reader (--wait-readers). A stuck secured handshake once kept a standby from d2 for its join
+// timeout, and it took the silence of the states it did not read for the primary's death: it took
+// over at step 0 and ended the run with 2. Silence counts only once it reads.
+TEST_F(StandbyTest, APrimaryIsNotSilentWhileItsStandbyDoesNotReadItsStatesYet) {
+  WorldLinkStatus primary_link;
+  primary_link.command_writers = 4;
+  WorldLinkStatus standby_link;
+  standby_link.command_writers = 3;
+  standby_link.reading_states = false;
+  const auto wait = [&](double seconds) {
+    for (double left = seconds; left > 0.0 && !standby_exit_; left -= kStep) {
+      t_ += kStep;
+      if (std::fmod(t_, 0.125) == 0.0) {  // the agents' join heartbeats; d2's never reach the standby
+        for (const std::string id : {"attacker", "d1", "d3"}) send(command(id, kJoinRequestStep));
+        primary_->onCommand(command("d2", kJoinRequestStep), CommandOrigin::kOwnPartition, t_);
+      }
+      primary_->onTick(t_, primary_link);
+      standby_->onTick(t_, standby_link);
+      relay(true);  // the primary's joining states do not reach the standby: it has no reader
+    }
+  };
+  wait(2.0 * kJoiningTakeoverAfter);
+  EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "no reader yet: no silence";
+  EXPECT_FALSE(logged("takes the run over"));
+  // It reads from now on; the states still do not come: now that is silence.
+  standby_link.reading_states = true;
+  wait(kJoiningTakeoverAfter - 0.25);
+  EXPECT_EQ(standby_->role(), WorldRole::kStandby);
+  wait(0.5);
+  EXPECT_EQ(standby_->role(), WorldRole::kPrimary);
+}
+
 TEST_F(StandbyTest, WaitsOutItsOwnIntakeStallThenTakesOverLosingNobody) {
   answerAll(-1);
   for (std::int64_t k = 0; k < 5; ++k) answerAll(k);

@@ -19,12 +19,6 @@ target_include_directories(herding_mcap PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(herding_mcap PUBLIC cxx_std_17)
 target_link_libraries(herding_mcap PRIVATE herding_warnings)
 
-# When the recorder reads the world state and when it renews its participant: pure, unit-tested.
-add_library(herding_record_gate STATIC logger/record_gate.cpp)
-target_include_directories(herding_record_gate PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_features(herding_record_gate PUBLIC cxx_std_17)
-target_link_libraries(herding_record_gate PRIVATE herding_warnings)
-
 file(READ ${PROJECT_SOURCE_DIR}/idl/herding.idl HERDING_IDL_TEXT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/herding.idl)
 configure_file(logger/idl_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp @ONLY)
@@ -53,7 +47,7 @@ configure_file(logger/viewer_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_page
 
 add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp
                logger/serve.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
-target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap herding_record_gate herding_scene herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
+target_link_libraries(herd_logger PRIVATE herding_dds herding_mcap herding_scene herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
 
 add_executable(make_scale_scenario make_scale_scenario_main.cpp)
 target_link_libraries(make_scale_scenario PRIVATE herding_core CLI11::CLI11 herding_warnings)

@@ -24,8 +24,8 @@
 #include "common/run_output.h"
 #include "common/safety_metrics.h"
 #include "common/scenario_loader.h"
+#include "common/state_read_gate.h"
 #include "tools/logger/mcap_file.h"
-#include "tools/logger/record_gate.h"
 #include "tools/logger/scene.h"
 #include "tools/logger/serve.h"
 #include "tools/logger/wire_samples.h"
@@ -222,7 +222,7 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
   std::uint64_t received = 0;
   std::optional<std::uint32_t> agent_count;  // of the latest scenario recorded
   std::vector<std::uint8_t> last_scenario;    // its CDR: a renewed participant gets it again
-  // The world state is read once every agent's command writer is matched (logger::RecordGate).
+  // The world state is read once every agent's command writer is matched (core::StateReadGate).
   const bool defer_states = std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }) &&
                             std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kCommand; }) &&
                             std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kScenario; });
@@ -267,11 +267,11 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     taps = std::make_unique<Taps>(*participant, first, sink);
   };
   join();
-  logger::RecordGate gate;
+  core::StateReadGate gate;
   bool states_read = !defer_states;
   const auto readStatesWhenReady = [&] {
     if (states_read) return;
-    logger::RecordGate::Seen seen;
+    core::StateReadGate::Seen seen;
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (agent_count) seen.agents = static_cast<int>(*agent_count);
@@ -279,21 +279,21 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     fdds::SubscriptionMatchedStatus matched;
     taps->reader(dds::TopicKind::kCommand)->get_subscription_matched_status(matched);
     seen.command_writers = matched.current_count;
-    if (watch) seen.stuck_peers = watch->unauthenticatedFor(logger::RecordGate::kStuckAfter);
+    if (watch) seen.stuck_peers = watch->unauthenticatedFor(gate.config().stuck_after);
     switch (gate.next(seen, Clock::now())) {
-      case logger::RecordGate::Action::kWait: return;
-      case logger::RecordGate::Action::kRenew: {
+      case core::StateReadGate::Action::kWait: return;
+      case core::StateReadGate::Action::kRenew: {
         std::string who;
         for (const std::string& id : seen.stuck_peers) who += (who.empty() ? "" : ", ") + id;
         std::cerr << "herd_logger: no handshake with " << who << " in "
-                  << std::chrono::duration_cast<std::chrono::seconds>(logger::RecordGate::kStuckAfter).count()
+                  << std::chrono::duration_cast<std::chrono::seconds>(gate.config().stuck_after).count()
                   << " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant before the run" << std::endl;
         taps.reset();
         participant.reset();
         join();
         return;
       }
-      case logger::RecordGate::Action::kReadStates: break;
+      case core::StateReadGate::Action::kReadStates: break;
     }
     if (!gate.shortfall().empty()) {
       std::cerr << "herd_logger: warning: " << gate.shortfall()

@@ -1,21 +1,21 @@
-#include "tools/logger/record_gate.h"
+#include "common/state_read_gate.h"
 
 #include <gtest/gtest.h>
 
-namespace herding::logger {
+namespace herding::core {
 namespace {
 
-using Action = RecordGate::Action;
-using Clock = RecordGate::Clock;
+using Action = StateReadGate::Action;
+using Clock = StateReadGate::Clock;
 using std::chrono::seconds;
 
-RecordGate::Seen seen(std::optional<int> agents, int writers, std::vector<std::string> stuck = {}) {
+StateReadGate::Seen seen(std::optional<int> agents, int writers, std::vector<std::string> stuck = {}) {
   return {agents, writers, std::move(stuck)};
 }
 
 // Every agent's command writer matched: the states are read at once, and only once.
-TEST(RecordGate, ReadsTheStatesOnceEveryCommandWriterIsMatched) {
-  RecordGate gate;
+TEST(StateReadGate, ReadsTheStatesOnceEveryCommandWriterIsMatched) {
+  StateReadGate gate;
   const Clock::time_point t0{};
   EXPECT_EQ(gate.next(seen(std::nullopt, 0), t0), Action::kWait);  // no scenario yet
   EXPECT_EQ(gate.next(seen(4, 3), t0 + seconds(1)), Action::kWait);
@@ -24,10 +24,10 @@ TEST(RecordGate, ReadsTheStatesOnceEveryCommandWriterIsMatched) {
   EXPECT_EQ(gate.next(seen(4, 4), t0 + seconds(3)), Action::kWait);
 }
 
-// An agent that never comes (dead, not started) holds the recording back kWriterWait after the
+// An agent that never comes (dead, not started) holds the reader back writer_wait after the
 // scenario, then the states are read and the shortfall says how many writers there were.
-TEST(RecordGate, GoesOnWithoutAMissingAgentAfterTheWait) {
-  RecordGate gate;
+TEST(StateReadGate, GoesOnWithoutAMissingAgentAfterTheWait) {
+  StateReadGate gate;
   const Clock::time_point t0 = Clock::time_point{} + seconds(100);
   EXPECT_EQ(gate.next(seen(std::nullopt, 0), t0), Action::kWait);
   EXPECT_EQ(gate.next(seen(std::nullopt, 2), t0 + seconds(30)), Action::kWait);  // the window starts with the scenario
@@ -40,8 +40,8 @@ TEST(RecordGate, GoesOnWithoutAMissingAgentAfterTheWait) {
 
 // A stuck handshake: renew (before the scenario too: the stuck peer may be the world), and the
 // new participant gets a whole wait of its own.
-TEST(RecordGate, RenewsOnAStuckHandshakeBeforeTheRun) {
-  RecordGate gate;
+TEST(StateReadGate, RenewsOnAStuckHandshakeBeforeTheRun) {
+  StateReadGate gate;
   const Clock::time_point t0{};
   EXPECT_EQ(gate.next(seen(std::nullopt, 0, {"world"}), t0 + seconds(5)), Action::kRenew);
   EXPECT_EQ(gate.next(seen(4, 2), t0 + seconds(7)), Action::kWait);
@@ -53,10 +53,10 @@ TEST(RecordGate, RenewsOnAStuckHandshakeBeforeTheRun) {
 
 // A peer that never authenticates stops the renewals after kMaxRenewals, and the recording
 // goes on, saying which handshake it never got.
-TEST(RecordGate, StopsRenewingAfterTheLimitAndSaysWhy) {
-  RecordGate gate;
+TEST(StateReadGate, StopsRenewingAfterTheLimitAndSaysWhy) {
+  StateReadGate gate;
   Clock::time_point t{};
-  for (int i = 0; i < RecordGate::kMaxRenewals; ++i) {
+  for (int i = 0; i < StateReadGate::Config{}.max_renewals; ++i) {
     t += seconds(6);
     EXPECT_EQ(gate.next(seen(4, 3, {"d3"}), t), Action::kRenew) << i;
   }
@@ -66,11 +66,11 @@ TEST(RecordGate, StopsRenewingAfterTheLimitAndSaysWhy) {
 }
 
 // Once the states are read it never renews: that would drop every agent's commands for a while.
-TEST(RecordGate, NeverRenewsOnceTheStatesAreRead) {
-  RecordGate gate;
+TEST(StateReadGate, NeverRenewsOnceTheStatesAreRead) {
+  StateReadGate gate;
   EXPECT_EQ(gate.next(seen(4, 4), Clock::time_point{}), Action::kReadStates);
   EXPECT_EQ(gate.next(seen(4, 3, {"d2"}), Clock::time_point{} + seconds(20)), Action::kWait);
 }
 
 }  // namespace
-}  // namespace herding::logger
+}  // namespace herding::core

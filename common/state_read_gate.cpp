@@ -1,25 +1,27 @@
-#include "tools/logger/record_gate.h"
+#include "common/state_read_gate.h"
 
-namespace herding::logger {
+#include "common/scenario_loader.h"
 
-RecordGate::Action RecordGate::next(const Seen& seen, Clock::time_point now) {
+namespace herding::core {
+
+StateReadGate::Action StateReadGate::next(const Seen& seen, Clock::time_point now) {
   if (states_read_) return Action::kWait;
   if (seen.agents && seen.command_writers >= *seen.agents) {
     states_read_ = true;
     return Action::kReadStates;
   }
-  if (!seen.stuck_peers.empty() && renewals_ < kMaxRenewals) {
+  if (!seen.stuck_peers.empty() && renewals_ < config_.max_renewals) {
     ++renewals_;
     if (seen.agents) scenario_at_ = now;  // the new participant gets the whole wait
     return Action::kRenew;
   }
   if (!seen.agents) return Action::kWait;  // no scenario yet: nothing to count writers against
   if (!scenario_at_) scenario_at_ = now;
-  if (now - *scenario_at_ < kWriterWait) return Action::kWait;
+  if (now - *scenario_at_ < config_.writer_wait) return Action::kWait;
   states_read_ = true;
   shortfall_ = std::to_string(seen.command_writers) + " of " + std::to_string(*seen.agents) +
                " command writers matched after " +
-               std::to_string(std::chrono::duration_cast<std::chrono::seconds>(kWriterWait).count()) + " s";
+               formatDouble(std::chrono::duration<double>(config_.writer_wait).count()) + " s";
   if (!seen.stuck_peers.empty()) {
     std::string who;
     for (const std::string& id : seen.stuck_peers) who += (who.empty() ? "" : ", ") + id;
@@ -28,4 +30,4 @@ RecordGate::Action RecordGate::next(const Seen& seen, Clock::time_point now) {
   return Action::kReadStates;
 }
 
-}  // namespace herding::logger
+}  // namespace herding::core
