@@ -7,6 +7,7 @@
 #                      steps down; the run is herd_sim's
 #   record             a recording through a takeover exports herd_sim's run
 #   takeover_times     (not in CTest) N kills at random points: the takeover time of each
+#   secured_kills      (not in CTest) N secured runs, kill -9 past step 4000: herd_sim's or not
 # Usage: standby_test.sh CASE BUILD_DIR SOURCE_DIR [N]. Own DDS domains; every process is killed at
 # the end.
 set -u
@@ -93,6 +94,27 @@ takeover_times)
     echo "kill $i past step $at: takeover at ${t:-none}, run $same"
     if [ $same = DIFFERENT ]; then  # kept for a look
       keep="${TMPDIR:-/tmp}/standby_different_$i"; rm -rf "$keep"; cp -r "$tmp/run" "$keep"; cp "$tmp/log" "$keep/launch.log"
+      echo "  kept in $keep"
+    fi
+  done
+  exit 0
+  ;;
+secured_kills)
+  # N secured runs (a keystore with --standby), kill -9 of the primary past step 4000: whether each
+  # is herd_sim's, and how often the standby and the agents renewed a stuck handshake.
+  n="${4:-10}"
+  "$SRC/tools/security/make-keys.sh" "$tmp/keys" --defenders 3 --standby > /dev/null || exit 1
+  for i in $(seq "$n"); do
+    rm -rf "$tmp/run"
+    setsid "$BIN/herd_launch" "$paper" --standby --security "$tmp/keys" --domain 98 --out "$tmp/run" > "$tmp/log" 2>&1 &
+    launcher=$!
+    wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step 4000)" 120 > /dev/null
+    kill -9 "$(primary_pid 98)"
+    wait "$launcher"; rc=$?
+    same_as_sim "$tmp/run" && same=identical || same=DIFFERENT
+    echo "kill $i: rc $rc, run $same, standby renewals $(grep -c "standby\].*renewing" "$tmp/log"), agent renewals $(grep -c "\] herd_[ad].*renewing" "$tmp/log")"
+    if [ $same = DIFFERENT ]; then
+      keep="${TMPDIR:-/tmp}/secured_standby_different_$i"; rm -rf "$keep"; cp -r "$tmp/run" "$keep"; cp "$tmp/log" "$keep/launch.log"
       echo "  kept in $keep"
     fi
   done
