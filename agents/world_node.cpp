@@ -90,7 +90,7 @@ class WorldNode : public fdds::DataReaderListener {
 
   ~WorldNode() override {
     stopListening();
-    participant_->get()->set_listener(nullptr);
+    if (participant_) participant_->get()->set_listener(nullptr);  // none if a renewal's join threw
   }
 
   void on_data_available(fdds::DataReader* reader) override {
