@@ -6,6 +6,8 @@
 #include <regex>
 #include <sstream>
 
+#include "common/scenario_loader.h"
+
 namespace herding::dds {
 
 namespace {
@@ -26,8 +28,7 @@ bool isToken(const std::string& token) {
 }
 
 std::string joined(const std::vector<std::string>& ids) {
-  std::string text;
-  for (const std::string& id : ids) text += (text.empty() ? "" : ", ") + id;
+  const std::string text = core::commaSeparated(ids);
   return text.empty() ? "nobody" : text;
 }
 

@@ -76,6 +76,8 @@ void AgentProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
   run_id_ = announcement.run_id;
   phase_ = AgentPhase::kInRun;
   joined_ = false;
+  slot_unclaimed_ = false;
+  join_renewals_ = 0;
   world_running_ = false;
   world_gone_logged_ = false;
   held_since_.reset();
@@ -94,6 +96,7 @@ void AgentProtocol::onWorldState(const WorldStateMessage& message, double now) {
   if (slot_ < message.agents.size()) {
     const AgentStatus& me = message.agents[slot_];
     joined_ = me.owner == config_.owner;
+    slot_unclaimed_ = me.owner == 0;
     if (!joined_ && me.owner != 0 && me.alive) {
       // Held by another live process: a duplicate of ours, or our predecessor not yet declared
       // lost. Keep asking for a while; the world frees a lost agent's slot after its timeout.
@@ -198,6 +201,18 @@ void AgentProtocol::onTick(double now) {
       worldLost(now);
       return;
     }
+    // Secured, a world we hear that has not heard our join: Fast DDS 2.9 can leave a handshake
+    // done on our side and stuck on the world's (docs/security.md; the world then timed out a run
+    // in CI), and only a fresh participant gets a fresh one. Twice at most: a join that is slow
+    // rather than stuck (100 unsecured agents on 2 cores) must not become a renewal storm.
+    if (config_.renew_after && slot_unclaimed_ && join_renewals_ < kMaxJoinRenewals &&
+        now - participant_since_ >= *config_.renew_after) {
+      log("the world has not heard our join after " + formatDouble(*config_.renew_after) +
+          " s; renewing our participant");
+      participant_since_ = now;
+      ++join_renewals_;
+      actions_.push_back(agent_action::Reconnect{});
+    }
   } else if (silent >= kSilenceLimit + config_.world_timeout) {
     log("the world vanished at step " + std::to_string(last_step_) + " and did not come back within " +
         formatDouble(config_.world_timeout) + " s");
@@ -230,6 +245,7 @@ double AgentProtocol::nextTick() const {
     case AgentPhase::kInRun:
       next = std::min({next, last_sent_ + kHeartbeatPeriod,
                        last_world_heard_ + (world_running_ ? kSilenceLimit + config_.world_timeout : config_.join_timeout)});
+      if (config_.renew_after && !world_running_ && slot_unclaimed_) next = std::min(next, participant_since_ + *config_.renew_after);
       break;
     case AgentPhase::kCreated:
     case AgentPhase::kDone: return std::numeric_limits<double>::infinity();

@@ -20,6 +20,9 @@
 
 namespace herding::core {
 
+// Renewals at most (with renew_after) for a world that we hear but that has not heard our join.
+inline constexpr int kMaxJoinRenewals = 2;
+
 struct AgentProtocolConfig {
   std::string id;                 // "attacker" or "d1".."dN"
   std::uint64_t owner = 0;        // this process's nonce: random, never 0
@@ -96,6 +99,8 @@ class AgentProtocol {
 
   double awaiting_since_ = 0.0;     // kAwaitingScenario: since when
   double participant_since_ = 0.0;  // for renew_after
+  bool slot_unclaimed_ = false;     // the world's last state gives our slot to nobody yet
+  int join_renewals_ = 0;           // renewals for a world that heard of us not
   std::uint64_t run_id_ = 0;
   std::uint64_t lost_run_id_ = 0;   // a world we lost: its scenario is not joined again
 

@@ -16,6 +16,12 @@ ScenarioError::ScenarioError(std::vector<std::string> messages)
     : std::runtime_error(messages.empty() ? std::string("invalid scenario") : messages.front()),
       messages_(std::move(messages)) {}
 
+std::string commaSeparated(const std::vector<std::string>& items) {
+  std::string text;
+  for (const std::string& item : items) text += (text.empty() ? "" : ", ") + item;
+  return text;
+}
+
 std::string formatDouble(double value) {
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);

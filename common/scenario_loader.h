@@ -35,4 +35,7 @@ std::string toYaml(const Scenario& scenario);
 // The shortest decimal text that reads back as exactly `value`.
 std::string formatDouble(double value);
 
+// "a, b, c" (empty for none): ids in messages.
+std::string commaSeparated(const std::vector<std::string>& items);
+
 }  // namespace herding::core

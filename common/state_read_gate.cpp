@@ -23,9 +23,7 @@ StateReadGate::Action StateReadGate::next(const Seen& seen, Clock::time_point no
                " command writers matched after " +
                formatDouble(std::chrono::duration<double>(config_.writer_wait).count()) + " s";
   if (!seen.stuck_peers.empty()) {
-    std::string who;
-    for (const std::string& id : seen.stuck_peers) who += (who.empty() ? "" : ", ") + id;
-    shortfall_ += "; no handshake with " + who + " after " + std::to_string(renewals_) + " renewals";
+    shortfall_ += "; no handshake with " + commaSeparated(seen.stuck_peers) + " after " + std::to_string(renewals_) + " renewals";
   }
   return Action::kReadStates;
 }

@@ -260,8 +260,7 @@ void WorldProtocol::tickJoining(double now, const WorldLinkStatus& link) {
     for (const Agent& a : agents_) {
       if (a.owner == 0) missing.push_back(a.id);
     }
-    std::string names;
-    for (const std::string& id : missing) names += (names.empty() ? "" : ", ") + id;
+    const std::string names = commaSeparated(missing);
     world_action::JoinTimedOut timed_out;
     timed_out.text = "join timeout after " + formatDouble(config_.join_timeout) + " s: " +
                      (missing.empty() ? "fewer than " + std::to_string(config_.wait_readers) +

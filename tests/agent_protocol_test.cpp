@@ -233,6 +233,49 @@ TEST_F(AgentProtocolTest, WithWaitForWorldAFreshParticipantJoinsTheNextWorldOnly
   EXPECT_EQ(sent_.back().step, 0);
 }
 
+// Secured (renew_after), a world that publishes but never gives us our slot has not heard us: its
+// side of the handshake may be stuck (Fast DDS 2.9; a CI run's world timed out waiting for d2).
+// A fresh participant, twice at most; never once the world holds our id.
+TEST_F(AgentProtocolTest, RenewsItsParticipantWhenTheWorldItHearsDoesNotHearItsJoin) {
+  AgentProtocolConfig config;
+  config.id = "d1";
+  config.owner = kMe;
+  config.join_timeout = 60.0;
+  config.renew_after = 10.0;
+  agent_ = std::make_unique<AgentProtocol>(config);
+  agent_->start(t_);
+  take();
+  scenario(announcement());
+  const auto joining = [&](double seconds, std::uint64_t owner) {
+    for (double left = seconds; left > 0.0; left -= 0.25) {
+      receive(state(0, RunPhase::kJoining, owner));
+      wait(0.25);
+    }
+  };
+  joining(9.75, 0);
+  EXPECT_EQ(reconnects_, 0) << "not before renew_after";
+  joining(0.5, 0);
+  EXPECT_EQ(reconnects_, 1);
+  EXPECT_TRUE(logged("the world has not heard our join after 10 s; renewing our participant"));
+  joining(30.0, 0);
+  EXPECT_EQ(reconnects_, 2) << "twice at most";
+  EXPECT_FALSE(exit_.has_value());
+
+  // Heard: no renewal, however long the run takes to start.
+  make("d1");
+  reconnects_ = 0;
+  scenario(announcement());
+  joining(3.0, kMe);
+  EXPECT_EQ(reconnects_, 0) << "without renew_after (unsecured) never";
+  AgentProtocolConfig heard = config;
+  agent_ = std::make_unique<AgentProtocol>(heard);
+  agent_->start(t_);
+  take();
+  scenario(announcement());
+  joining(25.0, kMe);
+  EXPECT_EQ(reconnects_, 0) << "the world holds our id";
+}
+
 TEST_F(AgentProtocolTest, ItsOwnStallIsNotTheWorldsSilence) {
   make("d1");
   scenario(announcement());

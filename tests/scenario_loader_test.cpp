@@ -100,5 +100,11 @@ TEST(ScenarioLoader, FormatsNumbersInShortestRoundTripForm) {
   EXPECT_EQ(formatDouble(0.1 + 0.2), "0.30000000000000004");
 }
 
+TEST(ScenarioLoader, ListsIdsCommaSeparated) {
+  EXPECT_EQ(commaSeparated({"attacker", "d1", "d2"}), "attacker, d1, d2");
+  EXPECT_EQ(commaSeparated({"d3"}), "d3");
+  EXPECT_EQ(commaSeparated({}), "");
+}
+
 }  // namespace
 }  // namespace herding::core

@@ -279,9 +279,7 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
       if (!watch) continue;
       const std::vector<std::string> stuck = watch->unauthenticatedFor(renew_after);
       if (stuck.empty()) continue;
-      std::string who;
-      for (const std::string& id : stuck) who += (who.empty() ? "" : ", ") + id;
-      std::cerr << "herd_logger: no handshake with " << who << " in " << options.renew_after
+      std::cerr << "herd_logger: no handshake with " << core::commaSeparated(stuck) << " in " << options.renew_after
                 << " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant" << std::endl;
       received_before += feed->received();
       feed.reset();
