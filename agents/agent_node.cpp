@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "agents/dds_entities.h"
-#include "agents/latest_sample_writer.h"
+#include "agents/outbox_writer.h"
 #include "agents/roster.h"
 #include "agents/translators.h"
 #include "common/agent_protocol.h"
@@ -106,7 +106,7 @@ class AgentNode : public fdds::DataReaderListener {
     const std::string partition = roster_.partitionOf(options_.id);
     command_writer_ = participant_->createWriter(dds::TopicKind::kCommand, partition, 16);
     diagnostics_writer_ = participant_->createWriter(dds::TopicKind::kDiagnostics, partition);
-    heartbeats_ = std::make_unique<dds::LatestSampleWriter<msg::Command>>(command_writer_);
+    heartbeats_ = std::make_unique<dds::OutboxWriter<core::CommandMessage, msg::Command>>(command_writer_);
     scenario_waiter_ = std::make_unique<dds::DataWaiter>(scenario_reader_);
     {
       std::lock_guard<std::mutex> lock(write_mutex_);
@@ -202,7 +202,7 @@ class AgentNode : public fdds::DataReaderListener {
 
   void sendCommand(const core::CommandMessage& c, Sender sender) {
     if (sender == Sender::kMainLoop) {
-      heartbeats_->post([&](msg::Command& out) { dds::toWire(c, out); });
+      heartbeats_->post(c, core::Delivery::kNewestOnly);
       return;
     }
     // A write into a port whose lock a killed process holds waits about a second (Fast DDS 2.9),
@@ -223,7 +223,7 @@ class AgentNode : public fdds::DataReaderListener {
   fdds::DataReader* state_reader_ = nullptr;
   fdds::DataWriter* command_writer_ = nullptr;
   fdds::DataWriter* diagnostics_writer_ = nullptr;
-  std::unique_ptr<dds::LatestSampleWriter<msg::Command>> heartbeats_;
+  std::unique_ptr<dds::OutboxWriter<core::CommandMessage, msg::Command>> heartbeats_;
   std::unique_ptr<dds::DataWaiter> scenario_waiter_;
   std::mutex write_mutex_;  // the listener's writes and connected_
   bool connected_ = false;

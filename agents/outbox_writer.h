@@ -1,24 +1,30 @@
 #pragma once
-// A DataWriter's writes on a thread of their own, newest first. A write that blocks in the
-// middleware (Fast DDS checking a killed peer's shared-memory port, up to its health-check timeout)
-// then holds neither the caller's loop nor its locks; a sample posted while the previous one still
-// waits replaces it (the protocol always repeats its newest state or command).
+// A DataWriter's writes on a thread of their own, in the order and with the replacements of
+// core::Outbox (common/outbox.h). A write that blocks in the middleware then holds neither the
+// caller's loop nor its locks; what is posted meanwhile waits in the outbox, a steady-state sample
+// replacing the one before it, a catch-up sample never.
 #include <fastdds/dds/publisher/DataWriter.hpp>
 
 #include <condition_variable>
+#include <cstdint>
 #include <mutex>
 #include <thread>
+#include <utility>
+
+#include "agents/translators.h"
+#include "common/outbox.h"
 
 namespace herding::dds {
 
-template <typename Message>
-class LatestSampleWriter {
+// Plain: the core's message; Wire: its generated type (translated on the writer thread, into a
+// sample whose buffers are reused).
+template <typename Plain, typename Wire>
+class OutboxWriter {
  public:
-  explicit LatestSampleWriter(eprosima::fastdds::dds::DataWriter* writer)
-      : writer_(writer), thread_([this] { run(); }) {}
+  explicit OutboxWriter(eprosima::fastdds::dds::DataWriter* writer) : writer_(writer), thread_([this] { run(); }) {}
 
-  // Writes what is still pending, then stops.
-  ~LatestSampleWriter() {
+  // Writes what is still waiting, then stops.
+  ~OutboxWriter() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stopping_ = true;
@@ -27,17 +33,13 @@ class LatestSampleWriter {
     thread_.join();
   }
 
-  LatestSampleWriter(const LatestSampleWriter&) = delete;
-  LatestSampleWriter& operator=(const LatestSampleWriter&) = delete;
+  OutboxWriter(const OutboxWriter&) = delete;
+  OutboxWriter& operator=(const OutboxWriter&) = delete;
 
-  // `fill(Message&)` sets the next sample in place (its buffers are reused), under this writer's
-  // own lock only.
-  template <typename Fill>
-  void post(Fill&& fill) {
+  void post(Plain sample, core::Delivery delivery) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      fill(pending_);
-      has_pending_ = true;
+      outbox_.post(std::move(sample), delivery);
     }
     wake_.notify_one();
   }
@@ -45,19 +47,24 @@ class LatestSampleWriter {
   // Nothing is waiting to be written or being written.
   bool idle() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return !has_pending_ && !writing_;
+    return outbox_.empty() && !writing_;
+  }
+
+  std::uint64_t replaced() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return outbox_.replaced();
   }
 
  private:
   void run() {
     std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
-      wake_.wait(lock, [this] { return has_pending_ || stopping_; });
-      if (!has_pending_) return;  // stopping with nothing left
-      std::swap(pending_, sample_);
-      has_pending_ = false;
+      wake_.wait(lock, [this] { return !outbox_.empty() || stopping_; });
+      std::optional<Plain> next = outbox_.take();
+      if (!next) return;  // stopping with nothing left
       writing_ = true;
       lock.unlock();
+      toWire(*next, sample_);
       writer_->write(&sample_);
       lock.lock();
       writing_ = false;
@@ -67,9 +74,8 @@ class LatestSampleWriter {
   eprosima::fastdds::dds::DataWriter* writer_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  Message pending_;
-  Message sample_;
-  bool has_pending_ = false;
+  core::Outbox<Plain> outbox_;
+  Wire sample_;
   bool writing_ = false;
   bool stopping_ = false;
   std::thread thread_;  // last: started once everything it uses exists

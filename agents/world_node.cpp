@@ -17,7 +17,7 @@
 
 #include "agents/dds_entities.h"
 #include "agents/handshake_watch.h"
-#include "agents/latest_sample_writer.h"
+#include "agents/outbox_writer.h"
 #include "agents/roster.h"
 #include "agents/translators.h"
 #include "agents/writer_partitions.h"
@@ -178,8 +178,8 @@ class WorldNode : public fdds::DataReaderListener {
     // A standby reads the scenario from the start and the primary's states once it hears every
     // agent; a primary reads states only once another writer of them exists (watchOtherWorlds).
     if (standby_) scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
-    scenario_out_ = std::make_unique<dds::LatestSampleWriter<msg::ScenarioDescription>>(scenario_writer_);
-    state_out_ = std::make_unique<dds::LatestSampleWriter<msg::WorldState>>(state_writer_);
+    scenario_out_ = std::make_unique<ScenarioOut>(scenario_writer_);
+    state_out_ = std::make_unique<StateOut>(state_writer_);
     if (listening_) {
       for (fdds::DataReader* r : {command_reader_, scenario_reader_}) {
         if (r) r->set_listener(this);
@@ -341,18 +341,19 @@ class WorldNode : public fdds::DataReaderListener {
     return link;
   }
 
-  // Carries out the protocol's actions. States go to the writer thread in the order they were
-  // decided (under mutex_, so two threads never swap them); the rest after.
+  // Carries out the protocol's actions. States go to the writer thread's outbox in the order
+  // they were decided, with the delivery the protocol gave them (under mutex_, so two threads never
+  // swap them); the rest after.
   void dispatch() {
     std::vector<core::WorldAction> actions;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       actions = protocol_->takeActions();
-      for (const core::WorldAction& action : actions) {
-        if (const auto* s = std::get_if<core::world_action::PublishState>(&action)) {
-          state_out_->post([&](msg::WorldState& out) { dds::toWire(s->message, out); });
-        } else if (const auto* a = std::get_if<core::world_action::PublishScenario>(&action)) {
-          scenario_out_->post([&](msg::ScenarioDescription& out) { dds::toWire(a->message, out); });
+      for (core::WorldAction& action : actions) {
+        if (auto* s = std::get_if<core::world_action::PublishState>(&action)) {
+          state_out_->post(std::move(s->message), s->delivery);
+        } else if (auto* a = std::get_if<core::world_action::PublishScenario>(&action)) {
+          scenario_out_->post(std::move(a->message), core::Delivery::kNewestOnly);
         }
       }
     }
@@ -443,8 +444,10 @@ class WorldNode : public fdds::DataReaderListener {
   int agent_count_ = 0;
   bool listening_ = false;
   fdds::DataReader* scenario_reader_ = nullptr;
-  std::unique_ptr<dds::LatestSampleWriter<msg::ScenarioDescription>> scenario_out_;
-  std::unique_ptr<dds::LatestSampleWriter<msg::WorldState>> state_out_;
+  using ScenarioOut = dds::OutboxWriter<core::ScenarioAnnouncement, msg::ScenarioDescription>;
+  using StateOut = dds::OutboxWriter<core::WorldStateMessage, msg::WorldState>;
+  std::unique_ptr<ScenarioOut> scenario_out_;
+  std::unique_ptr<StateOut> state_out_;
 };
 
 }  // namespace

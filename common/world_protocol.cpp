@@ -73,7 +73,7 @@ void WorldProtocol::logOnce(const std::string& key, std::string text) {
 void WorldProtocol::publish(RunPhase phase, double now, std::int32_t outcome) {
   for (std::size_t slot = 0; slot < agents_.size(); ++slot) owners_[slot] = agents_[slot].owner;
   describeWorldState(scenario_, state_, run_id_, phase, outcome, owners_, message_);
-  actions_.push_back(world_action::PublishState{message_});
+  actions_.push_back(world_action::PublishState{message_, catching_up_ ? Delivery::kEvery : Delivery::kNewestOnly});
   last_publish_ = now;
 }
 
@@ -824,21 +824,24 @@ void WorldProtocol::takeOver(double now) {
   }
   step_started_ = now;
   next_deadline_ = now + period_;
+  // This copy's last 64 states, then the one it is at, even when every answer to it is in: the
+  // old world may have died before a recorder got them (a CI run's recording lacked a step); then
+  // on. Agents ignore the older ones; an exporter keeps the first of each step (the same state).
+  // Also at the run's last step: the recorder may lack the steps before it.
+  for (WorldStateMessage& m : recent_states_) {
+    if (m.step < state_.step) actions_.push_back(world_action::PublishState{std::move(m), Delivery::kEvery});
+  }
+  recent_states_.clear();
   if (state_.step >= scenario_.stepCount()) {
     finish(kExitSuccess, now);  // the last state was reached; its end did not reach this standby
     return;
   }
-  // This copy's last 64 states, then the one it is at, even when every answer to it is in: the
-  // old world may have died before a recorder got them (a CI run's recording lacked a step); then
-  // on. Agents ignore the older ones; an exporter keeps the first of each step (the same state).
-  for (WorldStateMessage& m : recent_states_) {
-    if (m.step < state_.step) actions_.push_back(world_action::PublishState{std::move(m)});
-  }
-  recent_states_.clear();
+  catching_up_ = true;
   publish(RunPhase::kRunning, now);
   if (config_.mode == ClockMode::kLockstep) {
     while (phase_ == WorldPhase::kRunning && allAnswered()) advance(now);
   }
+  catching_up_ = false;
 }
 
 void WorldProtocol::stepDown(const std::string& why, double now) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/herding_model.h"
+#include "common/outbox.h"
 #include "common/protocol_messages.h"
 #include "common/run_protocol.h"
 #include "common/safety_metrics.h"
@@ -57,8 +58,12 @@ namespace world_action {
 struct PublishScenario {
   ScenarioAnnouncement message;
 };
+// A takeover's states (the history it re-publishes, and the steps it replays from answers already
+// in) are kEvery: a reader that lacks them (a recorder) needs each one. Every other state is
+// kNewestOnly: the next state, or the same state again, says all it said.
 struct PublishState {
   WorldStateMessage message;
+  Delivery delivery = Delivery::kNewestOnly;
 };
 struct Log {
   std::string text;
@@ -215,6 +220,7 @@ class WorldProtocol {
   std::optional<std::pair<std::int64_t, double>> waiting_;   // for a missing answer to this step, since
   double agent_heard_ = 0.0;  // the newest command of this run from any agent arrived
   std::optional<std::pair<std::int64_t, double>> took_over_;  // at this step, then
+  bool catching_up_ = false;  // within takeOver(): its states are Delivery::kEvery
   double intake_resumed_ = -1.0;  // a standby heard something again after hearing nothing for long
   double stalled_since_ = 0.0;    // the last sample before that
   std::deque<WorldStateMessage> recent_states_;  // this copy's last states (kRecentAnswers), for a takeover

@@ -29,6 +29,7 @@ herding_core_test(protocol_messages_test)
 herding_core_test(world_protocol_test)
 herding_core_test(agent_protocol_test)
 herding_core_test(state_read_gate_test)
+herding_core_test(outbox_test)
 
 # The run protocol over a simulated network, 2,048 seeds in 8 shards plus 20 whole runs.
 add_executable(protocol_sim_test protocol_sim_test.cpp protocol_simulator.cpp protocol_properties.cpp)

@@ -189,6 +189,11 @@ SimPlan planForSeed(std::uint64_t seed) {
     p.ghost = true;
     label << "; samples of an earlier run";
   }
+  // Drawn last, so every seed keeps the mix it had before this fault existed.
+  if (p.world_end && p.world_end->kill && p.standby && u(rng) < 0.5) {
+    p.world_end->standby_write_stall = 0.1 + 1.4 * u(rng);
+    label << "; the standby's writes block for " << format(p.world_end->standby_write_stall) << " s from the kill";
+  }
   p.label = label.str();
   return p;
 }
@@ -308,6 +313,18 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
   if (world_stopped && r.summary) {
     if (r.summary->completed || r.summary->success) fail("an interrupted run is reported completed or successful");
     if (summaryLine(*r.summary).find("INTERRUPTED") == std::string::npos) fail("the summary line of an interrupted run lacks INTERRUPTED");
+  }
+
+  // A recording through a takeover is whole: the standby re-publishes what the dead primary's
+  // last states may not have brought (a repair its death prevented), each one even when its own
+  // writes blocked meanwhile (Delivery::kEvery).
+  if (lockstep && primary_killed && r.summary && r.summary->completed) {
+    for (std::int64_t k = 0; k < steps; ++k) {
+      if (!r.recorded_steps.count(k)) {
+        fail("a recorder lacks step " + std::to_string(k) + " of the run through the takeover");
+        break;
+      }
+    }
   }
 
   // No step applied twice or skipped.

@@ -13,6 +13,7 @@
 
 #include "common/agent_protocol.h"
 #include "common/arc_formation.h"
+#include "common/outbox.h"
 #include "common/run_output.h"
 #include "common/scenario_loader.h"
 
@@ -50,6 +51,10 @@ struct Node {
   std::uint64_t epoch = 0;            // a fresh participant drops what was sent to the old one
   std::int64_t computed_seen = 0;
   std::set<int> saw_finished_from;    // worlds whose FINISHED reached this agent
+  // Worlds: the state writer's outbox (the node's writer thread) and until when its writes block.
+  Outbox<WorldStateMessage> state_out;
+  double write_blocked_until = 0.0;
+  bool resume_scheduled = false;
 };
 
 struct Payload {
@@ -60,7 +65,7 @@ struct Payload {
   int from_node = -1;   // the sender (a world or an agent), for the order of reliable links
 };
 
-enum class EventType { kDeliver, kTick, kStartWorld, kStartAgent, kGhost };
+enum class EventType { kDeliver, kTick, kStartWorld, kStartAgent, kGhost, kWriterResumes, kRecord };
 
 struct Event {
   double time = 0.0;
@@ -71,12 +76,13 @@ struct Event {
   std::shared_ptr<const Payload> payload;
   std::string id;         // kStartAgent: which agent
   bool claimant = false;
+  bool repaired = false;  // kRecord: arrives only if its writer still lives (a repair)
   bool operator>(const Event& o) const { return time != o.time ? time > o.time : seq > o.seq; }
 };
 
 class Simulation {
  public:
-  Simulation(const SimPlan& plan, std::uint64_t seed) : plan_(plan), rng_(seed) {}
+  Simulation(const SimPlan& plan, std::uint64_t seed) : plan_(plan), rng_(seed), recorder_rng_(seed ^ 0x7265636f7264ULL) {}
 
   SimResult run() {
     const double spread = plan_.start_spread;
@@ -238,6 +244,55 @@ class Simulation {
     }
   }
 
+  // The world's writer thread: everything its outbox holds goes out at once, unless its writes
+  // block (then at the end of the stall, in a burst, with what the outbox replaced meanwhile gone).
+  void writeStates(int node) {
+    Node& n = nodes_[static_cast<std::size_t>(node)];
+    if (n.write_blocked_until > now_) {
+      if (!n.resume_scheduled) {
+        n.resume_scheduled = true;
+        push(n.write_blocked_until, EventType::kWriterResumes, node);
+      }
+      return;
+    }
+    while (std::optional<WorldStateMessage> message = n.state_out.take()) {
+      auto payload = std::make_shared<Payload>();
+      payload->state = std::move(*message);
+      payload->from_world = node;
+      latest_state_[node] = payload;
+      history_[node].push_back(payload);
+      if (history_[node].size() > kStateHistory) history_[node].pop_front();
+      noteStatePublished(nodes_[static_cast<std::size_t>(node)], *payload->state);
+      record(node, payload);
+      for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        if (!nodes_[i].running || static_cast<int>(i) == node) continue;
+        if (isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, false);
+        else if (worldsReach(node, static_cast<int>(i))) transmit(static_cast<int>(i), payload, true);
+      }
+      if (nodes_[static_cast<std::size_t>(node)].world_index != 1 && payload->state->phase == RunPhase::kRunning) {
+        onWorldStep(payload->state->step);
+      }
+      if (nodes_[static_cast<std::size_t>(node)].killed) return;  // by a fault this state triggered
+    }
+  }
+
+  // A recorder of the first world's run (herd_logger record): a reliable reader whose lost samples
+  // are repaired only by a writer that was not killed first.
+  void record(int world, const std::shared_ptr<const Payload>& payload) {
+    const Node& n = nodes_[static_cast<std::size_t>(world)];
+    if (n.world_index == 1 || payload->state->phase != RunPhase::kRunning) return;
+    // Its own generator: the recorder changes nothing of what the seed does to the processes.
+    const LinkFaults& f = plan_.faults;
+    const auto u = [this](double a, double b) { return std::uniform_real_distribution<double>(a, b)(recorder_rng_); };
+    Event e = make(now_ + u(f.delay_min, f.delay_max), EventType::kRecord, world);
+    if (u(0.0, 1.0) < std::max(f.loss, 0.02)) {  // a recorder under load drops some samples at least
+      e.repaired = true;
+      e.time += u(0.001, std::max(0.002, f.repair_delay));
+    }
+    e.payload = payload;
+    events_.push(e);
+  }
+
   bool isAgent(const Node& n) const { return !n.is_world; }
   int firstWorld() const {
     for (int w : world_nodes_) {
@@ -284,6 +339,20 @@ class Simulation {
     }
     if (e.type == EventType::kGhost) {
       ghost();
+      return;
+    }
+    if (e.type == EventType::kRecord) {
+      const Node& writer = nodes_[static_cast<std::size_t>(e.node)];
+      // A world that ends the run waits for its reliable readers' acknowledgments: only a killed
+      // one leaves a repair undone.
+      if (!e.repaired || !writer.killed) result_.recorded_steps.insert(e.payload->state->step);
+      return;
+    }
+    if (e.type == EventType::kWriterResumes) {
+      Node& world = nodes_[static_cast<std::size_t>(e.node)];
+      world.resume_scheduled = false;
+      if (!world.killed) writeStates(e.node);
+      if (world.running) afterEvent(e.node);
       return;
     }
     Node& n = nodes_[static_cast<std::size_t>(e.node)];
@@ -374,19 +443,8 @@ class Simulation {
           else if (worldsReach(node, static_cast<int>(i))) transmit(static_cast<int>(i), payload, true);
         }
       } else if (auto* s = std::get_if<world_action::PublishState>(&action)) {
-        auto payload = std::make_shared<Payload>();
-        payload->state = std::move(s->message);
-        payload->from_world = node;
-        latest_state_[node] = payload;
-        history_[node].push_back(payload);
-        if (history_[node].size() > kStateHistory) history_[node].pop_front();
-        noteStatePublished(n, *payload->state);
-        for (std::size_t i = 0; i < nodes_.size(); ++i) {
-          if (!nodes_[i].running || static_cast<int>(i) == node) continue;
-          if (isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, false);
-          else if (worldsReach(node, static_cast<int>(i))) transmit(static_cast<int>(i), payload, true);
-        }
-        if (n.world_index != 1 && payload->state->phase == RunPhase::kRunning) onWorldStep(payload->state->step);
+        // To the writer thread, as herd_world does; it takes its turn after the batch.
+        n.state_out.post(std::move(s->message), s->delivery);
       } else if (auto* l = std::get_if<world_action::Log>(&action)) {
         worldLog(n, l->text);
       } else if (auto* j = std::get_if<world_action::JoinTimedOut>(&action)) {
@@ -417,6 +475,8 @@ class Simulation {
         stop(n);
       }
      }
+     // Its writer writes what is left before the process ends (herd_world does); a killed one not.
+     if (!nodes_[static_cast<std::size_t>(node)].killed) writeStates(node);
     }
     if (n.world_index != 1 && n.world && n.world->role() == WorldRole::kPrimary) noteLosses(node);
   }
@@ -607,6 +667,9 @@ class Simulation {
           if (n.running && n.is_world && n.world_index == 2 && plan_.world_end->standby_deaf > 0.0) {
             n.deaf_until = now_ + plan_.world_end->standby_deaf;
           }
+          if (n.running && n.is_world && n.world_index == 2 && plan_.world_end->standby_write_stall > 0.0) {
+            n.write_blocked_until = now_ + plan_.world_end->standby_write_stall;
+          }
         }
       } else {
         world.world->onStop(now_);  // SIGINT: its actions are taken with this batch's
@@ -617,6 +680,7 @@ class Simulation {
 
   const SimPlan& plan_;
   std::mt19937_64 rng_;
+  std::mt19937_64 recorder_rng_;
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> events_;
   std::uint64_t next_seq_ = 0;
   double now_ = 0.0;

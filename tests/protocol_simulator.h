@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,10 @@ struct WorldEnd {
   // The killed world held the lock of its standby's shared-memory port: the standby hears
   // nothing for this long (s) from the kill (Fast DDS 2.9's health check gives the port up).
   double standby_deaf = 0.0;
+  // The standby's writes block for this long (s) from the kill (a write into a port whose lock
+  // the killed world held waits for that health check): what it publishes meanwhile waits in its
+  // outbox (core::Outbox) and goes out in a burst.
+  double standby_write_stall = 0.0;
 };
 
 // The primary and its standby cannot reach each other for a while (the agents reach both).
@@ -123,7 +128,11 @@ struct SimResult {
   std::string ended_by;                      // "world" or "standby"
   std::map<std::string, int> world_exits;    // every world process that exited, by name
   // A step published twice with different positions (by two worlds): "step k: world / standby".
+  // Published: written to the wire by the node's outbox, not only decided by the protocol.
   std::vector<std::string> conflicting_states;
+  // The running states of the first world's run a recorder got (from either world), by step: it
+  // reads reliably, but a sample lost on the way is repaired only if its writer was not killed.
+  std::set<std::int64_t> recorded_steps;
   std::optional<int> second_world_exit;
   std::optional<double> second_world_exit_time;
   std::optional<core::RunSummary> second_summary;

@@ -382,7 +382,10 @@ class StandbyTest : public ::testing::Test {
       if (auto* l = std::get_if<world_action::Log>(&a)) logs_.push_back("primary: " + l->text);
     }
     for (WorldAction& a : standby_->takeActions()) {
-      if (auto* s = std::get_if<world_action::PublishState>(&a)) standby_published_.push_back(s->message);
+      if (auto* s = std::get_if<world_action::PublishState>(&a)) {
+        standby_published_.push_back(s->message);
+        standby_outbox_.post(s->message, s->delivery);  // a writer that stalls: nothing taken
+      }
       if (std::get_if<world_action::PublishScenario>(&a)) ++standby_scenarios_;
       if (auto* l = std::get_if<world_action::Log>(&a)) logs_.push_back("standby: " + l->text);
       if (auto* x = std::get_if<world_action::Exit>(&a)) standby_exit_ = x->code;
@@ -425,6 +428,7 @@ class StandbyTest : public ::testing::Test {
   std::unique_ptr<WorldProtocol> primary_, standby_;
   std::vector<WorldState> primary_states_, standby_states_;
   std::vector<WorldStateMessage> primary_published_, standby_published_;
+  Outbox<WorldStateMessage> standby_outbox_;  // what the standby's writer would send after a stall
   std::vector<std::string> logs_;
   int standby_scenarios_ = 0;
   std::optional<int> standby_exit_;
@@ -474,6 +478,33 @@ TEST_F(StandbyTest, TakesTheRunOverWhenThePrimaryFallsSilent) {
   ASSERT_EQ(standby_->summary().world_takeovers.size(), 1u);
   EXPECT_EQ(standby_->summary().world_takeovers[0].step, 6) << "every agent had answered 5: the primary had gone to 6";
   EXPECT_TRUE(logged("this standby takes the run over"));
+}
+
+// A takeover re-publishes the history a recorder may lack (the primary died before it got it):
+// through the node's outbox every one of those states reaches the wire, in order, even when the
+// writer is blocked for the whole batch; steady-state heartbeats after it replace each other.
+TEST_F(StandbyTest, ATakeoversStatesAllReachTheWireThroughAStalledWriter) {
+  answerAll(-1);
+  for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
+  for (const auto& [id, owner] : owners_) {
+    primary_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+    standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+  }
+  relay(true);
+  while (standby_->role() == WorldRole::kStandby) {
+    tick(kStep, false);
+    for (const auto& [id, owner] : owners_) standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+  }
+  for (int k = 0; k < 20; ++k) tick(kStep, false);  // heartbeats of step 6: nobody answers it
+  std::vector<std::int64_t> wire;
+  while (auto sample = standby_outbox_.take()) wire.push_back(sample->step);
+  const std::int64_t first = wire.front();
+  EXPECT_LE(first, 1) << "the history kept goes back to the first steps of this short run";
+  std::vector<std::int64_t> expected;
+  for (std::int64_t k = first; k <= 6; ++k) expected.push_back(k);
+  expected.push_back(6);  // the newest heartbeat, the only steady-state sample left
+  EXPECT_EQ(wire, expected);
+  EXPECT_GE(standby_outbox_.replaced(), 3u) << "the heartbeats (every 0.15 s for 0.625 s) replaced each other";
 }
 
 TEST_F(StandbyTest, FollowsFromTheAnswersWhenThePrimarysStatesDoNotReachIt) {
