@@ -25,11 +25,6 @@ using Clock = std::chrono::steady_clock;
 
 double now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
-// With DDS Security, Fast DDS 2.9 now and then never completes the handshake of one pair of
-// participants (3 times in about 40 secured runs: the world never heard of the agent). A fresh
-// participant means a fresh handshake; a secured join takes 0.4-1.3 s here, so renew after 10 s.
-constexpr double kSecuredRenewal = 10.0;
-
 core::AgentProtocolConfig protocolConfig(const AgentOptions& options) {
   core::AgentProtocolConfig config;
   config.id = options.id;
@@ -38,7 +33,8 @@ core::AgentProtocolConfig protocolConfig(const AgentOptions& options) {
   config.join_timeout = options.join_timeout;
   config.world_timeout = options.world_timeout;
   config.wait_for_world = options.wait_for_world;
-  if (!options.security_dir.empty()) config.renew_after = kSecuredRenewal;
+  // A stuck secured handshake is renewed (core::MiddlewareAllowances::join_renewal_after).
+  if (!options.security_dir.empty()) config.renew_after = config.allowances.join_renewal_after;
   config.where = "on domain " + std::to_string(options.domain);
   return config;
 }

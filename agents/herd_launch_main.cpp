@@ -273,7 +273,7 @@ int main(int argc, char** argv) {
   if (!security_dir.empty()) {
     for (Child& c : children) c.argv.insert(c.argv.end(), {"--security", security_dir});
   }
-  if (standby && world_timeout <= 0.0) world_timeout = core::kStandbyWorldTimeout;
+  if (standby && world_timeout <= 0.0) world_timeout = core::kFastDds29Allowances.standby_world_timeout;
   if (world_timeout > 0.0) {
     for (std::size_t i = 1; i < children.size(); ++i) {
       if (!children[i].agent) continue;

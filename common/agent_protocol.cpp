@@ -205,7 +205,7 @@ void AgentProtocol::onTick(double now) {
     // done on our side and stuck on the world's (docs/security.md; the world then timed out a run
     // in CI), and only a fresh participant gets a fresh one. Twice at most: a join that is slow
     // rather than stuck (100 unsecured agents on 2 cores) must not become a renewal storm.
-    if (config_.renew_after && slot_unclaimed_ && join_renewals_ < kMaxJoinRenewals &&
+    if (config_.renew_after && slot_unclaimed_ && join_renewals_ < config_.allowances.max_join_renewals &&
         now - participant_since_ >= *config_.renew_after) {
       log("the world has not heard our join after " + formatDouble(*config_.renew_after) +
           " s; renewing our participant");

@@ -13,15 +13,13 @@
 
 #include "common/agent_brains.h"
 #include "common/herding_model.h"
+#include "common/middleware_allowances.h"
 #include "common/protocol_messages.h"
 #include "common/run_protocol.h"
 #include "common/scenario.h"
 #include "common/world.h"
 
 namespace herding::core {
-
-// Renewals at most (with renew_after) for a world that we hear but that has not heard our join.
-inline constexpr int kMaxJoinRenewals = 2;
 
 struct AgentProtocolConfig {
   std::string id;                 // "attacker" or "d1".."dN"
@@ -30,7 +28,10 @@ struct AgentProtocolConfig {
   double world_timeout = 0.5;     // s a world silent for kSilenceLimit may take to come back
   bool wait_for_world = false;    // after losing the world, wait for a new one and join it
   double claim_grace = kClaimGrace;    // s our id may stay held by a live process before we give up
-  std::optional<double> renew_after;   // make a fresh participant after this long without a world
+  // Secured: make a fresh participant after this long without a world, or with one that has not
+  // heard our join (allowances.join_renewal_after, at most allowances.max_join_renewals times).
+  std::optional<double> renew_after;
+  MiddlewareAllowances allowances = kFastDds29Allowances;
   std::string where;              // where the world was looked for, for messages ("on domain 4")
 };
 

@@ -33,25 +33,12 @@ inline constexpr double kEndWaitLimit = 2.0;
 // A node that was not itself running for longer than this (descheduled, stopped, blocked) does not
 // count that time as its peers' silence: their samples were waiting for it.
 inline constexpr double kOwnStallAllowance = 0.1;
-// When the world hears no live agent at all for longer than two heartbeats, its own intake has
-// more likely stalled than every agent died at once: a process killed while it held the lock of the
-// world's shared-memory port blocks every writer into that port for about a second (Fast DDS 2.9;
-// docs/reliability.md). Such time counts as the world's own stall, at most this long per episode,
-// after which silence counts again (so agents that all died are lost this much later).
-inline constexpr double kIntakeStallLimit = 2.0;
 // A standby world takes the run over when, for this long, neither the primary's states nor any
 // sign that the run goes on (an agent answering a newer step) reached it: two heartbeats and a
 // half, well under the 1.25 s after which agents take the world for gone (herd_world
-// --takeover-after). While the run is still joining, the primary gets kJoiningTakeoverAfter:
-// there is no run to lose yet, and a primary with 100 agents joining on 2 cores was silent to its
-// standby for over 2 s (the two then took the run from each other in turn).
+// --takeover-after). While the run is still joining the primary gets longer
+// (MiddlewareAllowances::joining_takeover_after).
 inline constexpr double kTakeoverAfter = 0.4;
-inline constexpr double kJoiningTakeoverAfter = 10.0;
-// The agents' --world-timeout beside a standby (herd_launch --standby): a primary killed while it
-// held the lock of the standby's shared-memory port leaves the standby hearing nothing for about
-// 1 s (Fast DDS 2.9's port health check) before its takeover can begin; 0.75 s + 0.5 s is too
-// short for that, 0.75 s + 1.5 s is not.
-inline constexpr double kStandbyWorldTimeout = 1.5;
 // A standby following the run from the agents' answers (the primary's states do not reach it)
 // waits this long for a live agent's missing answer before it takes it for lost, as the
 // primary did: an answer can come after another agent's answer to the next step.

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "common/middleware_allowances.h"
+
 namespace herding::core {
 
 class StateReadGate {
@@ -24,8 +26,9 @@ class StateReadGate {
   using Clock = std::chrono::steady_clock;
 
   struct Config {
-    // A secured join takes 0.4-3.1 s here: a peer unauthenticated this long is stuck.
-    Clock::duration stuck_after = std::chrono::seconds(5);
+    // A peer unauthenticated this long is stuck (MiddlewareAllowances::handshake_stuck_after).
+    Clock::duration stuck_after = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(kFastDds29Allowances.handshake_stuck_after));
     // How long to wait for command writers once the scenario (or a renewed participant) is there.
     Clock::duration writer_wait = std::chrono::seconds(10);
     // Renewals before the run at most; then the reader goes on with what it has, and says so.

@@ -294,11 +294,11 @@ void WorldProtocol::startRun(double now) {
 void WorldProtocol::creditStalls(double now) {
   // Time this node itself was not running is nobody's silence: their samples were waiting for it.
   double credit = std::max(0.0, now - last_tick_ - kOwnStallAllowance);
-  // Hearing nobody at all: more likely its own intake is stuck (kIntakeStallLimit per episode,
-  // which the next sample ends).
+  // Hearing nobody at all: more likely its own intake is stuck (allowances.intake_stall per
+  // episode, which the next sample ends).
   if (now - last_sample_ > 2.0 * kHeartbeatPeriod) {
     const double intake = std::min(now - std::max(last_tick_, last_sample_ + 2.0 * kHeartbeatPeriod),
-                                   kIntakeStallLimit - intake_stall_credit_);
+                                   config_.allowances.intake_stall - intake_stall_credit_);
     if (intake > credit) {
       intake_stall_credit_ += intake - credit;
       credit = intake;
@@ -491,7 +491,7 @@ void WorldProtocol::onWorldState(const WorldStateMessage& message, bool outranks
     // Another world writes this run: the one further ahead goes on (the writers' ids break a tie).
     // The state this world took over at, from the world it took over from, is no tie: it left
     // before the takeover (late, as when a killed primary held this world's port).
-    const bool stale = took_over_ && message.step == took_over_->first && now - took_over_->second < kTakeoverAfter;
+    const bool stale = took_over_ && message.step == took_over_->first && now - took_over_->second < config_.allowances.late_state;
     const bool other_ahead = message.step > state_.step || (message.step == state_.step && outranks_us && !stale);
     if (!other_ahead) {
       logOnce("#second-writer", "another world writes this run too (at step " + std::to_string(message.step) +
@@ -630,7 +630,8 @@ void WorldProtocol::adoptStep(const WorldStateMessage& next) {
   const bool next_step = next.step == state_.step + 1;
   if (next_step) monitor_.observeCommands(state_, commands_);
   else logOnce("#gap", "this standby missed the primary's states " + std::to_string(state_.step + 1) + ".." +
-                           std::to_string(next.step - 1) + ": its copy lacks them");
+                           std::to_string(next.step - 1) + ": its copy lacks them (a primary started with --wait-readers "
+                           "counting this standby waits for it)");
   state_ = theirs;
   monitor_.observeState(state_);
   if (on_state_) on_state_(state_);
@@ -721,7 +722,7 @@ void WorldProtocol::noteIntake(double now) {
 // When a sample arriving now was sent, as far as the silence rules go: a burst's samples waited
 // in the intake, and say nothing of the primary after the stall began.
 double WorldProtocol::heardAt(double now) const {
-  return now - intake_resumed_ < kPollPeriod ? std::min(now, stalled_since_) : now;
+  return now - intake_resumed_ < config_.allowances.burst_settle ? std::min(now, stalled_since_) : now;
 }
 
 void WorldProtocol::keepForTakeover(WorldStateMessage message) {
@@ -768,14 +769,14 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
     creditStalls(now);
     followTo(std::max(newest_answer_, primary_step_), now);
   }
-  const double limit = phase_ == WorldPhase::kJoining ? std::max(config_.takeover_after, kJoiningTakeoverAfter)
+  const double limit = phase_ == WorldPhase::kJoining ? std::max(config_.takeover_after, config_.allowances.joining_takeover_after)
                                                        : config_.takeover_after;
   if (now - primary_heard_ < limit || now - progress_at_ < limit) return;
-  // Every agent gone too (none matched, or none heard for kIntakeStallLimit: a killed process
+  // Every agent gone too (none matched, or none heard for the intake stall allowance: a killed process
   // stays matched for its lease): the primary ended the run and its end did not reach this
   // standby, or everyone died; there is nothing to take over. It leaves with its copy's outcome if
   // that copy reached the end, otherwise with 0 (a standby that took nothing over failed nothing).
-  if (link.command_writers == 0 || now - agent_heard_ >= kIntakeStallLimit) {
+  if (link.command_writers == 0 || now - agent_heard_ >= std::max(config_.allowances.intake_stall, kSilenceLimit)) {
     const bool at_end = state_.step >= scenario_.stepCount();
     const int outcome = !at_end ? kExitSuccess : monitor_.summary().success ? kExitSuccess : kExitNotSuccess;
     log(std::string(at_end ? "the run reached its end" : "the primary fell silent") +
@@ -791,7 +792,7 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
   if (now - agent_heard_ >= 2.0 * kHeartbeatPeriod) return;
   // What waited in the stalled intake comes in a burst: let it all in first (the primary's last
   // state may be in it).
-  if (now - intake_resumed_ < kPollPeriod) return;
+  if (now - intake_resumed_ < config_.allowances.burst_settle) return;
   takeOver(now);
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/herding_model.h"
+#include "common/middleware_allowances.h"
 #include "common/outbox.h"
 #include "common/protocol_messages.h"
 #include "common/run_protocol.h"
@@ -34,6 +35,7 @@ struct WorldProtocolConfig {
   std::string where;                    // where the scenario is published, for messages ("on domain 4")
   bool standby = false;                 // follow a primary world's run; take it over if it goes silent
   double takeover_after = kTakeoverAfter;  // s of the primary's silence (standby)
+  MiddlewareAllowances allowances = kFastDds29Allowances;
 };
 
 // Where a command came from, as the middleware knows it (discovery of the writer's partitions).
@@ -241,7 +243,7 @@ class WorldProtocol {
   double last_tick_ = 0.0;
   double end_started_ = 0.0;
   double last_sample_ = 0.0;          // when the newest sample of a live agent's holder arrived
-  double intake_stall_credit_ = 0.0;  // credited since then (kIntakeStallLimit)
+  double intake_stall_credit_ = 0.0;  // credited since then (at most allowances.intake_stall)
   std::vector<double> step_seconds_;  // lockstep: each step's wall time; real time: period error
 };
 

@@ -91,7 +91,7 @@ SimPlan planForSeed(std::uint64_t seed) {
   p.standby = u(rng) < 0.25;
   if (p.standby) {
     label << "; a standby world";
-    p.world_timeout = std::max(p.world_timeout, kStandbyWorldTimeout);  // as herd_launch --standby gives
+    p.world_timeout = std::max(p.world_timeout, kFastDds29Allowances.standby_world_timeout);  // as herd_launch --standby gives
   }
   const std::string last = defenderId(n - 1);
   const double fault = u(rng);
@@ -189,12 +189,36 @@ SimPlan planForSeed(std::uint64_t seed) {
     p.ghost = true;
     label << "; samples of an earlier run";
   }
-  // Drawn last, so every seed keeps the mix it had before this fault existed.
+  // Drawn last, so every seed keeps the mix it had before these faults existed.
   if (p.world_end && p.world_end->kill && p.standby && u(rng) < 0.5) {
     p.world_end->standby_write_stall = 0.1 + 1.4 * u(rng);
     label << "; the standby's writes block for " << format(p.world_end->standby_write_stall) << " s from the kill";
   }
+  if (p.standby) {
+    // As herd_launch --standby starts it: the primary waits for every agent's and the standby's
+    // state reader.
+    p.world.wait_readers = static_cast<int>(p.scenario.agentCount()) + 1;
+    if (u(rng) < 0.3) {
+      p.standby_late_match = 0.1 + 1.9 * u(rng);
+      label << "; the standby's state reader matches " << format(p.standby_late_match) << " s after its start";
+    }
+  }
   p.label = label.str();
+  return p;
+}
+
+SimPlan withoutMiddlewareFaults(SimPlan p) {
+  p.world.allowances = kNoAllowances;
+  // The agents' world timeout beside a standby was the allowance; a long world pause's 5 s is not.
+  if (p.world_timeout == kFastDds29Allowances.standby_world_timeout) p.world_timeout = SimPlan{}.world_timeout;
+  p.pauses.erase(std::remove_if(p.pauses.begin(), p.pauses.end(), [](const Pause& pause) { return pause.intake_only; }),
+                 p.pauses.end());
+  if (p.world_end) {
+    p.world_end->standby_deaf = 0.0;
+    p.world_end->standby_write_stall = 0.0;
+  }
+  p.standby_late_match = 0.0;
+  p.label += " [well-behaved middleware, no allowances]";
   return p;
 }
 
@@ -465,7 +489,7 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
   }
 
   // Every agent killed at once: the world hears nobody, takes it for its own stall first
-  // (kIntakeStallLimit), then loses them all; the run goes on to its end.
+  // (allowances.intake_stall), then loses them all; the run goes on to its end.
   if (plan.kill_all_at) {
     for (const auto& [id, killed] : r.killed_at) {
       if (id == "world") continue;
@@ -474,7 +498,7 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
         if (lockstep) fail(id + " was killed with the others but never declared lost");
         continue;
       }
-      const double bound = timeout + kIntakeStallLimit + 2.0 * kHeartbeatPeriod + max_delay;
+      const double bound = timeout + plan.world.allowances.intake_stall + 2.0 * kHeartbeatPeriod + max_delay;
       if (lost->second - killed > bound) {
         fail(id + " declared lost " + format(lost->second - killed) + " s after every agent died (bound " + format(bound) + ")");
       }
@@ -483,7 +507,7 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
 
   // Pauses shorter than the silence limits lose nobody.
   for (const Pause& pause : plan.pauses) {
-    const double limit = pause.intake_only     ? kIntakeStallLimit + 2.0 * kHeartbeatPeriod + timeout - max_delay - 0.05
+    const double limit = pause.intake_only     ? plan.world.allowances.intake_stall + 2.0 * kHeartbeatPeriod + timeout - max_delay - 0.05
                          : pause.who == "world" ? kSilenceLimit + plan.world_timeout - 0.1
                                                 : timeout - kHeartbeatPeriod - max_delay;
     if (pause.length >= limit) continue;

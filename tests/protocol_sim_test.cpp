@@ -75,8 +75,11 @@ std::string runPlan(const SimPlan& plan, std::uint64_t seed, bool whole, bool ve
   return failures.empty() ? std::string() : describeFailure(seed, whole, plan, result, failures);
 }
 
-std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false) {
-  return runPlan(whole ? wholeRunPlan(seed) : planForSeed(seed), seed, whole, verbose);
+// HERDING_SIM_WELL_BEHAVED=1: the seed's plan without middleware faults or allowances.
+std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false, bool well_behaved = false) {
+  SimPlan plan = whole ? wholeRunPlan(seed) : planForSeed(seed);
+  if (well_behaved || std::getenv("HERDING_SIM_WELL_BEHAVED")) plan = withoutMiddlewareFaults(std::move(plan));
+  return runPlan(plan, seed, whole, verbose);
 }
 
 class SeedShard : public ::testing::TestWithParam<std::uint64_t> {};
@@ -100,6 +103,24 @@ INSTANTIATE_TEST_SUITE_P(Seeds, SeedShard, ::testing::Range<std::uint64_t>(0, kS
 // 512 seeds with several attackers: joins, losses, rejoins, claimants and standby takeovers of a1,
 // a2 and d1..d6 keep the run herd_sim's.
 INSTANTIATE_TEST_SUITE_P(SeveralAttackers, SeedShard, ::testing::Range<std::uint64_t>(kShards, kShards + 2));
+
+// The same 2,048 seeds on a well-behaved middleware with no allowance for its faults: every
+// property holds without them too (the allowances cover the middleware, not the protocol).
+class WellBehavedShard : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(WellBehavedShard, EveryPropertyHoldsWithoutAllowances) {
+  const std::uint64_t first = GetParam() * kSeedsPerShard + 1;
+  int failed = 0;
+  for (std::uint64_t seed = first; seed < first + kSeedsPerShard; ++seed) {
+    const std::string failure = runSeed(seed, false, false, true);
+    if (failure.empty()) continue;
+    if (++failed <= 5) ADD_FAILURE() << failure;
+    else ADD_FAILURE() << failure.substr(0, failure.find('\n', failure.find('\n') + 1));
+  }
+  EXPECT_EQ(failed, 0) << failed << " of " << kSeedsPerShard << " seeds failed";
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, WellBehavedShard, ::testing::Range<std::uint64_t>(0, kShards));
 
 class WholeRun : public ::testing::TestWithParam<std::uint64_t> {};
 
@@ -177,13 +198,42 @@ TEST(ProtocolSim, AStandbyDeafAfterThePrimarysKillLosesNobodyThePrimaryHeard) {
   plan.faults.delay_max = 0.003406915511626361;
   plan.start_spread = 0.32854307924445136;
   plan.standby = true;
-  plan.world_timeout = core::kStandbyWorldTimeout;
+  plan.world_timeout = core::kFastDds29Allowances.standby_world_timeout;
   WorldEnd end;
   end.at_step = 124;
   end.standby_deaf = 0.90389114658716696;
   plan.world_end = end;
   plan.world_partition = WorldPartition{162, 1.8411413618830621};
   EXPECT_EQ(runPlan(plan, 312, false), "");
+}
+
+// netns_standby_kill under load (2 of 4 fresh-clone suites; 1 of 6 runs here beside two busy
+// loops): the standby in a host of its own matched the agents late, so it read the primary's
+// states late ("missed the primary's states 1..167"), and the primary, started without
+// --wait-readers, had not waited for it: the copy it took over with lacked those steps.
+SimPlan lateStandbyPlan(int wait_readers) {
+  SimPlan plan = plainPlan("paper.yaml", 4.0, "a standby whose state reader matches 1.2 s late; kill -9 the world at step 300");
+  plan.standby = true;
+  plan.world_timeout = core::kFastDds29Allowances.standby_world_timeout;
+  plan.standby_late_match = 1.2;
+  plan.world.wait_readers = wait_readers;
+  WorldEnd end;
+  end.at_step = 300;
+  plan.world_end = end;
+  return plan;
+}
+
+TEST(ProtocolSim, AStandbyThatMatchesLateHasTheWholeRunWhenThePrimaryWaitsForIt) {
+  EXPECT_EQ(runPlan(lateStandbyPlan(5), 7, false), "") << "4 agents and the standby: as herd_launch --standby";
+}
+
+TEST(ProtocolSim, APrimaryThatDoesNotWaitForALateStandbyLeavesItNoRunToTakeOver) {
+  // The failure the test above guards against, as the old netns test set it up: the primary died
+  // before the standby's reader matched; the standby, with no state of the run (so no owners to
+  // follow the answers with), took over at step 0 and stepped down for the agents' step 300, four
+  // times. (Open: such a standby should leave rather than take over; docs/reliability.md.)
+  const std::string failure = runPlan(lateStandbyPlan(4), 7, false);
+  EXPECT_NE(failure.find("takeovers after the primary's death, not 1"), std::string::npos) << failure;
 }
 
 // One seed, with the world's and every process's log: HERDING_SIM_SEED=S [HERDING_SIM_WHOLE=1].

@@ -55,6 +55,7 @@ struct Node {
   Outbox<WorldStateMessage> state_out;
   double write_blocked_until = 0.0;
   bool resume_scheduled = false;
+  double reads_states_from = 0.0;  // a standby's state reader matched then (plan.standby_late_match)
 };
 
 struct Payload {
@@ -65,7 +66,7 @@ struct Payload {
   int from_node = -1;   // the sender (a world or an agent), for the order of reliable links
 };
 
-enum class EventType { kDeliver, kTick, kStartWorld, kStartAgent, kGhost, kWriterResumes, kRecord };
+enum class EventType { kDeliver, kTick, kStartWorld, kStartAgent, kGhost, kWriterResumes, kRecord, kStateReaderMatches };
 
 struct Event {
   double time = 0.0;
@@ -179,7 +180,11 @@ class Simulation {
     const int node = static_cast<int>(nodes_.size()) - 1;
     world_nodes_.push_back(node);
     nodes_[static_cast<std::size_t>(node)].world->start(now_);
-    if (index == 2) catchUp(node);  // a standby gets the primary's scenario and state as agents do
+    if (index == 2) {
+      nodes_[static_cast<std::size_t>(node)].reads_states_from = now_ + plan_.standby_late_match;
+      catchUp(node);  // a standby gets the primary's scenario and state as agents do
+      if (plan_.standby_late_match > 0.0) push(now_ + plan_.standby_late_match, EventType::kStateReaderMatches, node);
+    }
     afterEvent(node);
     return node;
   }
@@ -224,17 +229,7 @@ class Simulation {
       e.payload = scenario;
       events_.push(e);
       if (nodes_[static_cast<std::size_t>(agent)].is_world) {
-        // A world's state reader keeps all: it gets the writer's history (kStateHistory states),
-        // then what the writer sends after, in order.
-        double t = at;
-        for (const auto& state : history_[w]) {
-          t += 0.0001;
-          Event s = make(t, EventType::kDeliver, agent);
-          s.tag = e.tag;
-          s.payload = state;
-          events_.push(s);
-        }
-        fifo_[{w, agent}] = t;
+        if (nodes_[static_cast<std::size_t>(agent)].reads_states_from <= now_) deliverHistory(agent, at, w);
       } else if (latest_state_.count(w)) {
         Event s = make(at + 0.0001, EventType::kDeliver, agent);
         s.tag = e.tag;
@@ -293,6 +288,23 @@ class Simulation {
     events_.push(e);
   }
 
+  // A world's state reader keeps all: when it matches it gets each other world's history
+  // (kStateHistory states), then what the writer sends after, in order. `only`: one writer.
+  void deliverHistory(int reader, double at, int only = -1) {
+    for (int w : world_nodes_) {
+      if (w == reader || (only >= 0 && w != only) || !nodes_[static_cast<std::size_t>(w)].running) continue;
+      double t = at;
+      for (const auto& state : history_[w]) {
+        t += 0.0001;
+        Event s = make(t, EventType::kDeliver, reader);
+        s.tag = nodes_[static_cast<std::size_t>(reader)].epoch;
+        s.payload = state;
+        events_.push(s);
+      }
+      fifo_[{w, reader}] = t;
+    }
+  }
+
   bool isAgent(const Node& n) const { return !n.is_world; }
   int firstWorld() const {
     for (int w : world_nodes_) {
@@ -311,7 +323,15 @@ class Simulation {
         finished += n.saw_finished_from.count(world) ? 1 : 0;
       }
     }
-    link.state_readers = matched;
+    // The standby's state reader, once matched (--wait-readers counts it, as herd_launch's does).
+    int standby_readers = 0;
+    for (const Node& n : nodes_) {
+      if (n.is_world && n.world_index == 2 && n.running && n.reads_states_from <= now_ && &n != &nodes_[static_cast<std::size_t>(world)]) {
+        ++standby_readers;
+      }
+    }
+    link.state_readers = matched + standby_readers;
+    link.reading_states = nodes_[static_cast<std::size_t>(world)].reads_states_from <= now_;
     link.command_writers = 0;
     for (const Node& n : nodes_) {
       if (isAgent(n) && (n.running || (n.killed && now_ - *n.killed < kParticipantLease))) ++link.command_writers;
@@ -346,6 +366,10 @@ class Simulation {
       // A world that ends the run waits for its reliable readers' acknowledgments: only a killed
       // one leaves a repair undone.
       if (!e.repaired || !writer.killed) result_.recorded_steps.insert(e.payload->state->step);
+      return;
+    }
+    if (e.type == EventType::kStateReaderMatches) {
+      if (nodes_[static_cast<std::size_t>(e.node)].running) deliverHistory(e.node, now_);
       return;
     }
     if (e.type == EventType::kWriterResumes) {
@@ -386,6 +410,7 @@ class Simulation {
       if (e.tag != n.epoch) return;  // sent to a participant this process has since replaced
       const Payload& p = *e.payload;
       if (n.is_world) {
+        if (p.state && n.reads_states_from > now_) return;  // its state reader has not matched yet
         if (p.state) {
           const bool outranks = p.from_world > e.node;  // ties: the later node wins
           n.world->onWorldState(*p.state, outranks, now_);

@@ -90,6 +90,11 @@ struct SimPlan {
   std::optional<Hostile> hostile;
   std::optional<std::int64_t> kill_all_at;  // every agent process killed with -9 at once
   bool standby = false;                      // a standby world follows the primary
+  // The standby's state reader matches this long after the standby started (its node reads the
+  // primary's states only once it hears every agent, and discovery or a handshake can take long):
+  // it then gets the primary's history (64 states) and what follows. The primary waits for it when
+  // world.wait_readers counts it, as herd_launch --standby has it.
+  double standby_late_match = 0.0;
   std::optional<WorldPartition> world_partition;
   bool ghost = false;           // samples of an earlier run keep arriving at every process
   std::optional<WorldEnd> world_end;
@@ -159,6 +164,11 @@ SimPlan planForSeed(std::uint64_t seed);
 SimPlan wholeRunPlan(std::uint64_t seed);
 // A shipped scenario cut to `duration` s, no fault at all (the regression tests add theirs).
 SimPlan plainPlan(const std::string& scenario_file, double duration, const std::string& label);
+
+// The same plan on a well-behaved middleware: none of its faults (a port lock's deaf or blocked
+// spell, a late match), and no allowance for them (core::kNoAllowances). Network faults and process
+// faults stay.
+SimPlan withoutMiddlewareFaults(SimPlan plan);
 
 SimResult simulate(const SimPlan& plan, std::uint64_t seed);
 

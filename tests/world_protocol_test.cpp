@@ -309,9 +309,9 @@ TEST_F(WorldProtocolTest, HearingNobodyIsTakenForItsOwnStallForTwoSecondsAtMost)
   joinAll();
   answerAll(0);
   // Nothing from anyone: a killed process holding the lock of the world's port, or all dead.
-  const double limit = kSilenceLimit + kIntakeStallLimit;
+  const double limit = kSilenceLimit + kFastDds29Allowances.intake_stall;
   wait(limit - 0.0625);
-  EXPECT_TRUE(world_->state().attackers[0].alive) << "lost only kIntakeStallLimit later than one alone";
+  EXPECT_TRUE(world_->state().attackers[0].alive) << "lost only the intake stall allowance later than one alone";
   wait(0.125);
   EXPECT_FALSE(world_->state().attackers[0].alive);
   for (std::size_t j = 0; j < 3; ++j) EXPECT_FALSE(world_->state().defenders[j].alive);
@@ -638,7 +638,7 @@ TEST_F(StandbyTest, LeavesWithoutWritingWhenNoAgentIsHeardEither) {
   EXPECT_TRUE(standby_published_.empty());
   EXPECT_EQ(standby_exit_, kExitSuccess);
   EXPECT_TRUE(followed_to_end_);
-  EXPECT_GE(t_ - 64.0, kIntakeStallLimit) << "not before hearing nobody for the intake limit";
+  EXPECT_GE(t_ - 64.0, kFastDds29Allowances.intake_stall) << "not before hearing nobody for the intake limit";
 }
 
 // A standby's node reads the primary's states only once it hears every agent; the primary waits for
@@ -663,12 +663,12 @@ TEST_F(StandbyTest, APrimaryIsNotSilentWhileItsStandbyDoesNotReadItsStatesYet) {
       relay(true);  // the primary's joining states do not reach the standby: it has no reader
     }
   };
-  wait(2.0 * kJoiningTakeoverAfter);
+  wait(2.0 * kFastDds29Allowances.joining_takeover_after);
   EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "no reader yet: no silence";
   EXPECT_FALSE(logged("takes the run over"));
   // It reads from now on; the states still do not come: now that is silence.
   standby_link.reading_states = true;
-  wait(kJoiningTakeoverAfter - 0.25);
+  wait(kFastDds29Allowances.joining_takeover_after - 0.25);
   EXPECT_EQ(standby_->role(), WorldRole::kStandby);
   wait(0.5);
   EXPECT_EQ(standby_->role(), WorldRole::kPrimary);

@@ -43,9 +43,6 @@ namespace fdds = eprosima::fastdds::dds;
 
 constexpr int kOk = 0;
 constexpr int kBadInput = 2;
-// serve, secured: a roster peer discovered this long ago and still not authenticated is a stuck
-// handshake (a secured join takes 0.4-3.1 s here); a fresh participant gets a fresh one.
-constexpr double kHandshakeRenewal = 10.0;
 // How long play waits for a reader of each topic it plays before it starts anyway.
 constexpr std::chrono::seconds kReadersWait{5};
 // How long play retries a sample its readers do not acknowledge before it drops it.
@@ -696,7 +693,9 @@ int exportRun(const std::string& path, const std::string& out_dir) {
 // ---- serve (tools/logger/serve.*) ----
 int serveLive(int domain, logger::ServeOptions options) {
   if (roster().secured()) {
-    options.renew_after = kHandshakeRenewal;
+    // A roster peer still unauthenticated after this long is a stuck handshake; a fresh
+    // participant gets a fresh one.
+    options.renew_after = core::kFastDds29Allowances.handshake_stuck_after;
     options.id_of = [](const std::string& name) { return roster().idOfParticipant(name); };
   }
   return logger::serve(
