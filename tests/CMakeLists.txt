@@ -31,12 +31,18 @@ herding_core_test(agent_protocol_test)
 herding_core_test(state_read_gate_test)
 herding_core_test(outbox_test)
 
-# The run protocol over a simulated network, 2,048 seeds in 8 shards plus 20 whole runs.
-add_executable(protocol_sim_test protocol_sim_test.cpp protocol_simulator.cpp protocol_properties.cpp)
-target_link_libraries(protocol_sim_test PRIVATE herding_core GTest::gtest_main herding_warnings)
-target_compile_definitions(protocol_sim_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The run protocol over a simulated network: 2,048 seeds in 8 shards (and again on a well-behaved
+# middleware), 512 with two attackers, 20 whole runs; protocol_sim_replay replays one seed.
+add_library(protocol_sim STATIC protocol_simulator.cpp protocol_properties.cpp protocol_sim_runner.cpp)
+target_link_libraries(protocol_sim PUBLIC herding_core PRIVATE herding_warnings)
+target_compile_definitions(protocol_sim PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(protocol_sim_test protocol_sim_test.cpp)
+target_link_libraries(protocol_sim_test PRIVATE protocol_sim GTest::gtest_main herding_warnings)
 set_target_properties(protocol_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(protocol_sim_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+add_executable(protocol_sim_replay protocol_sim_replay_main.cpp)
+target_link_libraries(protocol_sim_replay PRIVATE protocol_sim herding_warnings)
+set_target_properties(protocol_sim_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})

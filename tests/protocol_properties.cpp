@@ -218,7 +218,7 @@ SimPlan withoutMiddlewareFaults(SimPlan p) {
     p.world_end->standby_write_stall = 0.0;
   }
   p.standby_late_match = 0.0;
-  p.label += " [well-behaved middleware, no allowances]";
+  p.label += kWellBehavedLabel;
   return p;
 }
 

@@ -2,85 +2,20 @@
 // agent state machines over a network that loses, duplicates, delays and reorders, with processes
 // killed, restarted, paused, duplicated and hostile (tests/protocol_simulator.h).
 //
-// A failing seed prints the command that replays it alone:
-//   HERDING_SIM_SEED=S build/tests/protocol_sim_test --gtest_filter=ProtocolSim.Replay
-// (HERDING_SIM_WHOLE=1 for a whole-run seed), which also prints the world's log.
+// A failing seed prints the command that replays it alone with every process's log
+// (build/tests/protocol_sim_replay SEED [--whole] [--well-behaved]).
 // HERDING_SIM_SCENARIO=five_defenders.yaml runs every seed's faults on that scenario instead.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <map>
-#include <sstream>
-
-#include "common/embedded_simulator.h"
+#include "tests/protocol_sim_runner.h"
 #include "tests/protocol_simulator.h"
 
 namespace herding::testing {
 namespace {
 
-using core::RunSummary;
-using core::WorldState;
-
 constexpr std::uint64_t kShards = 8;
 constexpr std::uint64_t kSeedsPerShard = 256;  // 2,048 seeds in all
 constexpr std::uint64_t kWholeRunSeeds = 20;
-
-struct Reference {
-  std::vector<WorldState> trajectory;
-  RunSummary summary;
-};
-
-// herd_sim's run of a scenario (the embedded simulator), once per scenario and length.
-const Reference& referenceFor(const core::Scenario& scenario) {
-  static std::map<std::string, Reference> cache;
-  const std::string key = scenario.name + "/" + std::to_string(scenario.stepCount());
-  auto it = cache.find(key);
-  if (it != cache.end()) return it->second;
-  Reference ref;
-  core::EmbeddedSimulator sim(scenario);
-  sim.run(scenario.stepCount(), [&](const WorldState& s) { ref.trajectory.push_back(s); });
-  ref.summary = sim.summary();
-  return cache.emplace(key, std::move(ref)).first->second;
-}
-
-std::string describeFailure(std::uint64_t seed, bool whole, const SimPlan& plan, const SimResult& result,
-                            const std::vector<std::string>& failures) {
-  std::ostringstream out;
-  out << "seed " << seed << " (" << plan.label << "):\n";
-  for (const std::string& f : failures) out << "  " << f << "\n";
-  const char* scenario = std::getenv("HERDING_SIM_SCENARIO");
-  out << "  replay: HERDING_SIM_SEED=" << seed << (whole ? " HERDING_SIM_WHOLE=1" : "")
-      << (scenario ? std::string(" HERDING_SIM_SCENARIO=") + scenario : std::string())
-      << " tests/protocol_sim_test --gtest_filter=ProtocolSim.Replay\n";
-  (void)result;
-  return out.str();
-}
-
-// Runs a plan with a seed and returns what failed (nothing when every property holds).
-std::string runPlan(const SimPlan& plan, std::uint64_t seed, bool whole, bool verbose = false) {
-  const SimResult result = simulate(plan, seed);
-  const Reference& ref = referenceFor(plan.scenario);
-  const std::vector<std::string> failures = checkProperties(plan, result, ref.trajectory, ref.summary);
-  if (verbose) {
-    std::cout << "seed " << seed << ": " << plan.label << "\n";
-    for (const SimEvent& e : result.world_log) std::cout << "  " << e.time << "  world: " << e.text << "\n";
-    for (const ProcessRecord& p : result.processes) {
-      std::cout << "  " << p.id << (p.claimant ? " (claimant)" : "") << " #" << p.instance << " started " << p.started;
-      if (p.killed) std::cout << ", killed " << *p.killed;
-      if (p.exit_code) std::cout << ", exit " << *p.exit_code << " at " << *p.exited;
-      std::cout << ", computed " << p.computed.size() << " steps\n";
-      for (const std::string& line : p.log) std::cout << "      " << line << "\n";
-    }
-  }
-  return failures.empty() ? std::string() : describeFailure(seed, whole, plan, result, failures);
-}
-
-// HERDING_SIM_WELL_BEHAVED=1: the seed's plan without middleware faults or allowances.
-std::string runSeed(std::uint64_t seed, bool whole, bool verbose = false, bool well_behaved = false) {
-  SimPlan plan = whole ? wholeRunPlan(seed) : planForSeed(seed);
-  if (well_behaved || std::getenv("HERDING_SIM_WELL_BEHAVED")) plan = withoutMiddlewareFaults(std::move(plan));
-  return runPlan(plan, seed, whole, verbose);
-}
 
 class SeedShard : public ::testing::TestWithParam<std::uint64_t> {};
 
@@ -236,14 +171,6 @@ TEST(ProtocolSim, APrimaryThatDoesNotWaitForALateStandbyLeavesItNoRunToTakeOver)
   EXPECT_NE(failure.find("takeovers after the primary's death, not 1"), std::string::npos) << failure;
 }
 
-// One seed, with the world's and every process's log: HERDING_SIM_SEED=S [HERDING_SIM_WHOLE=1].
-TEST(ProtocolSim, Replay) {
-  const char* seed = std::getenv("HERDING_SIM_SEED");
-  if (!seed) GTEST_SKIP() << "set HERDING_SIM_SEED to replay a seed";
-  const bool whole = std::getenv("HERDING_SIM_WHOLE") != nullptr;
-  const std::string failure = runSeed(std::strtoull(seed, nullptr, 10), whole, true);
-  EXPECT_TRUE(failure.empty()) << failure;
-}
 
 }  // namespace
 }  // namespace herding::testing

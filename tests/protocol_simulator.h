@@ -169,6 +169,7 @@ SimPlan plainPlan(const std::string& scenario_file, double duration, const std::
 // spell, a late match), and no allowance for them (core::kNoAllowances). Network faults and process
 // faults stay.
 SimPlan withoutMiddlewareFaults(SimPlan plan);
+inline constexpr const char* kWellBehavedLabel = " [well-behaved middleware, no allowances]";
 
 SimResult simulate(const SimPlan& plan, std::uint64_t seed);
 
