@@ -20,6 +20,7 @@ add_library(herding_core
   world.cpp
   embedded_simulator.cpp
   protocol_messages.cpp
+  takeover_rule.cpp
   world_protocol.cpp
   agent_protocol.cpp
   state_read_gate.cpp

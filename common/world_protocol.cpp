@@ -7,6 +7,7 @@
 
 #include "common/run_output.h"
 #include "common/scenario_loader.h"
+#include "common/takeover_rule.h"
 
 namespace herding::core {
 
@@ -769,36 +770,46 @@ void WorldProtocol::tickStandby(double now, const WorldLinkStatus& link) {
     creditStalls(now);
     followTo(std::max(newest_answer_, primary_step_), now);
   }
-  const double limit = phase_ == WorldPhase::kJoining ? std::max(config_.takeover_after, config_.allowances.joining_takeover_after)
-                                                       : config_.takeover_after;
-  if (now - primary_heard_ < limit || now - progress_at_ < limit) return;
-  // Every agent gone too (none matched, or none heard for the intake stall allowance: a killed process
-  // stays matched for its lease): the primary ended the run and its end did not reach this
-  // standby, or everyone died; there is nothing to take over. It leaves with its copy's outcome if
-  // that copy reached the end, otherwise with 0 (a standby that took nothing over failed nothing).
-  if (link.command_writers == 0 || now - agent_heard_ >= std::max(config_.allowances.intake_stall, kSilenceLimit)) {
-    const bool at_end = state_.step >= scenario_.stepCount();
-    const int outcome = !at_end ? kExitSuccess : monitor_.summary().success ? kExitSuccess : kExitNotSuccess;
-    log(std::string(at_end ? "the run reached its end" : "the primary fell silent") +
-        " and every agent left; the standby leaves (exit code " + std::to_string(outcome) + ")");
-    actions_.push_back(world_action::FollowedToTheEnd{outcome});
-    exitWith(outcome);
-    return;
+  StandbyView view;
+  view.now = now;
+  view.joining = phase_ == WorldPhase::kJoining;
+  view.primary_heard = primary_heard_;
+  view.progress_at = progress_at_;
+  view.agent_heard = agent_heard_;
+  view.intake_resumed = intake_resumed_;
+  view.command_writers = link.command_writers;
+  switch (decideStandby(view, config_.takeover_after, config_.allowances)) {
+    case StandbyDecision::kFollow:
+    case StandbyDecision::kAwaitIntake:
+    case StandbyDecision::kAwaitBurst: return;
+    case StandbyDecision::kLeave: {
+      // It leaves with its copy's outcome if that copy reached the end, otherwise with 0 (a
+      // standby that took nothing over failed nothing).
+      const bool at_end = state_.step >= scenario_.stepCount();
+      const int outcome = !at_end ? kExitSuccess : monitor_.summary().success ? kExitSuccess : kExitNotSuccess;
+      log(std::string(at_end ? "the run reached its end" : "the primary fell silent") +
+          " and every agent left; the standby leaves (exit code " + std::to_string(outcome) + ")");
+      actions_.push_back(world_action::FollowedToTheEnd{outcome});
+      exitWith(outcome);
+      return;
+    }
+    case StandbyDecision::kTakeOver: break;
   }
-  // No agent heard since the primary went silent (they repeat themselves every heartbeat): maybe
-  // this standby's own intake stalls (Fast DDS 2.9: a primary killed inside a write into this
-  // standby's shared-memory port holds the port's lock, and every agent's write into it waits
-  // about 1 s, then comes all at once); it takes over once it hears them again.
-  if (now - agent_heard_ >= 2.0 * kHeartbeatPeriod) return;
-  // What waited in the stalled intake comes in a burst: let it all in first (the primary's last
-  // state may be in it).
-  if (now - intake_resumed_ < config_.allowances.burst_settle) return;
+  // Catch up on what the agents answered: the primary may have published steps this copy missed.
+  if (phase_ == WorldPhase::kRunning && config_.mode == ClockMode::kLockstep) {
+    followTo(newest_answer_, now, true);
+    if (!copyCanGoOn(state_.step, newest_answer_)) {
+      logOnce("#cannot-take-over", "the primary went silent, but the agents answer step " + std::to_string(newest_answer_) +
+                                       " and this standby's copy is at " + std::to_string(state_.step) +
+                                       ": it lacks the steps between, so it cannot take the run over (its state reader "
+                                       "matched late: start the primary with --wait-readers counting this standby)");
+      return;
+    }
+  }
   takeOver(now);
 }
 
 void WorldProtocol::takeOver(double now) {
-  // Catch up on what the agents answered: the primary may have published steps this copy missed.
-  if (phase_ == WorldPhase::kRunning && config_.mode == ClockMode::kLockstep) followTo(newest_answer_, now, true);
   role_ = WorldRole::kPrimary;
   took_over_ = std::make_pair(state_.step, now);
   const double silent = now - primary_heard_;

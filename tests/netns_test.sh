@@ -9,9 +9,11 @@
 #                      for 2 s mid-run (iptables), then can again: no takeover, one writer, the run
 #                      herd_sim's
 #   standby_kill       the same standby; kill -9 of the primary: the standby ends the run, herd_sim's
-# Usage: netns_test.sh CASE BUILD_DIR SOURCE_DIR. Needs root; namespaces are removed on any exit.
+# Usage: netns_test.sh CASE BUILD_DIR SOURCE_DIR [REPEATS]. Needs root; namespaces are removed on
+# any exit. REPEATS (standby cases, default 1; not in CTest): the case that many times on the same
+# hosts, each a fresh run; the logs of a failed run are kept in $HERDING_KEEP_LOGS/run_K if set.
 set -u
-case_name="$1"; BUILD="$2"; SRC="$3"
+case_name="$1"; BUILD="$2"; SRC="$3"; repeats="${4:-1}"
 BIN="$BUILD/bin"
 tmp=$(mktemp -d)
 if [ "$(id -u)" -ne 0 ] || ! command -v ip > /dev/null; then echo "needs root and iproute2"; exit 77; fi
@@ -115,23 +117,27 @@ run_once() {  # starts every agent in its host, then the world; leaves its logs 
   done
   wait "${agents[@]}" 2> /dev/null
 }
-if [ "${case_name#standby}" != "$case_name" ]; then
-  command -v iptables > /dev/null || die "iptables is not installed (tools/setup.sh installs it)"
-  "$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
+standby_once() {  # run K of REPEATS: standby, agents and primary in hosts of their own
+  local k="$1"
+  rm -rf "$tmp/dist" "$tmp/standby"
   run_in standby "$BIN/herd_world" "$scenario" --standby --domain 3 --out "$tmp/standby" --join-timeout 60 \
     > "$tmp/standby.log" 2>&1 &
   standby=$!
   agents=()
-  run_in attacker "$BIN/herd_attacker" --domain 3 --join-timeout 60 > "$tmp/attacker.log" 2>&1 & agents+=($!)
+  # As `herd_launch --standby --print` has it: agents give a world 1.5 s more (a standby needs
+  # it), the primary starts only once the standby reads its states (--wait-readers: 4 agents and
+  # the standby), so the standby's copy of the run has every step.
+  run_in attacker "$BIN/herd_attacker" --domain 3 --join-timeout 60 --world-timeout 1.5 > "$tmp/attacker.log" 2>&1 & agents+=($!)
   for j in 1 2 3; do
-    run_in d$j "$BIN/herd_defender" --id d$j --domain 3 --join-timeout 60 > "$tmp/d$j.log" 2>&1 & agents+=($!)
+    run_in d$j "$BIN/herd_defender" --id d$j --domain 3 --join-timeout 60 --world-timeout 1.5 > "$tmp/d$j.log" 2>&1 & agents+=($!)
   done
-  run_in world "$BIN/herd_world" "$scenario" --domain 3 --out "$tmp/dist" --join-timeout 60 > "$tmp/world.log" 2>&1 &
+  run_in world "$BIN/herd_world" "$scenario" --domain 3 --out "$tmp/dist" --join-timeout 60 --wait-readers 5 \
+    > "$tmp/world.log" 2>&1 &
   world=$!
-  wait_size() { local t0=$SECONDS; while [ "$(stat -c %s "$1" 2>/dev/null || echo 0)" -lt "$2" ]; do
-    [ $((SECONDS - t0)) -gt 120 ] && return 1; sleep 0.05; done; }
-  wait_size "$tmp/dist/trajectory.csv" 440000 || echo "FAIL: the run did not reach step 1,200"
-  if [ "$case_name" = standby_partition ]; then
+  local before=$fails
+  if ! wait_size "$tmp/dist/trajectory.csv" 440000; then
+    check "precondition: the run reached step 1,200 within 120 s" false
+  elif [ "$case_name" = standby_partition ]; then
     # Both ways, on the standby's host: it neither hears the primary nor is heard by it.
     ip netns exec "${tag}_standby" iptables -A INPUT -s "$subnet.${index[world]}" -j DROP
     ip netns exec "${tag}_standby" iptables -A OUTPUT -d "$subnet.${index[world]}" -j DROP
@@ -150,9 +156,23 @@ if [ "${case_name#standby}" != "$case_name" ]; then
     check "the standby in its own host ends the run (rc $rc)" '[ $rc -eq 0 ] && grep -q "takes the run over" "$tmp/standby.log"'
     check "its trajectory.csv equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/standby/trajectory.csv"'
     check "one takeover in its summary.json" 'grep -q "\"wall_s\"" "$tmp/standby/summary.json"'
+    echo "  run $k: $(tr -d '\n ' < "$tmp/standby/summary.json" 2>/dev/null | grep -o '"world_takeovers":\[[^]]*\]')"
   fi
-  for p in "${agents[@]}"; do wait "$p"; done
-  grep -h "takes the run over\|stepping down\|standby leaves" "$tmp/standby.log" "$tmp/world.log" | sed 's/^/  /'
+  for h in world standby attacker d1 d2 d3; do
+    for p in $(ip netns pids "${tag}_$h" 2>/dev/null); do kill -KILL "$p" 2>/dev/null; done
+  done
+  for p in "${agents[@]}" "$world" "$standby"; do wait "$p" 2>/dev/null; done
+  grep -h "takes the run over\|stepping down\|standby leaves\|differed\|missed\|following from step\|lost" \
+    "$tmp/standby.log" "$tmp/world.log" | sed "s/^/  run $k: /"
+  if [ $fails -gt $before ] && [ -n "${HERDING_KEEP_LOGS:-}" ]; then
+    mkdir -p "$HERDING_KEEP_LOGS/run_$k" && cp -r "$tmp"/*.log "$tmp/standby" "$tmp/dist" "$HERDING_KEEP_LOGS/run_$k/" 2>/dev/null
+  fi
+}
+if [ "${case_name#standby}" != "$case_name" ]; then
+  command -v iptables > /dev/null || die "iptables is not installed (tools/setup.sh installs it)"
+  wait_size() { local t0=$SECONDS; while [ "$(stat -c %s "$1" 2>/dev/null || echo 0)" -lt "$2" ]; do
+    [ $((SECONDS - t0)) -gt 120 ] && return 1; sleep 0.05; done; }
+  for k in $(seq "$repeats"); do standby_once "$k"; done
   finish
 fi
 run_once

@@ -162,13 +162,16 @@ TEST(ProtocolSim, AStandbyThatMatchesLateHasTheWholeRunWhenThePrimaryWaitsForIt)
   EXPECT_EQ(runPlan(lateStandbyPlan(5), 7, false), "") << "4 agents and the standby: as herd_launch --standby";
 }
 
-TEST(ProtocolSim, APrimaryThatDoesNotWaitForALateStandbyLeavesItNoRunToTakeOver) {
-  // The failure the test above guards against, as the old netns test set it up: the primary died
-  // before the standby's reader matched; the standby, with no state of the run (so no owners to
-  // follow the answers with), took over at step 0 and stepped down for the agents' step 300, four
-  // times. (Open: such a standby should leave rather than take over; docs/reliability.md.)
+TEST(ProtocolSim, AStandbyLeftWithoutTheRunDoesNotTakeItOver) {
+  // As the old netns test set it up: the primary did not wait for the standby and died before its
+  // state reader matched. The standby, with no state of the run (so no owners to follow the
+  // answers with), took over at step 0 and stepped down for the agents' step 300, four times, then
+  // ran 400 steps with every agent lost. Now (copyCanGoOn) it does not take over a run it lacks:
+  // the run is lost with its primary, as without a standby, and the agents leave with 3.
   const std::string failure = runPlan(lateStandbyPlan(4), 7, false);
-  EXPECT_NE(failure.find("takeovers after the primary's death, not 1"), std::string::npos) << failure;
+  EXPECT_EQ(failure.find("takeovers"), std::string::npos) << failure;
+  EXPECT_NE(failure.find("no summary"), std::string::npos) << failure;
+  EXPECT_NE(failure.find("d1 exited 3"), std::string::npos) << failure;
 }
 
 
