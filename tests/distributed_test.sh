@@ -44,7 +44,7 @@ ids)
   check "unknown id exits 2" '[ $rc -eq 2 ]'
   check "unknown id message" 'grep -q "unknown agent id .d9.: scenario .paper-acc2019. has the attacker and d1..d3" "$tmp/unknown"'
   start "$BIN/herd_defender" --id d1 --domain 43
-  wait_for_line "$tmp/world.log" "d1 joined" 20 > /dev/null || echo "FAIL: d1 did not join"
+  require "d1 did not join" wait_for_line "$tmp/world.log" "d1 joined" 20
   # The second process asks for its id as long as a restarted one would (2 s), then gives up.
   timeout 30 "$BIN/herd_defender" --id d1 --domain 43 > "$tmp/duplicate" 2>&1; rc=$?
   check "duplicate id exits 2" '[ $rc -eq 2 ]'
@@ -121,7 +121,7 @@ realtime)
 interrupt)
   setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime --out "$tmp/int" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  wait_for_line "$tmp/log" "all 4 agents joined" 60 > /dev/null || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_line "$tmp/log" "all 4 agents joined" 60
   kill -INT "$launcher"
   t0=$(date +%s%N)
   wait "$launcher"; rc=$?

@@ -44,7 +44,7 @@ agent_loss)
   agents $((51 + off))
   start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((51 + off)) --out "$tmp/run"
   world=${pids[-1]}
-  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_steps "$tmp/run" 60
   kill -9 "$pid_d1"
   wait "$world"; rc=$?
   check "the run goes on to its end without d1 (exit $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
@@ -62,7 +62,7 @@ detection)
   agents $((52 + off))
   setsid "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((52 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
-  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_steps "$tmp/run" 60
   kill -9 "$pid_d2"
   ms=$(wait_for_line "$tmp/world.log" "d2 lost" 5)
   check "the world notices the loss within 1 s (took ${ms} ms)" '[ "$ms" -ge 0 ] && [ "$ms" -le 1000 ]'
@@ -78,9 +78,9 @@ rejoin)
   agents $((53 + off))
   setsid "$BIN/herd_world" "${rel[@]}" "$tmp/long.yaml" --domain $((53 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
-  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_steps "$tmp/run" 60
   kill -9 "$pid_d2"
-  wait_for_line "$tmp/world.log" "d2 lost" 5 > /dev/null
+  require "the world did not notice d2's loss" wait_for_line "$tmp/world.log" "d2 lost" 5
   start "$BIN/herd_defender" "${rel[@]}" --id d2 --domain $((53 + off))
   ms=$(wait_for_line "$tmp/world.log" "d2 rejoined" 5)
   # Measured 0.4-0.9 s (docs/reliability.md); 3 s leaves room for a loaded machine.
@@ -101,7 +101,7 @@ world_loss)
   done
   start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((54 + off)) --out "$tmp/run"
   world=${pids[-1]}
-  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_steps "$tmp/run" 60
   t0=$(now_ms)
   kill -9 "$world"
   # When each agent says the world vanished (its notice), polled in its log every 10 ms; the
@@ -132,11 +132,11 @@ wait_for_world)
     pids+=($!)
   done
   start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off)) --out "$tmp/first"
-  wait_for_steps "$tmp/first" 60 || echo "FAIL: the first run did not start"
+  require "the first run did not start" wait_for_steps "$tmp/first" 60
   kill -9 "${pids[-1]}"
   # Each agent says so once its fresh participant exists. A world started by hand runs `fastdds shm
   # clean`, which could delete the port of a participant being made at that moment: start it after.
-  wait_for_lines "$tmp/agents.log" "waiting for a new world" 4 20 || echo "FAIL: the agents did not all wait for a new world"
+  require "the agents did not all wait for a new world" wait_for_lines "$tmp/agents.log" "waiting for a new world" 4 20
   timeout 60 "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off)) --out "$tmp/second" > "$tmp/second.log" 2>&1; rc=$?
   check "agents with --wait-for-world join a new world, which runs to success" '[ $rc -eq 0 ] && grep -q "\"success\": true" "$tmp/second/summary.json"'
   ;;
@@ -144,7 +144,7 @@ shutdown)
   ls /dev/shm > "$tmp/shm_before" 2>/dev/null
   setsid "$BIN/herd_launch" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((56 + off)) --mode realtime > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  wait_for_line "$tmp/log" "all 4 agents joined" 60 > /dev/null || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_line "$tmp/log" "all 4 agents joined" 60
   kill -INT "$launcher"
   t0=$(now_ms)
   wait "$launcher"; rc=$?
@@ -168,8 +168,9 @@ launch_agent_loss|launch_respawn)
   sed "s/^duration: .*/duration: 300/" "$SRC/scenarios/paper.yaml" > "$tmp/long.yaml"
   setsid "$BIN/herd_launch" "${rel[@]}" "$tmp/long.yaml" --domain $domain --out "$tmp/run" "${flags[@]}" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  wait_for_steps "$tmp/run" 60 || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_steps "$tmp/run" 60
   victim=$(pgrep -f "herd_defender --id d1 --domain $domain ")
+  require "d1's process was not found" [ -n "$victim" ]
   kill -9 $victim
   wait "$launcher"; rc=$?
   check "herd_launch ends with the world's exit code (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'

@@ -46,3 +46,43 @@ wait_for_size() {  # FILE BYTES TIMEOUT_S: until the file holds at least BYTES
 # A run under way: its trajectory.csv (flushed in 64 KiB blocks, about 300 lockstep steps of the
 # paper scenario) has reached the disk. DIR TIMEOUT_S
 wait_for_steps() { wait_for_size "$1/trajectory.csv" 1 "$2"; }
+# Polls COMMAND... (every 0.1 s) until it succeeds or TIMEOUT_S have passed. TIMEOUT_S COMMAND...
+wait_until() {
+  local t0 limit="$1"; shift
+  t0=$(now_ms)
+  until "$@"; do
+    [ $(( $(now_ms) - t0 )) -gt $(( limit * 1000 )) ] && return 1
+    sleep 0.1
+  done
+}
+# A tool that only looks for a fixed window (herd_logger list): runs COMMAND... with stdout and
+# stderr to FILE, every argument's @W@ replaced by the window, of FIRST_S s, then twice as long
+# each time (the last cut to what is left), until CONDITION (evaluated, as check's) holds or
+# TIMEOUT_S have passed. $window is the last try's. FILE FIRST_S TIMEOUT_S CONDITION COMMAND...
+until_seen() {
+  local file="$1" w="$2" limit="$3" condition="$4" t0 left a args; shift 4
+  t0=$(now_ms)
+  while :; do
+    args=(); for a in "$@"; do args+=("${a//@W@/$w}"); done
+    "${args[@]}" > "$file" 2>&1
+    window=$w
+    eval "$condition" && return 0
+    left=$(( limit * 1000 - ($(now_ms) - t0) ))
+    [ $left -gt 100 ] || return 1
+    w=$(awk -v w="$w" -v l="$left" 'BEGIN { w *= 2; if (w * 1000 > l) w = l / 1000; printf "%g", w }')
+  done
+}
+# A test's premise, which a check's meaning rests on (the run started, a client subscribed):
+# DESCRIPTION COMMAND... runs COMMAND (its stdout discarded: a premise is a yes or a no) and, if it
+# fails, ends the case there as failed, saying so, with the closing line (the EXIT trap stops what
+# it started). --show FILE first: then also FILE's last lines. Not in a subshell: exit ends it only.
+require() {
+  local show=""
+  [ "$1" = --show ] && { show="$2"; shift 2; }
+  local what="$1"; shift
+  "$@" > /dev/null && return 0
+  [ -z "$show" ] || { echo "  the end of $show:"; tail -n 15 "$show" 2> /dev/null | sed 's/^/    /'; }
+  echo "FAIL: $what (precondition: the test's premise did not happen)"
+  fails=$((fails+1))
+  finish
+}

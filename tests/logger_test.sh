@@ -114,10 +114,8 @@ kill9)
   # Two whole chunks (one every 0.5 s) in the file, then the recorder dies mid-run. The count of
   # messages a size holds is not fixed (a scene is 30-50 KB, a command 55 bytes): wait for chunks.
   chunks_on_disk() { node "$READER" chunks "$tmp/cut.mcap" 2>/dev/null | node -e "try { console.log(JSON.parse(require('fs').readFileSync(0,'utf8')).chunks) } catch { console.log(0) }"; }
-  t0=$(now_ms)
-  until [ "$(chunks_on_disk)" -ge 2 ]; do
-    [ $(( $(now_ms) - t0 )) -gt 120000 ] && { echo "FAIL: the recording did not grow"; break; }
-  done
+  two_chunks() { [ "$(chunks_on_disk)" -ge 2 ]; }
+  require "the recording did not grow" wait_until 120 two_chunks
   kill -9 "$recorder"
   node "$READER" stream "$tmp/cut.mcap" > "$tmp/stream.json"; rc=$?
   check "a recorder killed with -9 leaves a file the streaming reader opens" '[ $rc -eq 0 ]'
@@ -149,26 +147,40 @@ bad_input)
   check "a missing file: exit 2" '[ $rc -eq 2 ]'
   ;;
 live_tools)
-  sed "s/^duration: .*/duration: 30/" "$SRC/scenarios/paper.yaml" > "$tmp/s.yaml"
+  # 120 s: the run outlasts every wait below (each has its deadline), whatever discovery takes.
+  sed "s/^duration: .*/duration: 120/" "$SRC/scenarios/paper.yaml" > "$tmp/s.yaml"
   setsid "$BIN/herd_launch" "$tmp/s.yaml" --domain 67 --mode realtime --rate 100 > "$tmp/launch.log" 2>&1 &
   pids+=($!)
-  wait_for_line "$tmp/launch.log" "all 4 agents joined" 60 > /dev/null || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_line "$tmp/launch.log" "all 4 agents joined" 60
   timeout 20 "$BIN/herd_logger" echo world_state --domain 67 --count 3 > "$tmp/echo"
   check "echo prints one line per sample" '[ "$(grep -c "^step [0-9]* t " "$tmp/echo")" = 3 ]'
   timeout 20 "$BIN/herd_logger" echo command --domain 67 --id d2 --count 5 --json > "$tmp/echo.json"
   check "echo --json --id gives JSON lines of that agent only" '[ "$(node -e "const l=require(\"fs\").readFileSync(0,\"utf8\").trim().split(\"\\n\").map(JSON.parse); console.log(l.length===5 && l.every(x=>x.agent_id===\"d2\"))" < "$tmp/echo.json")" = true ]'
   timeout 20 "$BIN/herd_logger" echo diagnostics --domain 67 --every 10 --count 2 > "$tmp/diag"
   check "echo --every on diagnostics" '[ "$(grep -c " psi " "$tmp/diag")" = 2 ]'
-  timeout 20 "$BIN/herd_logger" hz --domain 67 --duration 3.5 > "$tmp/hz"
-  # One line a second with every topic's rate. (Its value is not checked against 100 Hz: the
-  # first window also holds the world state's transient-local history, and a real-time world on
-  # two loaded cores ticks late at times; both were seen here.)
+  # hz prints a line a second from its start, whenever discovery brings it the run: it runs until
+  # a line shows the world state and then one more (30 s at most); that next whole second is the
+  # one checked. (Its value is not checked against 100 Hz: the first second with samples also
+  # holds the world state's transient-local history, and a real-time world on two loaded cores
+  # ticks late at times; both were seen here.)
+  setsid "$BIN/herd_logger" hz --domain 67 --duration 60 > "$tmp/hz" &
+  hz_pid=$!; pids+=($hz_pid)
+  first_flowing() { awk '{ for (i = 1; i < NF; i++) if ($i == "herding/world_state" && $(i+1) + 0 > 0) { print NR; exit } }' "$tmp/hz"; }
+  a_second_after() { local k; k=$(first_flowing); [ -n "$k" ] && [ "$(wc -l < "$tmp/hz")" -gt "$k" ]; }
+  wait_until 30 a_second_after
+  kill -INT "$hz_pid"; wait "$hz_pid"
   lines=$(grep -c "herding/scenario [0-9.]* Hz   herding/world_state [0-9.]* Hz   herding/command [0-9.]* Hz   herding/diagnostics [0-9.]* Hz" "$tmp/hz")
-  rate=$(tail -1 "$tmp/hz" | grep -o "herding/world_state [0-9.]* Hz" | awk '{print $2}')
+  k=$(first_flowing)
+  rate=$([ -n "$k" ] && sed -n "$((k + 1))p" "$tmp/hz" | grep -o "herding/world_state [0-9.]* Hz" | awk '{print $2}')
   check "hz prints a line a second with every topic ($lines lines)" '[ "$lines" -ge 2 ]'
-  check "hz sees the world state flowing (last second: $rate Hz)" 'awk -v r="$rate" "BEGIN{exit !(r>5 && r<300)}"'
-  timeout 20 "$BIN/herd_logger" list --domain 67 --duration 4 > "$tmp/list"
-  check "list shows the world and the agents, alive" 'grep -q "herd_world" "$tmp/list" && grep -q "d3  defender  alive" "$tmp/list" && grep -q "attacker  attacker  alive" "$tmp/list"'
+  check "hz sees the world state flowing (the second after its first samples, line $((${k:-0} + 1)): ${rate:-no} Hz)" \
+    'awk -v r="${rate:-0}" "BEGIN{exit !(r>5 && r<300)}"'
+  # list prints what it discovered in a fixed window: windows of 2, 4, 8.. s until it shows the
+  # world, the agents alive and the topics (30 s at most).
+  listed='grep -q "herd_world" "$tmp/list" && grep -q "d3  defender  alive" "$tmp/list" && grep -q "attacker  attacker  alive" "$tmp/list"'
+  until_seen "$tmp/list" 2 30 "$listed"' && grep -q "herding/command \[herding::msg::Command\]" "$tmp/list"' \
+    timeout 60 "$BIN/herd_logger" list --domain 67 --duration @W@
+  check "list shows the world and the agents, alive (a ${window} s window)" "$listed"
   check "list shows the topics" 'grep -q "herding/command \[herding::msg::Command\]" "$tmp/list"'
   [ $fails -eq 0 ] || { cat "$tmp/echo.json"; cat "$tmp/list"; }
   ;;

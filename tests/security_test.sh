@@ -16,14 +16,14 @@
 #   keystore        make-keys.sh: ids only in the roster, never in a subject or a permissions
 #                   document; --attackers M makes a1..aM instead of attacker
 #   list_counts     herd_logger list on an empty domain counts no endpoint (its own are left out),
-#                   secured or not
+#                   secured or not; control: beside another logger it counts that one's
 # Each case makes its own keystore with tools/security/make-keys.sh and has its own domain ids.
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 keys="$tmp/keys"
-"$SRC/tools/security/make-keys.sh" "$keys" > /dev/null || { echo "FAIL: make-keys.sh"; exit 1; }
+require "make-keys.sh did not make the keystore" "$SRC/tools/security/make-keys.sh" "$keys"
 token_of() { awk -v id="$1" '$1 == id { print $2 }' "${2:-$keys}/roster.txt"; }  # an id's opaque token
 # Which of the ids matching the regex $1 (and herd_) the text on stdin spells, as whole tokens
 # ("herding/world_state" spells world); base64 lines are skipped (random letters and digits).
@@ -65,7 +65,7 @@ intruder)
   # Secured: the intruder has no certificate.
   start "$BIN/herd_launch" "$tmp/long.yaml" --domain 73 --security "$keys" --out "$tmp/sec"
   launch=${pids[-1]}
-  wait_for_steps "$tmp/sec" 120 || echo "FAIL: the secured run did not start"
+  require "the secured run did not start" wait_for_steps "$tmp/sec" 120
   timeout 60 "$BIN/../tests/intruder" 73 d1 3 > "$tmp/intruder.log" 2>&1
   kill -INT "$launch"; wait "$launch"; rc=$?
   check "the secured run stops on SIGINT (rc $rc)" '[ $rc -eq 130 ]'
@@ -76,7 +76,7 @@ intruder)
   # Control: without security the same intruder takes d1 over.
   start "$BIN/herd_launch" "$tmp/long.yaml" --domain 74 --out "$tmp/plain"
   launch=${pids[-1]}
-  wait_for_steps "$tmp/plain" 120 || echo "FAIL: the unsecured run did not start"
+  require "the unsecured run did not start" wait_for_steps "$tmp/plain" 120
   timeout 60 "$BIN/../tests/intruder" 74 d1 3 > "$tmp/intruder_plain.log" 2>&1  # 3 s: a race, many chances
   kill -INT "$launch"; wait "$launch"
   check "control: without security the intruder reads the world state" '! grep -q "read 0 world states" "$tmp/intruder_plain.log"'
@@ -88,7 +88,7 @@ wrong_identity)
   "$BIN/herd_sim" "$tmp/long.yaml" --out "$tmp/sim" > /dev/null
   start "$BIN/herd_launch" "$tmp/long.yaml" --domain 75 --security "$keys" --out "$tmp/sec"
   launch=${pids[-1]}
-  wait_for_steps "$tmp/sec" 120 || echo "FAIL: the secured run did not start"
+  require "the secured run did not start" wait_for_steps "$tmp/sec" 120
   # d2's identity, writing in d1's partition (refused when the writer is made) and, from its own
   # partition, samples that name d1 (the world refuses them), for 1 s once its writer matched.
   # (The intruder takes partitions by id: in a secured run, the roster's token of that id.)
@@ -121,7 +121,7 @@ wire)
     ip netns exec "$ns" tcpdump -i lo -U -w "$pcap" udp > "$tmp/tcpdump_$domain.log" 2>&1 &
     local dump=$!
     pids+=($dump)
-    wait_for_line "$tmp/tcpdump_$domain.log" "listening on lo" 10 > /dev/null || echo "FAIL: tcpdump did not start"
+    require "tcpdump did not start" wait_for_line "$tmp/tcpdump_$domain.log" "listening on lo" 10
     ip netns exec "$ns" env FASTRTPS_DEFAULT_PROFILES_FILE="$SRC/docker/fastdds_udp.xml" timeout 120 \
       "$BIN/herd_launch" "$tmp/short.yaml" --domain "$domain" "$@" > "$tmp/launch_$domain.log" 2>&1
     kill -INT $dump; wait $dump
@@ -225,7 +225,7 @@ hidden_roles)
     "${in_ns[@]}" tcpdump -i "$([ ${#in_ns[@]} -gt 0 ] && echo lo || echo any)" -U -w "$2" \
       udp portrange "$base-$((base + 249))" > "$tmp/tcpdump_$1.log" 2>&1 &
     dump=$!; pids+=($dump)
-    wait_for_line "$tmp/tcpdump_$1.log" "listening on" 10 > /dev/null || echo "FAIL: tcpdump did not start"
+    require "tcpdump did not start" wait_for_line "$tmp/tcpdump_$1.log" "listening on" 10
   }
   stop_capture() { kill -INT "$dump"; wait "$dump"; }
   # The names an unsecured list shows: its participants' first column.
@@ -238,10 +238,27 @@ hidden_roles)
   start "${in_ns[@]}" "${udp[@]}" "$BIN/herd_launch" "$tmp/long.yaml" --domain 180 --mode realtime --rate 100 \
     --security "$keys" --out "$tmp/sec" > "$tmp/launch_180.log" 2>&1
   launch=${pids[-1]}
-  wait_for_steps "$tmp/sec" 120 || echo "FAIL: the secured run did not start"
-  timeout 30 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 180 --duration 3 --security "$keys" > "$tmp/list_secured" 2>&1
+  require "the secured run did not start" wait_for_steps "$tmp/sec" 120
+  # list looks for a fixed window; discovery and the handshakes take what they take: windows of 3,
+  # 6, 12.. s until the secured list shows every participant by id and every agent alive (30 s at
+  # most). What an insider sees at that moment is what the outsider's list below must not.
+  sees_all() {
+    for id in world "${ids[@]}"; do grep -qE "^  $id  .*\(as $(token_of "$id")\)" "$tmp/list_secured" || return 1; done
+    for id in "${ids[@]}"; do grep -qE "^  $id  (attacker|defender)  alive" "$tmp/list_secured" || return 1; done
+  }
+  until_seen "$tmp/list_secured" 3 30 sees_all timeout 60 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 180 --duration @W@ --security "$keys"
+  secured_window=$window
   stop_capture
-  timeout 30 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 180 --duration 3 > "$tmp/list_outsider" 2>&1
+  # The outsider: windows of 3, 6.. s until it has discovered the run's 5 participants (30 s at
+  # most); then the list checked, twice that window (6 s at least): an endpoint or a world state an
+  # outsider could see would have had the time to come.
+  five() { [ "$(listed_names "$1" | wc -l)" -eq 5 ]; }
+  if until_seen "$tmp/list_outsider" 3 30 'five "$tmp/list_outsider"' timeout 60 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 180 --duration @W@; then
+    outsider_window=$(awk -v w="$window" 'BEGIN { w *= 2; printf "%g", w < 6 ? 6 : (w > 30 ? 30 : w) }')
+    timeout 60 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 180 --duration "$outsider_window" > "$tmp/list_outsider" 2>&1
+  else
+    outsider_window=$window
+  fi
   kill -INT "$launch"; wait "$launch"; rc=$?
   check "the secured run stops on SIGINT (rc $rc)" '[ $rc -eq 130 ]'
   tokens=$(for id in world "${ids[@]}" logger; do token_of "$id"; done | paste -sd,)
@@ -260,14 +277,14 @@ hidden_roles)
     '! grep -q "^found" "$tmp/scan_secured"' || grep "^found" "$tmp/scan_secured"
   check "no participant announces its host, user or process id (fastdds.physical_data.*: launch order tells the world)" \
     '! grep -q "^present physical_data" "$tmp/scan_secured"'
-  check "the unsecured list sees the run's 5 participants ($(listed_names "$tmp/list_outsider" | wc -l))" \
+  check "the unsecured list sees the run's 5 participants ($(listed_names "$tmp/list_outsider" | wc -l) in $outsider_window s)" \
     '[ "$(listed_names "$tmp/list_outsider" | wc -l)" -eq 5 ]'
   found=$(ids_in_names "$tmp/list_outsider")
   check "their names spell no id, role or herd_ (found: ${found:-nothing})" '[ -z "$found" ]'
   check "the unsecured list sees no endpoint and no world state" \
     '! grep -q "[1-9][0-9]* \(writers\|readers\)" "$tmp/list_outsider" && grep -q "^agents: no world state seen" "$tmp/list_outsider"'
   for id in world "${ids[@]}"; do
-    check "the secured list shows $id's participant by id" 'grep -qE "^  $id  .*\(as $(token_of "$id")\)" "$tmp/list_secured"'
+    check "the secured list shows $id's participant by id (a $secured_window s window)" 'grep -qE "^  $id  .*\(as $(token_of "$id")\)" "$tmp/list_secured"'
   done
   check "the secured list shows every agent by id, alive" \
     'grep -q "^  attacker  attacker  alive" "$tmp/list_secured" && grep -q "^  d1  defender  alive" "$tmp/list_secured" && grep -q "^  d2  defender  alive" "$tmp/list_secured" && grep -q "^  d3  defender  alive" "$tmp/list_secured"'
@@ -279,9 +296,10 @@ hidden_roles)
   start "${in_ns[@]}" "${udp[@]}" "$BIN/herd_launch" "$tmp/long.yaml" --domain 181 --mode realtime --rate 100 --out "$tmp/plain" \
     > "$tmp/launch_181.log" 2>&1
   launch=${pids[-1]}
-  wait_for_steps "$tmp/plain" 120 || echo "FAIL: the unsecured run did not start"
+  require "the unsecured run did not start" wait_for_steps "$tmp/plain" 120
   stop_capture
-  timeout 30 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 181 --duration 2 > "$tmp/list_plain" 2>&1
+  # Windows of 2, 4.. s until the list has the run's 5 participants (30 s at most).
+  until_seen "$tmp/list_plain" 2 30 'five "$tmp/list_plain"' timeout 60 "${in_ns[@]}" "${udp[@]}" "$BIN/herd_logger" list --domain 181 --duration @W@
   kill -INT "$launch"; wait "$launch"
   /usr/bin/python3 "$SRC/tests/clear_text_scan.py" "$tmp/plain.pcap" --words "$forbidden" --substrings herd_ > "$tmp/scan_plain"
   check "control: unsecured, the participants announce their host, user and process id" 'grep -q "physical_data" <(/usr/bin/python3 "$SRC/tests/clear_text_scan.py" "$tmp/plain.pcap" --expect physical_data)'
@@ -339,14 +357,24 @@ keystore)
   done
   ;;
 list_counts)
-  # herd_logger list on an empty domain: its own reader of the world state is not counted.
-  timeout 30 "$BIN/herd_logger" list --domain 182 --duration 1 > "$tmp/list_plain" 2>&1
-  timeout 30 "$BIN/herd_logger" list --domain 183 --duration 1 --security "$keys" > "$tmp/list_secured" 2>&1
+  # herd_logger list on an empty domain: its own reader of the world state is not counted. The
+  # control, that such a window sees an endpoint that is there: the list beside another logger (an
+  # echo of the world state), in windows of 2, 4.. s until it shows it (30 s at most; with a
+  # keystore the handshake comes first); it counts that logger's participant and reader only.
   for kind in plain secured; do
+    if [ $kind = plain ]; then domain=182; flags=(); else domain=183; flags=(--security "$keys"); fi
+    timeout 30 "$BIN/herd_logger" list --domain $domain --duration 2 "${flags[@]}" > "$tmp/list_$kind" 2>&1
     check "$kind: the empty domain's list shows the four topics at 0 writers, 0 readers" \
       '[ "$(grep -c "^  herding/.*  0 writers, 0 readers$" "$tmp/list_$kind")" -eq 4 ] && grep -q "^participants (0)" "$tmp/list_$kind"'
+    start "$BIN/herd_logger" echo world_state --domain $domain "${flags[@]}" > /dev/null
+    echo_pid=${pids[-1]}
+    beside='grep -q "^participants (1)" "$tmp/beside_$kind" && grep -q "^  herding/world_state .*  0 writers, 1 readers$" "$tmp/beside_$kind"'
+    until_seen "$tmp/beside_$kind" 2 30 "$beside" timeout 60 "$BIN/herd_logger" list --domain $domain --duration @W@ "${flags[@]}"
+    check "$kind: control: beside another logger the list counts its participant and its reader of the world state, its own left out (a $window s window)" \
+      "$beside"' && [ "$(grep -c "^  herding/.*  0 writers, 0 readers$" "$tmp/beside_$kind")" -eq 3 ]'
+    kill -TERM "$echo_pid"; wait "$echo_pid"
   done
-  [ $fails -eq 0 ] || cat "$tmp/list_plain" "$tmp/list_secured"
+  [ $fails -eq 0 ] || cat "$tmp/list_plain" "$tmp/list_secured" "$tmp"/beside_*
   ;;
 *) echo "unknown case $case_name"; exit 2 ;;
 esac

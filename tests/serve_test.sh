@@ -18,13 +18,13 @@ start_logged() { local log="$1"; shift; setsid "$@" > "$log" 2>&1 & pids+=($!); 
 watcher() {  # NAME [OPTIONS]: a Foxglove client in the background (tmp/NAME.json at its end), subscribed when this returns
   local name="$1"; shift
   start_logged "$tmp/$name.log" node "$CLIENTS/client.mjs" watch "ws://127.0.0.1:$port/" "$tmp/$name.json" "$@"
-  [ "$(wait_for_line "$tmp/$name.log" subscribed 30)" != -1 ] || { cat "$tmp/$name.log"; echo "FAIL: client $name did not subscribe"; exit 1; }
+  require --show "$tmp/$name.log" "client $name did not subscribe" wait_for_line "$tmp/$name.log" subscribed 30
 }
 serve() {  # DOMAIN PORT [OPTIONS]: a server in the background, ready when this returns
   port="$2"
   setsid "$BIN/herd_logger" serve --domain "$1" --port "$2" "${@:3}" > "$tmp/serve.out" 2> "$tmp/serve.err" & pids+=($!)
   serve_pid=${pids[-1]}
-  [ "$(wait_for_line "$tmp/serve.err" "serving on" 20)" != -1 ] || { cat "$tmp/serve.err"; echo "FAIL: serve did not start"; exit 1; }
+  require --show "$tmp/serve.err" "serve did not start" wait_for_line "$tmp/serve.err" "serving on" 20
 }
 stop_serve() {  # its last lines: the counts and the DDS latency
   kill -INT "$serve_pid" 2>/dev/null
@@ -47,7 +47,7 @@ foxglove_client)
   launch 200 "$tmp/dist"; rc=$?
   check "the run exits 0" '[ $rc -eq 0 ]'
   grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
-  wait_file "$tmp/c.json" 60 || { echo "no result from the client:"; tail -5 "$tmp/c.log"; }
+  require --show "$tmp/c.log" "no result from the client" wait_file "$tmp/c.json" 60
   client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
   check "the client lists the four herding channels (cdr, omgidl) and the scene (json, jsonschema)" 'topics_ok "$tmp/c.json"'
   check "the serverInfo names herd_logger" '[ "$(json "j.serverInfo.name" < "$tmp/c.json")" = herd_logger ]'
@@ -72,7 +72,7 @@ slow_clients)
   grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
   check "its trajectory equals herd_sim's byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   check "the killed client is gone (SIGKILL after 300 states)" 'st=$(ps -o stat= -p $killed_pid); { [ -z "$st" ] || [[ "$st" == Z* ]]; } && [ ! -f "$tmp/killed.json" ]'
-  wait_file "$tmp/normal.json" 60 || { echo "no result from the client:"; tail -5 "$tmp/normal.log"; }
+  require --show "$tmp/normal.log" "no result from the normal client" wait_file "$tmp/normal.json" 60
   client check "$tmp/normal.json" "$tmp/dist/trajectory.csv" > "$tmp/normal.check"; cat "$tmp/normal.check"
   # A normal rate: the other client got states all along the run (no stall beside the paused one).
   gap=$(node -e "const j=JSON.parse(require('fs').readFileSync('$tmp/normal.json','utf8'));let g=0;for(let i=1;i<j.states.length;i++)g=Math.max(g,j.states[i].client_ns-j.states[i-1].client_ns);console.log((g/1e6).toFixed(1))")
@@ -82,7 +82,7 @@ slow_clients)
   check "and never waited 2 s for one" 'awk "BEGIN{exit !($gap < 2000)}"'
   # The paused client: resumed after the run, it gets the newest states and the end, not the backlog.
   touch "$tmp/resume"
-  wait_file "$tmp/paused.json" 60
+  require --show "$tmp/paused.log" "no result from the paused client, resumed" wait_file "$tmp/paused.json" 60
   client check "$tmp/paused.json" "$tmp/dist/trajectory.csv" > "$tmp/paused.check"; cat "$tmp/paused.check"
   check "the paused client, resumed, gets to the end of the run" '[ "$(json "j.last_phase" < "$tmp/paused.check")" = PHASE_FINISHED ] && [ "$(json "j.mismatched" < "$tmp/paused.check")" = 0 ]'
   check "with far fewer states than the normal one, at most half (the rest was dropped)" \
@@ -97,7 +97,7 @@ malformed)
   check "a second server on the same port exits 2, saying why" '[ $rc -eq 2 ] && grep -q "cannot listen on 0.0.0.0:18767" "$tmp/second.err"'
   start_logged "$tmp/bad.log" node "$CLIENTS/client.mjs" malformed ws://127.0.0.1:18767/ "$tmp/bad.json" --deadline 120
   bad_pid=${pids[-1]}
-  wait_for_line "$tmp/bad.log" subscribed 30 > /dev/null
+  require --show "$tmp/bad.log" "the malformed client did not subscribe" wait_for_line "$tmp/bad.log" subscribed 30
   # Not HTTP at all, and a request cut short: the connection closes, the server goes on.
   exec 3<> /dev/tcp/127.0.0.1/18767; printf 'NOT HTTP AT ALL\r\n\r\n' >&3; exec 3>&-
   exec 3<> /dev/tcp/127.0.0.1/18767; printf 'GET / HT' >&3; exec 3>&-
@@ -105,7 +105,8 @@ malformed)
   check "POST / is a 405" '[ "$(curl -s -o /dev/null -w "%{http_code}" -X POST -d x http://127.0.0.1:18767/)" = 405 ]'
   launch 202 "$tmp/dist"; rc=$?
   check "the run exits 0" '[ $rc -eq 0 ]'
-  kill -TERM "$bad_pid"; wait_file "$tmp/bad.json" 10
+  kill -TERM "$bad_pid"
+  require --show "$tmp/bad.log" "no result from the malformed client" wait_file "$tmp/bad.json" 10
   cat "$tmp/bad.json" | head -c 3000; echo
   check "the subprotocol is foxglove.websocket.v1" '[ "$(json "j.protocol" < "$tmp/bad.json")" = foxglove.websocket.v1 ]'
   check "each of the 14 bad messages got a status message (warning or error)" \
@@ -121,10 +122,10 @@ browser)
   start_logged "$tmp/page.log" node "$CLIENTS/page.mjs" http://127.0.0.1:18768/ "$tmp/page.json" "$tmp/page.png" --deadline 240
   waited=$(wait_for_line "$tmp/page.log" "page connected" 120)
   echo "  the page connected after $waited ms"
-  check "headless Chromium opened the page and it connected" "[ $waited != -1 ]"
+  require --show "$tmp/page.log" "headless Chromium did not open the page, or it did not connect" [ "$waited" != -1 ]
   launch 203 "$tmp/dist"; rc=$?
   check "the run exits 0" '[ $rc -eq 0 ]'
-  wait_file "$tmp/page.json" 60
+  require --show "$tmp/page.log" "no result from the page" wait_file "$tmp/page.json" 60
   cat "$tmp/page.log"
   node "$CLIENTS/page.mjs" check "$tmp/page.json" "$tmp/dist/trajectory.csv" > "$tmp/page.check"; cat "$tmp/page.check"
   check "the page took 3 snapshots at least, and received states" '[ "$(json "j.snapshots" < "$tmp/page.check")" -ge 3 ] && [ "$(json "j.states_received" < "$tmp/page.check")" -gt 0 ]'
@@ -138,9 +139,11 @@ browser)
 secured)
   # A secured run watched live: serve with the logger identity decrypts the run, and every agent
   # comes by id (the ids travel inside the protected data, not in the clear).
-  "$SRC/tools/security/make-keys.sh" "$tmp/keys" --attacker-ids north,east --defenders 6 > /dev/null || { echo "FAIL: make-keys.sh"; exit 1; }
+  require "make-keys.sh did not make the keystore" "$SRC/tools/security/make-keys.sh" "$tmp/keys" --attacker-ids north,east --defenders 6
   serve 204 18769 --security "$tmp/keys"
-  watcher c --all
+  # The client's deadline outlasts the launch's (its default, 120 s, ended it before the run did
+  # at 117 steps/s on two loaded cores).
+  watcher c --all --deadline 300
   # The whole run (15,000 steps, a minute here): serve renews its participant 10 s after a stuck
   # handshake, and the run must outlast that (a 40 s run ended in the middle of a renewal).
   # 175-230 steps/s here (eleven secured participants and a Node client on two cores): room for 100.
@@ -149,7 +152,7 @@ secured)
   "$BIN/herd_sim" "$SRC/scenarios/two_attackers_obstacles.yaml" --out "$tmp/sim" > /dev/null
   check "the secured two-attacker run succeeds and is herd_sim's, byte for byte (rc $rc)" '[ $rc -eq 0 ] && cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
-  wait_file "$tmp/c.json" 60 || { echo "no result from the client:"; tail -5 "$tmp/c.log"; }
+  require --show "$tmp/c.log" "no result from the client" wait_file "$tmp/c.json" 60
   client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
   check "the client lists the four herding channels and the scene" 'topics_ok "$tmp/c.json"'
   check "it decoded 1000 world states at least, each equal to trajectory.csv's row" \

@@ -34,8 +34,9 @@ kill_early|kill_approach|kill_after_ts)
   case "$case_name" in kill_early) at=300; domain=91 ;; kill_approach) at=4000; domain=92 ;; *) at=9000; domain=93 ;; esac
   setsid "$BIN/herd_launch" "$paper" --standby --domain $domain --out "$tmp/run" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step $at)" 120 || echo "FAIL: the run did not reach step $at"
+  require "the run did not reach step $at" wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step $at)" 120
   victim=$(primary_pid $domain)
+  require "the primary world's process was not found" [ -n "$victim" ]
   kill -9 "$victim"
   wait "$launcher"; rc=$?
   check "herd_launch --standby ends with the standby's code (rc $rc)" '[ $rc -eq 0 ]'
@@ -50,8 +51,9 @@ kill_early|kill_approach|kill_after_ts)
 sigstop)
   setsid "$BIN/herd_launch" "$paper" --standby --domain 94 --out "$tmp/run" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step 2000)" 120 || echo "FAIL: the run did not start"
+  require "the run did not start" wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step 2000)" 120
   victim=$(primary_pid 94)
+  require "the primary world's process was not found" [ -n "$victim" ]
   kill -STOP "$victim"
   stopped=$(now_ms)
   ms=$(wait_for_line "$tmp/log" "this standby takes the run over" 5)
@@ -68,8 +70,10 @@ sigstop)
 record)
   setsid "$BIN/herd_launch" "$paper" --standby --domain 95 --out "$tmp/run" --record "$tmp/run.mcap" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step 3000)" 120 || echo "FAIL: the run did not start"
-  kill -9 "$(primary_pid 95)"
+  require "the run did not start" wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step 3000)" 120
+  victim=$(primary_pid 95)
+  require "the primary world's process was not found" [ -n "$victim" ]
+  kill -9 "$victim"
   wait "$launcher"; rc=$?
   check "the run ends normally (rc $rc)" '[ $rc -eq 0 ]'
   "$BIN/herd_logger" export "$tmp/run.mcap" --out "$tmp/exported" > /dev/null 2> "$tmp/export.err"; rc=$?
