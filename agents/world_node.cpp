@@ -241,9 +241,7 @@ class WorldNode : public fdds::DataReaderListener {
       switch (read_gate_.next(seen, core::StateReadGate::Clock::now())) {
         case core::StateReadGate::Action::kWait: return;
         case core::StateReadGate::Action::kRenew: {
-          log("no handshake with " + core::commaSeparated(seen.stuck_peers) + " in " +
-              core::formatDouble(std::chrono::duration<double>(read_gate_.config().stuck_after).count()) +
-              " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant before reading the primary's states");
+          log(read_gate_.renewalReason());
           renew();
           return;
         }

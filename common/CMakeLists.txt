@@ -24,6 +24,7 @@ add_library(herding_core
   world_protocol.cpp
   agent_protocol.cpp
   state_read_gate.cpp
+  participant_renewal.cpp
   random_scenario.cpp
   run_output.cpp
 )

@@ -8,7 +8,9 @@
 
 namespace herding::core {
 
-AgentProtocol::AgentProtocol(AgentProtocolConfig config) : config_(std::move(config)) {}
+AgentProtocol::AgentProtocol(AgentProtocolConfig config)
+    : config_(std::move(config)),
+      join_renewal_({config_.renew_after.value_or(config_.allowances.join_renewal_after), config_.allowances.max_join_renewals}) {}
 
 std::vector<AgentAction> AgentProtocol::takeActions() {
   std::vector<AgentAction> out;
@@ -77,7 +79,7 @@ void AgentProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
   phase_ = AgentPhase::kInRun;
   joined_ = false;
   slot_unclaimed_ = false;
-  join_renewals_ = 0;
+  join_renewal_ = ParticipantRenewal(join_renewal_.config());
   world_running_ = false;
   world_gone_logged_ = false;
   held_since_.reset();
@@ -205,12 +207,11 @@ void AgentProtocol::onTick(double now) {
     // done on our side and stuck on the world's (docs/security.md; the world then timed out a run
     // in CI), and only a fresh participant gets a fresh one. Twice at most: a join that is slow
     // rather than stuck (100 unsecured agents on 2 cores) must not become a renewal storm.
-    if (config_.renew_after && slot_unclaimed_ && join_renewals_ < config_.allowances.max_join_renewals &&
-        now - participant_since_ >= *config_.renew_after) {
+    const bool unheard = config_.renew_after && slot_unclaimed_ && now - participant_since_ >= *config_.renew_after;
+    if (join_renewal_.check(unheard ? std::vector<std::string>{"the world"} : std::vector<std::string>{})) {
       log("the world has not heard our join after " + formatDouble(*config_.renew_after) +
           " s; renewing our participant");
       participant_since_ = now;
-      ++join_renewals_;
       actions_.push_back(agent_action::Reconnect{});
     }
   } else if (silent >= kSilenceLimit + config_.world_timeout) {

@@ -14,6 +14,7 @@
 #include "common/agent_brains.h"
 #include "common/herding_model.h"
 #include "common/middleware_allowances.h"
+#include "common/participant_renewal.h"
 #include "common/protocol_messages.h"
 #include "common/run_protocol.h"
 #include "common/scenario.h"
@@ -101,7 +102,7 @@ class AgentProtocol {
   double awaiting_since_ = 0.0;     // kAwaitingScenario: since when
   double participant_since_ = 0.0;  // for renew_after
   bool slot_unclaimed_ = false;     // the world's last state gives our slot to nobody yet
-  int join_renewals_ = 0;           // renewals for a world that heard of us not
+  ParticipantRenewal join_renewal_;  // for a world that has not heard our join (a stuck handshake)
   std::uint64_t run_id_ = 0;
   std::uint64_t lost_run_id_ = 0;   // a world we lost: its scenario is not joined again
 

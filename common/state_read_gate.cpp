@@ -10,8 +10,8 @@ StateReadGate::Action StateReadGate::next(const Seen& seen, Clock::time_point no
     states_read_ = true;
     return Action::kReadStates;
   }
-  if (!seen.stuck_peers.empty() && renewals_ < config_.max_renewals) {
-    ++renewals_;
+  if (std::optional<std::string> why = renewal_.check(seen.stuck_peers)) {
+    renewal_reason_ = *why + " before reading the run";
     if (seen.agents) scenario_at_ = now;  // the new participant gets the whole wait
     return Action::kRenew;
   }
@@ -23,7 +23,7 @@ StateReadGate::Action StateReadGate::next(const Seen& seen, Clock::time_point no
                " command writers matched after " +
                formatDouble(std::chrono::duration<double>(config_.writer_wait).count()) + " s";
   if (!seen.stuck_peers.empty()) {
-    shortfall_ += "; no handshake with " + commaSeparated(seen.stuck_peers) + " after " + std::to_string(renewals_) + " renewals";
+    shortfall_ += "; no handshake with " + commaSeparated(seen.stuck_peers) + " after " + std::to_string(renewal_.renewals()) + " renewals";
   }
   return Action::kReadStates;
 }

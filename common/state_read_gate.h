@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/middleware_allowances.h"
+#include "common/participant_renewal.h"
 
 namespace herding::core {
 
@@ -44,7 +45,9 @@ class StateReadGate {
   };
 
   StateReadGate() : StateReadGate(Config{}) {}
-  explicit StateReadGate(Config config) : config_(config) {}
+  explicit StateReadGate(Config config)
+      : config_(config),
+        renewal_({std::chrono::duration<double>(config.stuck_after).count(), config.max_renewals}) {}
 
   const Config& config() const { return config_; }
 
@@ -54,13 +57,16 @@ class StateReadGate {
 
   // Why the states were read without every command writer (empty if they all matched).
   const std::string& shortfall() const { return shortfall_; }
-  int renewals() const { return renewals_; }
+  int renewals() const { return renewal_.renewals(); }
+  // Why the last kRenew (for the node's log).
+  const std::string& renewalReason() const { return renewal_reason_; }
 
  private:
   Config config_;
   std::optional<Clock::time_point> scenario_at_;  // its arrival, or the last renewal after it
   bool states_read_ = false;
-  int renewals_ = 0;
+  ParticipantRenewal renewal_;
+  std::string renewal_reason_;
   std::string shortfall_;
 };
 

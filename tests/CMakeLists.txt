@@ -31,6 +31,7 @@ herding_core_test(agent_protocol_test)
 herding_core_test(state_read_gate_test)
 herding_core_test(outbox_test)
 herding_core_test(takeover_rule_test)
+herding_core_test(participant_renewal_test)
 
 # The run protocol over a simulated network: 2,048 seeds in 8 shards (and again on a well-behaved
 # middleware), 512 with two attackers, 20 whole runs; protocol_sim_replay replays one seed.

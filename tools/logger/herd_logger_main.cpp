@@ -280,9 +280,7 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
     switch (gate.next(seen, Clock::now())) {
       case core::StateReadGate::Action::kWait: return;
       case core::StateReadGate::Action::kRenew: {
-        std::cerr << "herd_logger: no handshake with " << core::commaSeparated(seen.stuck_peers) << " in "
-                  << std::chrono::duration_cast<std::chrono::seconds>(gate.config().stuck_after).count()
-                  << " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant before the run" << std::endl;
+        std::cerr << "herd_logger: " << gate.renewalReason() << std::endl;
         taps.reset();
         participant.reset();
         join();

@@ -19,6 +19,7 @@
 #include "agents/handshake_watch.h"
 #include "agents/process_signals.h"
 #include "agents/translators.h"
+#include "common/participant_renewal.h"
 #include "common/scenario_loader.h"
 #include "tools/logger/foxglove_server.h"
 #include "tools/logger/scene.h"
@@ -265,7 +266,7 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
     };
     join();
     std::uint64_t received_before = 0;
-    int renewals = 0;
+    core::ParticipantRenewal renewal({options.renew_after, -1});
     const auto renew_after = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.renew_after));
     const auto start = Clock::now();
     while (!agents::stopFlag() &&
@@ -277,21 +278,19 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
         feed->add(dds::TopicKind::kDiagnostics);
       }
       if (!watch) continue;
-      const std::vector<std::string> stuck = watch->unauthenticatedFor(renew_after);
-      if (stuck.empty()) continue;
-      std::cerr << "herd_logger: no handshake with " << core::commaSeparated(stuck) << " in " << options.renew_after
-                << " s (Fast DDS 2.9 leaves one stuck now and then); renewing our participant" << std::endl;
+      const std::optional<std::string> why = renewal.check(watch->unauthenticatedFor(renew_after));
+      if (!why) continue;
+      std::cerr << "herd_logger: " << *why << std::endl;
       received_before += feed->received();
       feed.reset();
       participant.reset();
       join();
-      ++renewals;
     }
     const foxglove::ServerStats s = server->stats();
     std::cout << "herd_logger: served " << s.clients_total << " clients (" << s.clients_now << " connected), "
               << received_before + feed->received() << " samples received, " << s.messages_sent << " messages sent, "
               << s.messages_dropped << " dropped for slow clients, " << s.publishes_dropped << " dropped behind, "
-              << s.status_sent << " status answers, " << s.http_requests << " HTTP requests, " << renewals
+              << s.status_sent << " status answers, " << s.http_requests << " HTTP requests, " << renewal.renewals()
               << " participant renewals" << std::endl;
     std::cout << "herd_logger: " << feed->latencyLine() << std::endl;
   }
