@@ -6,6 +6,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# A fresh clone on a machine that built before compiles only what changed (tools/setup.sh sets
+# CCACHE_BASEDIR to the source root, so clones in other folders share the cache).
+find_program(HERDING_CCACHE ccache)
+if(HERDING_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HERDING_CCACHE})
+endif()
+
 option(HERDING_BUILD_TESTS "Build the unit and scenario tests" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -7,7 +7,7 @@ HERDING_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 HERDING_BUILD="${HERDING_BUILD:-$HERDING_ROOT/build}"
 
 HERDING_PACKAGES=(
-  cmake g++ make pkg-config
+  cmake g++ make pkg-config ccache
   libeigen3-dev libyaml-cpp-dev libgtest-dev libcli11-dev nlohmann-json3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   python3-matplotlib python3-numpy python3-yaml python3-pil
@@ -57,6 +57,8 @@ herding_install_node_packages() {
 }
 
 herding_build() {
+  # Paths below the source root are hashed relative to it: every clone shares one compiler cache.
+  export CCACHE_BASEDIR="$HERDING_ROOT" CCACHE_NOHASHDIR=1
   if [ ! -f "$HERDING_BUILD/CMakeCache.txt" ]; then
     cmake -S "$HERDING_ROOT" -B "$HERDING_BUILD" -DCMAKE_BUILD_TYPE=Release
   fi
