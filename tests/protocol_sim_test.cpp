@@ -142,10 +142,8 @@ TEST(ProtocolSim, AStandbyDeafAfterThePrimarysKillLosesNobodyThePrimaryHeard) {
   EXPECT_EQ(runPlan(plan, 312, false), "");
 }
 
-// netns_standby_kill under load (2 of 4 fresh-clone suites; 1 of 6 runs here beside two busy
-// loops): the standby in a host of its own matched the agents late, so it read the primary's
-// states late ("missed the primary's states 1..167"), and the primary, started without
-// --wait-readers, had not waited for it: the copy it took over with lacked those steps.
+// A standby whose state reader matches late (netns_standby_kill's divergence, docs/reliability.md):
+// a primary that waits for it (--wait-readers) leaves it a whole copy.
 SimPlan lateStandbyPlan(int wait_readers) {
   SimPlan plan = plainPlan("paper.yaml", 4.0, "a standby whose state reader matches 1.2 s late; kill -9 the world at step 300");
   plan.standby = true;

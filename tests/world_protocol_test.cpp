@@ -421,6 +421,17 @@ class StandbyTest : public ::testing::Test {
   bool logged(const std::string& text) const {
     return std::any_of(logs_.begin(), logs_.end(), [&](const std::string& l) { return l.find(text) != std::string::npos; });
   }
+  // Steps 0..5 answered; the answers to 5 reach both worlds, the primary's state 6 reaches nobody:
+  // it dies at once.
+  void runToStep5ThenThePrimaryDies() {
+    answerAll(-1);
+    for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
+    for (const auto& [id, owner] : owners_) {
+      primary_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+      standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
+    }
+    relay(true);
+  }
 
   static constexpr double kStep = 1.0 / 32.0;
   double t_ = 64.0;
@@ -452,14 +463,7 @@ TEST_F(StandbyTest, FollowsThePrimaryStepForStepAndWritesNothing) {
 }
 
 TEST_F(StandbyTest, TakesTheRunOverWhenThePrimaryFallsSilent) {
-  answerAll(-1);
-  for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
-  // The answers to step 5 reach both; the primary's state 6 reaches nobody: it dies at once.
-  for (const auto& [id, owner] : owners_) {
-    primary_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
-    standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
-  }
-  relay(true);
+  runToStep5ThenThePrimaryDies();
   for (int k = 0; k < 12; ++k) {  // 0.375 s
     tick(kStep, false);
     // The agents wait for state 6, saying so every heartbeat: they are there to take over for.
@@ -484,13 +488,7 @@ TEST_F(StandbyTest, TakesTheRunOverWhenThePrimaryFallsSilent) {
 // through the node's outbox every one of those states reaches the wire, in order, even when the
 // writer is blocked for the whole batch; steady-state heartbeats after it replace each other.
 TEST_F(StandbyTest, ATakeoversStatesAllReachTheWireThroughAStalledWriter) {
-  answerAll(-1);
-  for (std::int64_t k = 0; k < 5; ++k) answerAll(k);
-  for (const auto& [id, owner] : owners_) {
-    primary_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
-    standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
-  }
-  relay(true);
+  runToStep5ThenThePrimaryDies();
   while (standby_->role() == WorldRole::kStandby) {
     tick(kStep, false);
     for (const auto& [id, owner] : owners_) standby_->onCommand(command(id, 5), CommandOrigin::kOwnPartition, t_);
