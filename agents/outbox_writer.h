@@ -6,7 +6,6 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 
 #include <condition_variable>
-#include <cstdint>
 #include <mutex>
 #include <thread>
 #include <utility>
@@ -48,11 +47,6 @@ class OutboxWriter {
   bool idle() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return outbox_.empty() && !writing_;
-  }
-
-  std::uint64_t replaced() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return outbox_.replaced();
   }
 
  private:

@@ -42,7 +42,6 @@ class Outbox {
   }
 
   bool empty() const { return waiting_.empty(); }
-  std::size_t size() const { return waiting_.size(); }
   // Samples replaced before they were written, since the start.
   std::uint64_t replaced() const { return replaced_; }
 
