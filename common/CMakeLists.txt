@@ -21,6 +21,9 @@ add_library(herding_core
   embedded_simulator.cpp
   protocol_messages.cpp
   takeover_rule.cpp
+  world_run_copy.cpp
+  world_primary.cpp
+  world_standby.cpp
   world_protocol.cpp
   agent_protocol.cpp
   state_read_gate.cpp
