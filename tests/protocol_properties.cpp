@@ -203,6 +203,19 @@ SimPlan planForSeed(std::uint64_t seed) {
       label << "; the standby's state reader matches " << format(p.standby_late_match) << " s after its start";
     }
   }
+  // The primary stopped inside a partition comes back behind the standby that took over: in real
+  // time only the rule "step down for a world ahead" makes the two one again. Alone with the
+  // partition: the properties of agents' losses and rejected commands read one world's account.
+  const bool partition_alone = p.kills.empty() && p.claimants.empty() && p.pauses.empty() && !p.hostile &&
+                               !p.kill_all_at && !p.world_end;
+  if (p.standby && p.world_partition && partition_alone && u(rng) < 0.5) {
+    Pause pause;
+    pause.who = "world";
+    pause.at_step = std::min<std::int64_t>(p.world_partition->at_step + pick(0, 10), steps - 1);
+    pause.length = p.world_partition->length * (0.4 + 0.5 * u(rng));
+    label << "; the primary stops for " << format(pause.length) << " s at step " << pause.at_step << " (inside the partition)";
+    p.pauses.push_back(pause);
+  }
   p.label = label.str();
   return p;
 }
@@ -244,6 +257,10 @@ SimPlan wholeRunPlan(std::uint64_t seed) {
 }
 
 namespace {
+
+// How long two primaries may both write after they reach each other again: the lagging one hears
+// a state ahead (or answers past its next step) within a heartbeat or two, a few more under loss.
+constexpr double kTwoWritersGrace = 1.0;
 
 bool sameState(const WorldState& a, const WorldState& b) {
   const auto same = [](const AgentState& x, const AgentState& y) {
@@ -323,6 +340,14 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
     });
     if (!primary_killed && !world_paused && !cut_off && takeovers != 0) {
       fail(std::to_string(takeovers) + " takeovers with a primary that never stopped");
+    }
+  }
+  // Once the two worlds reach each other again, one steps down: the other's states (or the agents'
+  // answers) show it which is ahead, within a few heartbeats over a lossy link.
+  if (plan.standby && r.both_writing_at) {
+    const double reunited = r.worlds_reunited_at.value_or(0.0);
+    if (*r.both_writing_at > reunited + kTwoWritersGrace) {
+      fail("two worlds wrote the run " + format(*r.both_writing_at - reunited) + " s after they reached each other again");
     }
   }
   if (!plan.world_end || primary_killed) {

@@ -172,6 +172,20 @@ TEST(ProtocolSim, AStandbyLeftWithoutTheRunDoesNotTakeItOver) {
   EXPECT_NE(failure.find("d1 exited 3"), std::string::npos) << failure;
 }
 
+TEST(ProtocolSim, TwoPrimariesBecomeOneOnceTheyReachEachOtherAgain) {
+  // The mutation table's open row (docs/reliability.md): a primary that never stepped down for a
+  // world ahead of it passed every seed, as the other rules always stepped it down first. Here
+  // they cannot: in real time no answer runs ahead of a world, and the paused primary comes back
+  // behind the standby that took over, with no tie. Without the rule both wrote the run to its end.
+  SimPlan plan = plainPlan("paper.yaml", 6.0, "real time; the worlds apart 1.5 s from step 40, the primary paused 1 s at step 50");
+  plan.world.mode = core::ClockMode::kRealtime;
+  plan.standby = true;
+  plan.world_timeout = core::kFastDds29Allowances.standby_world_timeout;
+  plan.world.wait_readers = static_cast<int>(plan.scenario.agentCount()) + 1;
+  plan.world_partition = WorldPartition{40, 1.5};
+  plan.pauses.push_back(Pause{"world", 50, 1.0, false});
+  EXPECT_EQ(runPlan(plan, 11, false), "");
+}
 
 }  // namespace
 }  // namespace herding::testing

@@ -520,10 +520,19 @@ class Simulation {
       positions.push_back(a.position.x());
       positions.push_back(a.position.y());
     }
+    const std::size_t writer = world.world_index == 0 ? 0 : 1;
+    last_running_write_[writer] = now_;
+    if (last_running_write_[1 - writer] && now_ - *last_running_write_[1 - writer] <= 2.0 * kHeartbeatPeriod) {
+      result_.both_writing_at = now_;
+    }
     auto [it, fresh] = published_.emplace(m.step, std::make_pair(world.id, positions));
     if (!fresh && it->second.second != positions && result_.conflicting_states.size() < 5) {
       result_.conflicting_states.push_back("step " + std::to_string(m.step) + ": " + it->second.first + " / " + world.id);
     }
+  }
+
+  void noteWorldsApartUntil(double until) {
+    result_.worlds_reunited_at = std::max(result_.worlds_reunited_at.value_or(until), until);
   }
 
   void worldLog(const Node& n, const std::string& text) {
@@ -665,6 +674,7 @@ class Simulation {
       for (Node& n : nodes_) {
         if (!n.running || n.id != p.who || (n.is_world && n.world_index != 0)) continue;
         (p.intake_only ? n.deaf_until : n.paused_until) = now_ + p.length;
+        if (n.is_world) noteWorldsApartUntil(now_ + p.length);  // deaf or stopped, it cannot hear the other
       }
     }
     if (plan_.kill_all_at && !kill_all_fired_ && step >= *plan_.kill_all_at) {
@@ -680,6 +690,7 @@ class Simulation {
     if (plan_.world_partition && !partition_fired_ && step >= plan_.world_partition->at_step) {
       partition_fired_ = true;
       partition_until_ = now_ + plan_.world_partition->length;
+      noteWorldsApartUntil(partition_until_);
     }
     if (plan_.world_end && !world_end_fired_ && step >= plan_.world_end->at_step) {
       world_end_fired_ = true;
@@ -722,6 +733,7 @@ class Simulation {
   bool kill_all_fired_ = false;
   bool partition_fired_ = false;
   double partition_until_ = 0.0;
+  std::optional<double> last_running_write_[2];  // the first world's, its standby's
   bool first_world_started_ = false;
   std::map<int, std::vector<WorldState>> trajectories_;  // by world index
   std::map<std::int64_t, std::pair<std::string, std::vector<double>>> published_;  // step -> first publisher

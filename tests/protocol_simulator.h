@@ -138,6 +138,11 @@ struct SimResult {
   // The running states of the first world's run a recorder got (from either world), by step: it
   // reads reliably, but a sample lost on the way is repaired only if its writer was not killed.
   std::set<std::int64_t> recorded_steps;
+  // The primary and its standby were kept apart (a partition, a pause or deaf spell of the primary) until this
+  // time, the last such spell's end; and the last time both wrote running states of the run, each
+  // within two heartbeats of the other's (two primaries at once).
+  std::optional<double> worlds_reunited_at;
+  std::optional<double> both_writing_at;
   std::optional<int> second_world_exit;
   std::optional<double> second_world_exit_time;
   std::optional<core::RunSummary> second_summary;
