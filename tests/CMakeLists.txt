@@ -60,7 +60,7 @@ add_executable(hostile_agent hostile_agent_main.cpp)
 target_link_libraries(hostile_agent PRIVATE herding_dds herding_warnings)
 set_target_properties(hostile_agent PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_executable(intruder intruder_main.cpp)
-target_link_libraries(intruder PRIVATE herding_dds herding_warnings)
+target_link_libraries(intruder PRIVATE herding_dds herding_fastdds_race_fix herding_warnings)  # secured
 set_target_properties(intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 foreach(case launch_matches_sim by_hand_matches_sim ids several_attackers join_timeout no_world silent_agent
