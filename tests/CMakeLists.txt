@@ -120,6 +120,16 @@ foreach(case secured_run intruder wrong_identity wire bad_files hidden_roles key
   set_tests_properties(security_${case} PROPERTIES TIMEOUT 300 LABELS dds SKIP_RETURN_CODE 77)
 endforeach()
 
+# Fast DDS 2.9.0-2.9.1: the SecurityManager race fix is in every executable that makes a secured
+# participant (agents/CMakeLists.txt), and the library calls it.
+get_target_property(herding_race_fix_type herding_fastdds_race_fix TYPE)
+if(herding_race_fix_type STREQUAL "OBJECT_LIBRARY")
+  add_test(NAME security_race_fix
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/race_fix_test.sh $<TARGET_FILE:herd_world> $<TARGET_FILE:herd_attacker>
+            $<TARGET_FILE:herd_defender> $<TARGET_FILE:herd_logger> $<TARGET_FILE:bench_dds> $<TARGET_FILE:intruder>)
+  set_tests_properties(security_race_fix PROPERTIES TIMEOUT 60 LABELS dds)
+endif()
+
 # herd_logger serve: a Foxglove client, slow and vanished clients, bad client messages, the page in
 # headless Chromium, a secured run watched live (domains 200-204, ports 18765-18769).
 foreach(case foxglove_client slow_clients malformed browser secured)
