@@ -10,7 +10,8 @@ namespace herding::core {
 
 AgentProtocol::AgentProtocol(AgentProtocolConfig config)
     : config_(std::move(config)),
-      join_renewal_({config_.renew_after.value_or(config_.allowances.join_renewal_after), config_.allowances.max_join_renewals}) {}
+      join_renewal_({config_.renew_after.value_or(config_.allowances.join_renewal_after), config_.allowances.max_join_renewals}),
+      world_handshake_renewal_({config_.allowances.world_handshake_stuck_after, config_.allowances.max_join_renewals}) {}
 
 std::vector<AgentAction> AgentProtocol::takeActions() {
   std::vector<AgentAction> out;
@@ -167,11 +168,12 @@ void AgentProtocol::worldLost(double now) {
   awaiting_since_ = now;
   participant_since_ = now;
   joined_ = false;
+  world_handshake_renewal_ = ParticipantRenewal(world_handshake_renewal_.config());
   actions_.push_back(agent_action::Reconnect{});
   log("waiting for a new world (--wait-for-world)");
 }
 
-void AgentProtocol::onTick(double now) {
+void AgentProtocol::onTick(double now, const AgentLinkStatus& link) {
   // Time this process itself was not running is not the world's silence.
   const double stalled = now - last_tick_ - kOwnStallAllowance;
   last_tick_ = now;
@@ -181,6 +183,18 @@ void AgentProtocol::onTick(double now) {
       log("no world appeared" + (config_.where.empty() ? "" : " " + config_.where) + " within " +
           formatDouble(config_.join_timeout) + " s");
       exitWith(kAgentExitNoWorld);
+      return;
+    }
+    // Secured, a world discovered and not authenticated: Fast DDS 2.9.1's race (PR 3362) can leave
+    // both sides of the pair stuck for good, and only a fresh participant gets a fresh handshake.
+    // Its own count (max_join_renewals per wait for a world): a slow handshake at scale must not
+    // become a renewal storm, and a renewal here must not use up those for an unheard join.
+    const bool stuck = config_.renew_after && link.world_unauthenticated_for >= config_.allowances.world_handshake_stuck_after;
+    if (const std::optional<std::string> why =
+            world_handshake_renewal_.check(stuck ? std::vector<std::string>{"the world"} : std::vector<std::string>{})) {
+      log(*why);
+      participant_since_ = now;
+      actions_.push_back(agent_action::Reconnect{});
       return;
     }
     if (config_.renew_after && now - participant_since_ >= *config_.renew_after) {

@@ -36,6 +36,14 @@ struct AgentProtocolConfig {
   std::string where;              // where the world was looked for, for messages ("on domain 4")
 };
 
+// What the middleware says on each tick.
+struct AgentLinkStatus {
+  // Secured: how long (s) the world's participant has been discovered (its announcement travels in
+  // clear) and not authenticated; 0 while it is undiscovered, once it is authenticated, and
+  // unsecured (agents/handshake_watch.h).
+  double world_unauthenticated_for = 0.0;
+};
+
 namespace agent_action {
 struct SendCommand {
   CommandMessage message;
@@ -72,7 +80,7 @@ class AgentProtocol {
   void start(double now);
   void onScenario(const ScenarioAnnouncement& announcement, double now);
   void onWorldState(const WorldStateMessage& message, double now);
-  void onTick(double now);
+  void onTick(double now, const AgentLinkStatus& link);
   void onStop(double now);
 
   std::vector<AgentAction> takeActions();
@@ -103,6 +111,7 @@ class AgentProtocol {
   double participant_since_ = 0.0;  // for renew_after
   bool slot_unclaimed_ = false;     // the world's last state gives our slot to nobody yet
   ParticipantRenewal join_renewal_;  // for a world that has not heard our join (a stuck handshake)
+  ParticipantRenewal world_handshake_renewal_;  // for a world discovered and not authenticated
   std::uint64_t run_id_ = 0;
   std::uint64_t lost_run_id_ = 0;   // a world we lost: its scenario is not joined again
 

@@ -40,6 +40,13 @@ struct MiddlewareAllowances {
   // secured join takes 0.4-3.1 s here. A late reader (a standby, a recorder, serve) renews its
   // participant then, before it reads the run.
   double handshake_stuck_after = 5.0;
+  // A secured agent that has discovered the world's participant (its announcement travels in
+  // clear) and not authenticated it this long renews its participant, at most max_join_renewals
+  // times per wait for a world (its own count). Fault: Fast DDS 2.9.1's SecurityManager race (PR 3362) leaves
+  // both sides of a pair unauthenticated for good; only a new GUID recovers. Healthy pairs
+  // authenticate in 0.4 s median, 3.2 s at the 99th percentile here; 3 s gave no false renewal in
+  // 20 secured launches, 2 s made a third of the renewals false (docs/security.md).
+  double world_handshake_stuck_after = 3.0;
   // A secured agent that hears a world which has not heard its join renews its participant after
   // this long, at most max_join_renewals times (a slow join, not a stuck one, must not become a
   // renewal storm: 100 unsecured agents on 2 cores).
@@ -54,6 +61,7 @@ inline constexpr MiddlewareAllowances kFastDds29Allowances{};
 // nothing late: no allowance at all (what the simulator's well-behaved link runs with); a stuck
 // handshake is never presumed, so nothing is ever renewed.
 inline constexpr MiddlewareAllowances kNoAllowances{0.0, 0.0, 0.0, 0.0, 0.0, std::numeric_limits<double>::infinity(),
+                                                    std::numeric_limits<double>::infinity(),
                                                     std::numeric_limits<double>::infinity(), 0};
 
 }  // namespace herding::core

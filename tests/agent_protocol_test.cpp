@@ -54,7 +54,7 @@ class AgentProtocolTest : public ::testing::Test {
   void wait(double seconds) {
     for (double left = seconds; left > 0.0; left -= kStep) {
       t_ += std::min(left, kStep);
-      agent_->onTick(t_);
+      agent_->onTick(t_, link_);
       take();
     }
   }
@@ -63,7 +63,10 @@ class AgentProtocolTest : public ::testing::Test {
       if (auto* c = std::get_if<agent_action::SendCommand>(&a)) sent_.push_back(c->message);
       if (auto* d = std::get_if<agent_action::SendDiagnostics>(&a)) diagnostics_.push_back(d->message);
       if (auto* l = std::get_if<agent_action::Log>(&a)) logs_.push_back(l->text);
-      if (std::get_if<agent_action::Reconnect>(&a)) ++reconnects_;
+      if (std::get_if<agent_action::Reconnect>(&a)) {
+        ++reconnects_;
+        link_ = {};  // a fresh participant, with a fresh watch of its handshakes
+      }
       if (auto* x = std::get_if<agent_action::Exit>(&a)) exit_ = x->code;
     }
   }
@@ -75,6 +78,7 @@ class AgentProtocolTest : public ::testing::Test {
   }
 
   double t_ = 64.0;
+  AgentLinkStatus link_;
   std::unique_ptr<AgentProtocol> agent_;
   std::vector<CommandMessage> sent_;
   std::vector<DiagnosticsMessage> diagnostics_;
@@ -276,12 +280,69 @@ TEST_F(AgentProtocolTest, RenewsItsParticipantWhenTheWorldItHearsDoesNotHearItsJ
   EXPECT_EQ(reconnects_, 0) << "the world holds our id";
 }
 
+// Secured, a world discovered and not authenticated for world_handshake_stuck_after: Fast DDS
+// 2.9.1's race leaves such a pair stuck for good (docs/security.md). A fresh participant, not
+// before, never once authenticated, at most max_join_renewals times; none with kNoAllowances.
+TEST_F(AgentProtocolTest, RenewsItsParticipantWhenTheWorldItDiscoveredStaysUnauthenticated) {
+  const auto secured = [&](const MiddlewareAllowances& allowances, bool renew = true) {
+    AgentProtocolConfig config;
+    config.id = "d1";
+    config.owner = kMe;
+    config.join_timeout = 60.0;
+    if (renew) config.renew_after = 10.0;
+    config.allowances = allowances;
+    agent_ = std::make_unique<AgentProtocol>(config);
+    agent_->start(t_);
+    take();
+    reconnects_ = 0;
+    logs_.clear();
+    link_ = {};
+  };
+  // The world discovered, its handshake pending for `seconds` more (unless a renewal cuts it).
+  const auto pending = [&](double seconds) {
+    for (double left = seconds; left > 0.0; left -= kStep) {
+      link_.world_unauthenticated_for += kStep;
+      wait(kStep);
+    }
+  };
+  ASSERT_EQ(kFastDds29Allowances.world_handshake_stuck_after, 3.0);
+  secured(kFastDds29Allowances);
+  pending(3.0 - kStep);
+  EXPECT_EQ(reconnects_, 0) << "not before world_handshake_stuck_after";
+  pending(kStep);
+  EXPECT_EQ(reconnects_, 1);
+  EXPECT_TRUE(logged("no handshake with the world in 3 s")) << (logs_.empty() ? "" : logs_.back());
+  EXPECT_TRUE(logged("renewing our participant"));
+  pending(3.0);
+  EXPECT_EQ(reconnects_, 2) << "the new participant's handshake stuck too";
+  pending(6.0);
+  EXPECT_EQ(reconnects_, 2) << "max_join_renewals at most";
+  pending(4.0);
+  EXPECT_EQ(reconnects_, 3) << "then the renewal for no world, 10 s after the last participant";
+  EXPECT_TRUE(logged("no world after 10 s; renewing our participant"));
+
+  // Authenticated within the allowance: no renewal, however long the scenario takes.
+  secured(kFastDds29Allowances);
+  pending(2.5);
+  link_ = {};
+  wait(7.0);  // within the 10 s that renew for no world at all
+  EXPECT_EQ(reconnects_, 0) << "authenticated";
+
+  // Neither on a middleware that never leaves a handshake stuck, nor unsecured.
+  secured(kNoAllowances);
+  pending(9.0);
+  EXPECT_EQ(reconnects_, 0) << "kNoAllowances";
+  secured(kFastDds29Allowances, false);
+  pending(9.0);
+  EXPECT_EQ(reconnects_, 0) << "unsecured";
+}
+
 TEST_F(AgentProtocolTest, ItsOwnStallIsNotTheWorldsSilence) {
   make("d1");
   scenario(announcement());
   receive(state(0));
   t_ += 3.0;  // this process did not run for 3 s (stopped, descheduled)
-  agent_->onTick(t_);
+  agent_->onTick(t_, link_);
   take();
   EXPECT_FALSE(exit_);
   wait(1.25);

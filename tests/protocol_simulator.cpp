@@ -405,7 +405,7 @@ class Simulation {
       if (e.tag != n.tick_generation) return;
       n.scheduled_tick = kInfinity;
       if (n.is_world) n.world->onTick(now_, linkStatus(e.node));
-      else n.agent->onTick(now_);
+      else n.agent->onTick(now_, AgentLinkStatus{});  // unsecured: no handshake to watch
     } else {
       if (e.tag != n.epoch) return;  // sent to a participant this process has since replaced
       const Payload& p = *e.payload;
