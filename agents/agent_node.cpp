@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "agents/dds_entities.h"
+#include "agents/handshake_watch.h"
 #include "agents/outbox_writer.h"
 #include "agents/roster.h"
 #include "agents/translators.h"
@@ -68,10 +69,11 @@ class AgentNode : public fdds::DataReaderListener {
       // A fallback, should a listener notification ever be missed; not while the listener is at
       // work: it may be stuck in a write (a dead world's port), and Fast DDS holds the reader for it.
       if (!listening_) takeStates();
+      const core::AgentLinkStatus link = linkStatus();
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (stop_) protocol_.onStop(now());
-        protocol_.onTick(now());
+        protocol_.onTick(now(), link);
       }
       dispatch(Sender::kMainLoop);
       {
@@ -93,9 +95,12 @@ class AgentNode : public fdds::DataReaderListener {
 
   void connect() {
     // Secured, the name and the partition are this identity's roster token: nothing in clear says
-    // which agent this is (agents/roster.h).
+    // which agent this is (agents/roster.h). A fresh participant, a fresh watch of its handshakes.
+    if (roster_.secured()) {
+      watch_ = std::make_unique<dds::HandshakeWatch>([this](const std::string& name) { return roster_.idOfParticipant(name); });
+    }
     participant_ = std::make_unique<dds::Participant>(options_.domain, roster_.participantNameOf(options_.id),
-                                                      roster_.securityFilesOf(options_.id), nullptr,
+                                                      roster_.securityFilesOf(options_.id), watch_.get(),
                                                       dds::Announce::kToThoseHeard);
     scenario_reader_ = participant_->createReader(dds::TopicKind::kScenario);
     state_reader_ = participant_->createReader(dds::TopicKind::kWorldState, {}, 1, false, options_.reliability);
@@ -123,6 +128,14 @@ class AgentNode : public fdds::DataReaderListener {
     heartbeats_.reset();
     scenario_waiter_.reset();
     participant_.reset();
+    watch_.reset();
+  }
+
+  // What the middleware says: secured, how long the world's handshake has been pending.
+  core::AgentLinkStatus linkStatus() const {
+    core::AgentLinkStatus link;
+    if (watch_) link.world_unauthenticated_for = std::chrono::duration<double>(watch_->pendingFor("world")).count();
+    return link;
   }
 
   void takeScenarios() {
@@ -214,6 +227,7 @@ class AgentNode : public fdds::DataReaderListener {
   dds::Roster roster_;  // this agent's names on the wire
   std::mutex mutex_;  // guards protocol_: the listener and the main loop both feed it
   core::AgentProtocol protocol_;
+  std::unique_ptr<dds::HandshakeWatch> watch_;  // secured: the participant's listener
   std::unique_ptr<dds::Participant> participant_;
   fdds::DataReader* scenario_reader_ = nullptr;
   fdds::DataReader* state_reader_ = nullptr;

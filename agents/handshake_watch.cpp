@@ -1,5 +1,7 @@
 #include "agents/handshake_watch.h"
 
+#include <algorithm>
+
 namespace herding::dds {
 
 using eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
@@ -46,6 +48,16 @@ std::vector<std::string> HandshakeWatch::unauthenticatedFor(Clock::duration limi
     if (now - peer.discovered >= limit) ids.push_back(peer.id);
   }
   return ids;
+}
+
+HandshakeWatch::Clock::duration HandshakeWatch::pendingFor(const std::string& id) const {
+  const Clock::time_point now = Clock::now();
+  Clock::duration longest = Clock::duration::zero();
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& [guid, peer] : pending_) {
+    if (peer.id == id) longest = std::max(longest, now - peer.discovered);
+  }
+  return longest;
 }
 
 }  // namespace herding::dds

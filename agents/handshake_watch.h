@@ -3,7 +3,8 @@
 // clear) but not authenticated: Fast DDS 2.9 now and then never completes the handshake of one
 // pair of participants (docs/security.md), and only a fresh participant (a new GUID, so a new
 // handshake) recovers. A node that must hear every agent (herd_logger serve and record, a standby
-// world) renews its participant when a peer of the run's roster stays unauthenticated too long.
+// world) renews its participant when a peer of the run's roster stays unauthenticated too long; a
+// secured agent when the world does (core::AgentLinkStatus).
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Guid.h>
 
@@ -39,6 +40,9 @@ class HandshakeWatch : public eprosima::fastdds::dds::DomainParticipantListener 
 
   // The roster ids discovered at least `limit` ago and still not authenticated.
   std::vector<std::string> unauthenticatedFor(Clock::duration limit) const;
+  // How long the roster's `id` has been discovered and not authenticated (the longest of its
+  // participants); zero if none is pending.
+  Clock::duration pendingFor(const std::string& id) const;
 
  private:
   void track(const eprosima::fastrtps::rtps::ParticipantDiscoveryInfo& info);
