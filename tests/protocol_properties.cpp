@@ -216,11 +216,16 @@ SimPlan planForSeed(std::uint64_t seed) {
     label << "; the primary stops for " << format(pause.length) << " s at step " << pause.at_step << " (inside the partition)";
     p.pauses.push_back(pause);
   }
+  if (u(rng) < 0.1) {
+    p.stuck_handshake = p.scenario.agentId(static_cast<std::size_t>(pick(0, static_cast<std::int64_t>(p.scenario.agentCount()) - 1)));
+    label << "; secured, " << *p.stuck_handshake << "'s handshake with the world stuck";
+  }
   p.label = label.str();
   return p;
 }
 
 SimPlan withoutMiddlewareFaults(SimPlan p) {
+  p.stuck_handshake.reset();
   p.world.allowances = kNoAllowances;
   // The agents' world timeout beside a standby was the allowance; a long world pause's 5 s is not.
   if (p.world_timeout == kFastDds29Allowances.standby_world_timeout) p.world_timeout = SimPlan{}.world_timeout;
@@ -261,6 +266,8 @@ namespace {
 // How long two primaries may both write after they reach each other again: the lagging one hears
 // a state ahead (or answers past its next step) within a heartbeat or two, a few more under loss.
 constexpr double kTwoWritersGrace = 1.0;
+// From an agent's renewal to the world's hearing its join: discovery, the scenario, the join.
+constexpr double kRenewedJoinGrace = 1.0;
 
 bool sameState(const WorldState& a, const WorldState& b) {
   const auto same = [](const AgentState& x, const AgentState& y) {
@@ -340,6 +347,16 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
     });
     if (!primary_killed && !world_paused && !cut_off && takeovers != 0) {
       fail(std::to_string(takeovers) + " takeovers with a primary that never stopped");
+    }
+  }
+  // A stuck handshake is noticed within its allowance, and the fresh participant joins at once.
+  if (plan.stuck_handshake) {
+    const double bound = plan.world.allowances.world_handshake_stuck_after + kRenewedJoinGrace;
+    if (!r.stuck_agent_join_delay) {
+      fail(*plan.stuck_handshake + ", its handshake with the world stuck, never joined");
+    } else if (*r.stuck_agent_join_delay > bound) {
+      fail(*plan.stuck_handshake + ", its handshake with the world stuck, joined " + format(*r.stuck_agent_join_delay) +
+           " s after they discovered each other, not within " + format(bound) + " s");
     }
   }
   // Once the two worlds reach each other again, one steps down: the other's states (or the agents'

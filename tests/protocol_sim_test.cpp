@@ -7,6 +7,8 @@
 // HERDING_SIM_SCENARIO=five_defenders.yaml runs every seed's faults on that scenario instead.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "tests/protocol_sim_runner.h"
 #include "tests/protocol_simulator.h"
 
@@ -185,6 +187,31 @@ TEST(ProtocolSim, TwoPrimariesBecomeOneOnceTheyReachEachOtherAgain) {
   plan.world_partition = WorldPartition{40, 1.5};
   plan.pauses.push_back(Pause{"world", 50, 1.0, false});
   EXPECT_EQ(runPlan(plan, 11, false), "");
+}
+
+TEST(ProtocolSim, AStandbyLeavesSoonAfterThePrimaryAndEveryAgentDie) {
+  // Nothing is left to take over: the standby leaves once no agent was heard for an intake stall,
+  // though the killed agents' writers stay matched for their lease (20 s). The mutation table's
+  // open row: leaving only once no command writer is matched passed every seed.
+  SimPlan plan = plainPlan("paper.yaml", 4.0, "kill -9 the world and every agent at step 100");
+  plan.standby = true;
+  plan.world_timeout = core::kFastDds29Allowances.standby_world_timeout;
+  plan.world.wait_readers = static_cast<int>(plan.scenario.agentCount()) + 1;
+  plan.kill_all_at = 100;
+  WorldEnd end;
+  end.at_step = 100;
+  plan.world_end = end;
+  const SimResult r = simulate(plan, 5);
+  ASSERT_TRUE(r.killed_at.count("world"));
+  const auto left = std::find_if(r.world_log.begin(), r.world_log.end(), [](const SimEvent& e) {
+    return e.text.find("[standby] the primary fell silent and every agent left") == 0;
+  });
+  ASSERT_NE(left, r.world_log.end()) << "the standby never left";
+  const double bound = std::max(plan.world.allowances.intake_stall, core::kSilenceLimit) + 1.0;
+  EXPECT_LT(left->time - r.killed_at.at("world"), bound);
+  EXPECT_EQ(r.world_exits.at("standby"), core::kExitSuccess);
+  EXPECT_TRUE(std::none_of(r.world_log.begin(), r.world_log.end(),
+                           [](const SimEvent& e) { return e.text.find("takes the run over") != std::string::npos; }));
 }
 
 }  // namespace

@@ -49,6 +49,7 @@ struct Node {
   std::uint64_t tick_generation = 0;
   double scheduled_tick = kInfinity;
   std::uint64_t epoch = 0;            // a fresh participant drops what was sent to the old one
+  double started = 0.0;
   std::int64_t computed_seen = 0;
   std::set<int> saw_finished_from;    // worlds whose FINISHED reached this agent
   // Worlds: the state writer's outbox (the node's writer thread) and until when its writes block.
@@ -176,6 +177,7 @@ class Simulation {
     config.standby = index == 2;
     n.world = std::make_unique<WorldProtocol>(plan_.scenario, config, run_id, std::move(on_state));
     n.running = true;
+    n.started = now_;
     nodes_.push_back(std::move(n));
     const int node = static_cast<int>(nodes_.size()) - 1;
     world_nodes_.push_back(node);
@@ -198,8 +200,11 @@ class Simulation {
     config.world_timeout = plan_.world_timeout;
     config.wait_for_world = plan_.wait_for_world;
     config.where = "on the simulated domain";
+    config.allowances = plan_.world.allowances;
+    if (plan_.stuck_handshake) config.renew_after = config.allowances.join_renewal_after;  // secured
     n.agent = std::make_unique<AgentProtocol>(config);
     n.running = true;
+    n.started = now_;
     ProcessRecord record;
     record.id = id;
     record.claimant = claimant;
@@ -405,10 +410,11 @@ class Simulation {
       if (e.tag != n.tick_generation) return;
       n.scheduled_tick = kInfinity;
       if (n.is_world) n.world->onTick(now_, linkStatus(e.node));
-      else n.agent->onTick(now_, AgentLinkStatus{});  // unsecured: no handshake to watch
+      else n.agent->onTick(now_, agentLinkStatus(e.node));
     } else {
       if (e.tag != n.epoch) return;  // sent to a participant this process has since replaced
       const Payload& p = *e.payload;
+      if (handshakeStuck(p.from_world >= 0 ? p.from_world : p.from_node, e.node)) return;
       if (n.is_world) {
         if (p.state && n.reads_states_from > now_) return;  // its state reader has not matched yet
         if (p.state) {
@@ -472,6 +478,7 @@ class Simulation {
         n.state_out.post(std::move(s->message), s->delivery);
       } else if (auto* l = std::get_if<world_action::Log>(&action)) {
         worldLog(n, l->text);
+        if (plan_.stuck_handshake && n.world_index == 0 && l->text == *plan_.stuck_handshake + " joined") noteStuckAgentJoined(n);
       } else if (auto* j = std::get_if<world_action::JoinTimedOut>(&action)) {
         worldLog(n, j->text);
       } else if (auto* c = std::get_if<world_action::CommandsTimedOut>(&action)) {
@@ -506,6 +513,30 @@ class Simulation {
     if (n.world_index != 1 && n.world && n.world->role() == WorldRole::kPrimary) noteLosses(node);
   }
 
+  // Between the first world and the first participant of plan.stuck_handshake's agent.
+  bool handshakeStuck(int a, int b) const {
+    if (!plan_.stuck_handshake || a < 0 || b < 0) return false;
+    const Node& x = nodes_[static_cast<std::size_t>(a)];
+    const Node& y = nodes_[static_cast<std::size_t>(b)];
+    const Node& world = x.is_world ? x : y;
+    const Node& agent = x.is_world ? y : x;
+    if (!world.is_world || world.world_index != 0 || agent.is_world || agent.id != *plan_.stuck_handshake) return false;
+    return agent.epoch == 0 && result_.processes[static_cast<std::size_t>(agent.record)].instance == 0;
+  }
+
+  // What an agent's handshake watch says: how long the first world was discovered and not
+  // authenticated, for the agent of plan.stuck_handshake; every other pair authenticates at once.
+  AgentLinkStatus agentLinkStatus(int node) const {
+    AgentLinkStatus link;
+    if (!plan_.stuck_handshake || world_nodes_.empty()) return link;
+    const int world = firstWorld();
+    if (world < 0 || !handshakeStuck(world, node) || !nodes_[static_cast<std::size_t>(world)].running) return link;
+    const double discovered = std::max(nodes_[static_cast<std::size_t>(node)].started,
+                                       nodes_[static_cast<std::size_t>(world)].started) + plan_.discovery_delay;
+    link.world_unauthenticated_for = std::max(0.0, now_ - discovered);
+    return link;
+  }
+
   // The primary and its standby reach each other, unless a partition keeps them apart.
   bool worldsReach(int a, int b) const {
     if (nodes_[static_cast<std::size_t>(a)].world_index == 1 || nodes_[static_cast<std::size_t>(b)].world_index == 1) return true;
@@ -528,6 +559,17 @@ class Simulation {
     auto [it, fresh] = published_.emplace(m.step, std::make_pair(world.id, positions));
     if (!fresh && it->second.second != positions && result_.conflicting_states.size() < 5) {
       result_.conflicting_states.push_back("step " + std::to_string(m.step) + ": " + it->second.first + " / " + world.id);
+    }
+  }
+
+  // The first join of plan.stuck_handshake's agent, from when its first participant and the
+  // world discovered each other.
+  void noteStuckAgentJoined(const Node& world) {
+    if (result_.stuck_agent_join_delay) return;
+    for (const Node& agent : nodes_) {
+      if (agent.is_world || agent.id != *plan_.stuck_handshake) continue;
+      if (result_.processes[static_cast<std::size_t>(agent.record)].instance != 0) continue;
+      result_.stuck_agent_join_delay = now_ - (std::max(agent.started, world.started) + plan_.discovery_delay);
     }
   }
 

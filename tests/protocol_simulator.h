@@ -96,6 +96,11 @@ struct SimPlan {
   // world.wait_readers counts it, as herd_launch --standby has it.
   double standby_late_match = 0.0;
   std::optional<WorldPartition> world_partition;
+  // A secured run in which this agent's first participant and the first world never complete
+  // their handshake (Fast DDS 2.9.1's SecurityManager race, docs/security.md): nothing passes
+  // between the two, either way; the agent sees the world discovered and not authenticated. Only
+  // a fresh participant (its Reconnect) gets a fresh handshake. Every agent of the plan is secured.
+  std::optional<std::string> stuck_handshake;
   bool ghost = false;           // samples of an earlier run keep arriving at every process
   std::optional<WorldEnd> world_end;
 };
@@ -142,6 +147,9 @@ struct SimResult {
   // time, the last such spell's end; and the last time both wrote running states of the run, each
   // within two heartbeats of the other's (two primaries at once).
   std::optional<double> worlds_reunited_at;
+  // How long after its first participant and the first world discovered each other the world
+  // heard the agent of plan.stuck_handshake join.
+  std::optional<double> stuck_agent_join_delay;
   std::optional<double> both_writing_at;
   std::optional<int> second_world_exit;
   std::optional<double> second_world_exit_time;
