@@ -32,10 +32,14 @@ const Reference& referenceFor(const core::Scenario& scenario) {
   return cache.emplace(key, std::move(ref)).first->second;
 }
 
-std::string describeFailure(std::uint64_t seed, bool whole, const SimPlan& plan, const std::vector<std::string>& failures) {
+// `seeded`: the plan is the seed's own (planForSeed, wholeRunPlan), which the replay tool remakes;
+// a test's own plan is replayed by its test.
+std::string describeFailure(std::uint64_t seed, bool whole, bool seeded, const SimPlan& plan,
+                            const std::vector<std::string>& failures) {
   std::ostringstream out;
   out << "seed " << seed << " (" << plan.label << "):\n";
   for (const std::string& f : failures) out << "  " << f << "\n";
+  if (!seeded) return out.str();
   const char* scenario = std::getenv("HERDING_SIM_SCENARIO");
   const bool well_behaved = plan.label.find(kWellBehavedLabel) != std::string::npos;
   out << "  replay: " << (scenario ? std::string("HERDING_SIM_SCENARIO=") + scenario + " " : std::string())
@@ -44,10 +48,7 @@ std::string describeFailure(std::uint64_t seed, bool whole, const SimPlan& plan,
   return out.str();
 }
 
-// Runs a plan with a seed and returns what failed (nothing when every property holds).
-}  // namespace
-
-std::string runPlan(const SimPlan& plan, std::uint64_t seed, bool whole, bool verbose) {
+std::string runPlanSeeded(const SimPlan& plan, std::uint64_t seed, bool whole, bool seeded, bool verbose) {
   const SimResult result = simulate(plan, seed);
   const Reference& ref = referenceFor(plan.scenario);
   const std::vector<std::string> failures = checkProperties(plan, result, ref.trajectory, ref.summary);
@@ -62,13 +63,19 @@ std::string runPlan(const SimPlan& plan, std::uint64_t seed, bool whole, bool ve
       for (const std::string& line : p.log) std::cout << "      " << line << "\n";
     }
   }
-  return failures.empty() ? std::string() : describeFailure(seed, whole, plan, failures);
+  return failures.empty() ? std::string() : describeFailure(seed, whole, seeded, plan, failures);
+}
+
+}  // namespace
+
+std::string runPlan(const SimPlan& plan, std::uint64_t seed, bool whole, bool verbose) {
+  return runPlanSeeded(plan, seed, whole, false, verbose);
 }
 
 std::string runSeed(std::uint64_t seed, bool whole, bool verbose, bool well_behaved) {
   SimPlan plan = whole ? wholeRunPlan(seed) : planForSeed(seed);
   if (well_behaved) plan = withoutMiddlewareFaults(std::move(plan));
-  return runPlan(plan, seed, whole, verbose);
+  return runPlanSeeded(plan, seed, whole, true, verbose);
 }
 
 }  // namespace herding::testing
