@@ -220,6 +220,14 @@ SimPlan planForSeed(std::uint64_t seed) {
     p.stuck_handshake = p.scenario.agentId(static_cast<std::size_t>(pick(0, static_cast<std::int64_t>(p.scenario.agentCount()) - 1)));
     label << "; secured, " << *p.stuck_handshake << "'s handshake with the world stuck";
   }
+  if (p.world_end && p.world_end->standby_write_stall > 0.0 && u(rng) < 0.7) {
+    // The port the killed world held kept a copy of its last state, as it keeps the standby's
+    // writes: the copy comes while the new primary cannot yet go on, within the allowance
+    // late_state (0.4 s; a copy later still is one the protocol may take for a live world's).
+    p.world_end->last_state_again_after = (0.02 + 0.33 * u(rng)) * std::min(1.0, p.world_end->standby_write_stall / 0.35);
+    label << "; the dead primary's last state reaches the standby again " << format(p.world_end->last_state_again_after)
+          << " s after its takeover";
+  }
   p.label = label.str();
   return p;
 }
@@ -234,6 +242,7 @@ SimPlan withoutMiddlewareFaults(SimPlan p) {
   if (p.world_end) {
     p.world_end->standby_deaf = 0.0;
     p.world_end->standby_write_stall = 0.0;
+    p.world_end->last_state_again_after = 0.0;
   }
   p.standby_late_match = 0.0;
   p.label += kWellBehavedLabel;

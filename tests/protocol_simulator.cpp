@@ -32,6 +32,8 @@ constexpr std::size_t kStateHistory = 64;  // herd_world's world-state writer ke
 constexpr double kParticipantLease = 20.0;  // Fast DDS's default: a killed process stays matched this long
 constexpr std::uint64_t kGhostRun = 0x6a05;  // the run id of the earlier run's samples
 
+struct Payload;
+
 // One simulated process: the world or an agent.
 struct Node {
   bool is_world = false;
@@ -57,6 +59,9 @@ struct Node {
   double write_blocked_until = 0.0;
   bool resume_scheduled = false;
   double reads_states_from = 0.0;  // a standby's state reader matched then (plan.standby_late_match)
+  std::shared_ptr<const Payload> last_primary_state;  // a standby's: the first world's newest it heard
+  bool took_over = false;                             // a standby's: it became the primary
+  std::uint64_t writer_guid = 0;  // worlds: their state writer's, which breaks a tie of two writers
 };
 
 struct Payload {
@@ -171,6 +176,8 @@ class Simulation {
     n.id = index == 0 ? "world" : index == 1 ? "world2" : "standby";
     n.world_index = index;
     const std::uint64_t run_id = nonce();
+    // As arbitrary as a Fast DDS GUID is to the worlds' order (from the seed, drawing nothing more).
+    n.writer_guid = run_id * 0x9E3779B97F4A7C15ULL;
     std::function<void(const WorldState&)> on_state;
     if (index != 1) on_state = [this, index](const WorldState& s) { trajectories_[index].push_back(s); };
     WorldProtocolConfig config = plan_.world;
@@ -418,7 +425,9 @@ class Simulation {
       if (n.is_world) {
         if (p.state && n.reads_states_from > now_) return;  // its state reader has not matched yet
         if (p.state) {
-          const bool outranks = p.from_world > e.node;  // ties: the later node wins
+          if (n.world_index == 2 && p.from_world == firstWorld()) n.last_primary_state = e.payload;
+          // herd_world's rule: the writer with the greater GUID wins a tie.
+          const bool outranks = nodes_[static_cast<std::size_t>(p.from_world)].writer_guid > n.writer_guid;
           n.world->onWorldState(*p.state, outranks, now_);
         }
         if (p.scenario) n.world->onScenario(*p.scenario, now_);
@@ -511,6 +520,21 @@ class Simulation {
      if (!nodes_[static_cast<std::size_t>(node)].killed) writeStates(node);
     }
     if (n.world_index != 1 && n.world && n.world->role() == WorldRole::kPrimary) noteLosses(node);
+    if (n.world_index == 2 && n.world && n.world->role() == WorldRole::kPrimary && !n.took_over) {
+      n.took_over = true;
+      sendLastPrimaryStateAgain(node);
+    }
+  }
+
+  // plan.world_end->last_state_again_after: the dead primary's last state, once more, after the takeover.
+  void sendLastPrimaryStateAgain(int node) {
+    Node& n = nodes_[static_cast<std::size_t>(node)];
+    if (!plan_.world_end || plan_.world_end->last_state_again_after <= 0.0 || !n.last_primary_state) return;
+    if (!nodes_[static_cast<std::size_t>(firstWorld())].killed) return;
+    Event e = make(now_ + plan_.world_end->last_state_again_after, EventType::kDeliver, node);
+    e.tag = n.epoch;
+    e.payload = n.last_primary_state;
+    events_.push(std::move(e));
   }
 
   // Between the first world and the first participant of plan.stuck_handshake's agent.

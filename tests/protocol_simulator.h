@@ -67,6 +67,10 @@ struct WorldEnd {
   // the killed world held waits for that health check): what it publishes meanwhile waits in its
   // outbox (core::Outbox) and goes out in a burst.
   double standby_write_stall = 0.0;
+  // The killed primary's last state the standby heard reaches it again this long (s) after its
+  // takeover: the copy that waited in the port the killed world held, which the standby had
+  // heard by another path (docs/reliability.md, "Middleware faults"; core's allowance late_state).
+  double last_state_again_after = 0.0;
 };
 
 // The primary and its standby cannot reach each other for a while (the agents reach both).
