@@ -1,41 +1,12 @@
-# herding_dds: DDS adapters (RAII entities, translators) and the world/agent nodes.
-add_library(herding_dds STATIC
-  dds_entities.cpp
-  translators.cpp
-  world_node.cpp
-  agent_node.cpp
-  process_signals.cpp
-  shared_memory.cpp
-  security_files.cpp
-  roster.cpp
-  writer_partitions.cpp
-  handshake_watch.cpp
-  herd_agent_main.cpp
-  cli_options.cpp
-)
-target_include_directories(herding_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(herding_dds PUBLIC herding_core herding_idl PRIVATE CLI11::CLI11 OpenSSL::Crypto herding_warnings)
+# The executables: thin mains over herding_nodes. The adapters are in dds/, the nodes in nodes/.
+add_subdirectory(dds)
+add_subdirectory(nodes)
 
 foreach(tool herd_world herd_attacker herd_defender herd_launch)
   add_executable(${tool} ${tool}_main.cpp)
-  target_link_libraries(${tool} PRIVATE herding_dds CLI11::CLI11 herding_warnings)
+  target_link_libraries(${tool} PRIVATE herding_nodes CLI11::CLI11 herding_warnings)
 endforeach()
 
-# Fast DDS 2.9.0-2.9.1 lack eProsima/Fast-DDS PR 3362: two SecurityManager functions race, and
-# secured handshakes get stuck (docs/security.md). herding_fastdds_race_fix puts a locking copy of
-# them into each executable that links it: an OBJECT library, as nothing references its symbols
-# (a static library's member would be left out), with the dynamic list that exports them so the
-# library binds to them (GNU ld exports them anyway, as the library exports its own; the list
-# says so for any linker). For other versions it is empty and the rest of the build does not care.
-if(fastrtps_VERSION VERSION_GREATER_EQUAL 2.9.0 AND fastrtps_VERSION VERSION_LESS 2.9.2)
-  message(STATUS "Fast DDS ${fastrtps_VERSION}: SecurityManager race fix linked into the DDS executables")
-  add_library(herding_fastdds_race_fix OBJECT fastdds_race_fix.cpp)
-  target_link_libraries(herding_fastdds_race_fix PRIVATE fastrtps herding_warnings PUBLIC ${CMAKE_DL_LIBS})
-  target_link_options(herding_fastdds_race_fix INTERFACE
-    "LINKER:--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/fastdds_race_fix.list")
-else()
-  add_library(herding_fastdds_race_fix INTERFACE)
-endif()
 # Every executable that may make a secured participant (herd_launch only starts processes).
 foreach(tool herd_world herd_attacker herd_defender)
   target_link_libraries(${tool} PRIVATE herding_fastdds_race_fix)

@@ -1,4 +1,4 @@
 // herd_defender: one defender's process.
-#include "agents/herd_agent_main.h"
+#include "agents/nodes/herd_agent_main.h"
 
 int main(int argc, char** argv) { return herding::agents::agentMain(argc, argv, "herd_defender", ""); }

@@ -21,12 +21,12 @@
 #include <thread>
 #include <vector>
 
-#include "agents/cli_options.h"
-#include "agents/process_signals.h"
-#include "agents/shared_memory.h"
-#include "agents/world_node.h"
-#include "common/scenario.h"
-#include "common/scenario_loader.h"
+#include "agents/nodes/cli_options.h"
+#include "agents/nodes/process_signals.h"
+#include "agents/dds/shared_memory.h"
+#include "agents/nodes/world_node.h"
+#include "common/scenario/scenario.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace {
 

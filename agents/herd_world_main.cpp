@@ -3,11 +3,11 @@
 
 #include <iostream>
 
-#include "agents/cli_options.h"
-#include "agents/dds_entities.h"
-#include "agents/process_signals.h"
-#include "agents/world_node.h"
-#include "common/scenario_loader.h"
+#include "agents/nodes/cli_options.h"
+#include "agents/dds/dds_entities.h"
+#include "agents/nodes/process_signals.h"
+#include "agents/nodes/world_node.h"
+#include "common/scenario/scenario_loader.h"
 
 int main(int argc, char** argv) {
   using namespace herding;

@@ -10,7 +10,7 @@
       <transport_id>herding_udp</transport_id>
       <type>UDPv4</type>
       <!-- 4 MB (capped at net.core.rmem_max): the default 208 KB overflowed at the world with
-           100 agents and the kernel dropped commands (agents/dds_entities.cpp says more). -->
+           100 agents and the kernel dropped commands (agents/dds/dds_entities.cpp says more). -->
       <receiveBufferSize>4194304</receiveBufferSize>
     </transport_descriptor>
   </transport_descriptors>

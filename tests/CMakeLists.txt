@@ -51,7 +51,7 @@ set_target_properties(protocol_sim_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 
-# The keystore's roster (agents/roster.*): no DDS traffic.
+# The keystore's roster (agents/dds/roster.*): no DDS traffic.
 add_executable(roster_test roster_test.cpp)
 target_link_libraries(roster_test PRIVATE herding_dds GTest::gtest_main herding_warnings)
 set_target_properties(roster_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -1,9 +1,9 @@
 // An agent's protocol, one event at a time: what it sends, computes and says for each.
-#include "common/agent_protocol.h"
+#include "common/protocol/agent_protocol.h"
 
 #include <gtest/gtest.h>
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 #include "test_support.h"
 
 namespace herding::core {

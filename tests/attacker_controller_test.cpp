@@ -1,10 +1,10 @@
-#include "common/attacker_controller.h"
+#include "common/herding/attacker_controller.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "common/arc_formation.h"
+#include "common/herding/arc_formation.h"
 #include "test_support.h"
 
 namespace herding::core {

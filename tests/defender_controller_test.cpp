@@ -1,14 +1,14 @@
-#include "common/defender_controller.h"
+#include "common/herding/defender_controller.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <optional>
 
-#include "common/angles.h"
-#include "common/arc_formation.h"
-#include "common/team_assignment.h"
-#include "common/world.h"
+#include "common/math/angles.h"
+#include "common/herding/arc_formation.h"
+#include "common/sim/team_assignment.h"
+#include "common/sim/world.h"
 #include "test_support.h"
 
 namespace herding::core {

@@ -1,4 +1,4 @@
-#include "common/formation_field.h"
+#include "common/herding/formation_field.h"
 
 #include <gtest/gtest.h>
 

@@ -8,7 +8,7 @@
 #include <limits>
 #include <string>
 
-#include "agents/dds_entities.h"
+#include "agents/dds/dds_entities.h"
 #include "herding.h"
 
 int main(int argc, char** argv) {

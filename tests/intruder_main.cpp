@@ -17,8 +17,8 @@
 #include <string>
 #include <thread>
 
-#include "agents/dds_entities.h"
-#include "agents/roster.h"
+#include "agents/dds/dds_entities.h"
+#include "agents/dds/roster.h"
 #include "herding.h"
 
 namespace {

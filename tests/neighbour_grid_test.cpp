@@ -1,4 +1,4 @@
-#include "common/neighbour_grid.h"
+#include "common/math/neighbour_grid.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <limits>
 #include <random>
 
-#include "common/defender_controller.h"
-#include "common/embedded_simulator.h"
-#include "common/scenario_loader.h"
+#include "common/herding/defender_controller.h"
+#include "common/sim/embedded_simulator.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::core {
 namespace {

@@ -1,5 +1,5 @@
 // core::Outbox: what a node's writer sends while its writes stall.
-#include "common/outbox.h"
+#include "common/protocol/outbox.h"
 
 #include <gtest/gtest.h>
 

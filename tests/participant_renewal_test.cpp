@@ -1,5 +1,5 @@
 // core::ParticipantRenewal: when a node renews its participant for a stuck handshake.
-#include "common/participant_renewal.h"
+#include "common/protocol/participant_renewal.h"
 
 #include <gtest/gtest.h>
 

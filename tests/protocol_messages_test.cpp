@@ -1,4 +1,4 @@
-#include "common/protocol_messages.h"
+#include "common/protocol/protocol_messages.h"
 
 #include <gtest/gtest.h>
 

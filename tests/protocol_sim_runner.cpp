@@ -5,7 +5,7 @@
 #include <map>
 #include <sstream>
 
-#include "common/embedded_simulator.h"
+#include "common/sim/embedded_simulator.h"
 
 namespace herding::testing {
 

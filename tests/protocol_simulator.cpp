@@ -11,11 +11,11 @@
 #include <set>
 #include <sstream>
 
-#include "common/agent_protocol.h"
-#include "common/arc_formation.h"
-#include "common/outbox.h"
-#include "common/run_output.h"
-#include "common/scenario_loader.h"
+#include "common/protocol/agent_protocol.h"
+#include "common/herding/arc_formation.h"
+#include "common/protocol/outbox.h"
+#include "common/sim/run_output.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::testing {
 

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "common/safety_metrics.h"
-#include "common/scenario.h"
-#include "common/world.h"
-#include "common/world_protocol.h"
+#include "common/sim/safety_metrics.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/world.h"
+#include "common/protocol/world_protocol.h"
 
 namespace herding::testing {
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fast DDS 2.9.0-2.9.1's SecurityManager race fix (agents/fastdds_race_fix.cpp): every executable
+# Fast DDS 2.9.0-2.9.1's SecurityManager race fix (agents/dds/fastdds_race_fix.cpp): every executable
 # given as an argument exports both wrappers, and the library binds its own calls to them.
 # Usage: race_fix_test.sh EXECUTABLE...  (registered only when the fix is built)
 set -u

@@ -1,8 +1,8 @@
-#include "common/random_scenario.h"
+#include "common/scenario/random_scenario.h"
 
 #include <gtest/gtest.h>
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::core {
 namespace {

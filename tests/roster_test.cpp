@@ -1,5 +1,5 @@
 // agents/roster: which token is whose, and the names each process shows on the wire.
-#include "agents/roster.h"
+#include "agents/dds/roster.h"
 
 #include <gtest/gtest.h>
 

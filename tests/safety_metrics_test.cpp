@@ -1,10 +1,10 @@
-#include "common/safety_metrics.h"
+#include "common/sim/safety_metrics.h"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
-#include "common/embedded_simulator.h"
+#include "common/sim/embedded_simulator.h"
 #include "test_support.h"
 
 namespace herding::core {

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "common/embedded_simulator.h"
-#include "common/run_output.h"
+#include "common/sim/embedded_simulator.h"
+#include "common/sim/run_output.h"
 #include "test_support.h"
 
 namespace herding::core {

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "common/embedded_simulator.h"
-#include "common/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
+#include "common/scenario/scenario_loader.h"
 #include "test_support.h"
 
 namespace herding::logger {

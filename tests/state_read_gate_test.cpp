@@ -1,4 +1,4 @@
-#include "common/state_read_gate.h"
+#include "common/protocol/state_read_gate.h"
 
 #include <gtest/gtest.h>
 

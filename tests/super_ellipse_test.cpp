@@ -1,10 +1,10 @@
-#include "common/super_ellipse.h"
+#include "common/math/super_ellipse.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "common/angles.h"
+#include "common/math/angles.h"
 #include "test_support.h"
 
 namespace herding::core {

@@ -1,9 +1,9 @@
-// The standby's takeover rule (common/takeover_rule.h), case by case.
-#include "common/takeover_rule.h"
+// The standby's takeover rule (common/protocol/takeover_rule.h), case by case.
+#include "common/protocol/takeover_rule.h"
 
 #include <gtest/gtest.h>
 
-#include "common/run_protocol.h"
+#include "common/protocol/run_protocol.h"
 
 namespace herding::core {
 namespace {

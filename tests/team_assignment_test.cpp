@@ -1,4 +1,4 @@
-#include "common/team_assignment.h"
+#include "common/sim/team_assignment.h"
 
 #include <gtest/gtest.h>
 
@@ -6,9 +6,9 @@
 #include <numeric>
 #include <random>
 
-#include "common/embedded_simulator.h"
-#include "common/scenario_loader.h"
-#include "common/world.h"
+#include "common/sim/embedded_simulator.h"
+#include "common/scenario/scenario_loader.h"
+#include "common/sim/world.h"
 #include "test_support.h"
 
 namespace herding::core {

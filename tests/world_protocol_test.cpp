@@ -1,5 +1,5 @@
 // The world's protocol, one event at a time: what it publishes, decides and says for each.
-#include "common/world_protocol.h"
+#include "common/protocol/world_protocol.h"
 
 #include <gtest/gtest.h>
 

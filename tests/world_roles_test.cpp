@@ -2,8 +2,8 @@
 // publishes, what a standby keeps before its primary is known, how it follows and when it takes over.
 #include <gtest/gtest.h>
 
-#include "common/world_primary.h"
-#include "common/world_standby.h"
+#include "common/protocol/world_primary.h"
+#include "common/protocol/world_standby.h"
 #include "test_support.h"
 
 namespace herding::core {

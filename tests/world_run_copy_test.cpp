@@ -1,6 +1,6 @@
 // A world's copy of the run, alone: which answers it keeps and believes, how it credits its own
 // stalls, how it takes the primary's owners and flags.
-#include "common/world_run_copy.h"
+#include "common/protocol/world_run_copy.h"
 
 #include <gtest/gtest.h>
 

@@ -11,7 +11,7 @@ add_executable(herd_metrics herd_metrics_main.cpp)
 target_link_libraries(herd_metrics PRIVATE herding_core CLI11::CLI11 herding_warnings)
 
 add_executable(bench_dds bench_dds_main.cpp)
-target_link_libraries(bench_dds PRIVATE herding_dds herding_fastdds_race_fix CLI11::CLI11 herding_warnings)
+target_link_libraries(bench_dds PRIVATE herding_nodes herding_fastdds_race_fix CLI11::CLI11 herding_warnings)
 
 # herd_logger: MCAP files (pure, unit-tested) and the DDS side.
 add_library(herding_mcap STATIC logger/mcap_file.cpp)
@@ -47,7 +47,7 @@ configure_file(logger/viewer_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_page
 
 add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp
                logger/serve.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
-target_link_libraries(herd_logger PRIVATE herding_dds herding_fastdds_race_fix herding_mcap herding_scene herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
+target_link_libraries(herd_logger PRIVATE herding_nodes herding_fastdds_race_fix herding_mcap herding_scene herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
 
 add_executable(make_scale_scenario make_scale_scenario_main.cpp)
 target_link_libraries(make_scale_scenario PRIVATE herding_core CLI11::CLI11 herding_warnings)

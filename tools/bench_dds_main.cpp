@@ -22,13 +22,13 @@
 #include <string>
 #include <vector>
 
-#include "agents/cli_options.h"
-#include "agents/dds_entities.h"
-#include "agents/roster.h"
-#include "agents/translators.h"
-#include "common/run_output.h"
-#include "common/scenario_loader.h"
-#include "common/world.h"
+#include "agents/nodes/cli_options.h"
+#include "agents/dds/dds_entities.h"
+#include "agents/dds/roster.h"
+#include "agents/dds/translators.h"
+#include "common/sim/run_output.h"
+#include "common/scenario/scenario_loader.h"
+#include "common/sim/world.h"
 #include "herding.h"
 
 namespace {

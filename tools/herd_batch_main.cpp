@@ -11,10 +11,10 @@
 #include <thread>
 #include <vector>
 
-#include "common/embedded_simulator.h"
-#include "common/random_scenario.h"
-#include "common/run_output.h"
-#include "common/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
+#include "common/scenario/random_scenario.h"
+#include "common/sim/run_output.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace {
 

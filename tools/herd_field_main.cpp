@@ -7,9 +7,9 @@
 #include <sstream>
 #include <string>
 
-#include "common/formation_field.h"
-#include "common/herding_model.h"
-#include "common/scenario_loader.h"
+#include "common/herding/formation_field.h"
+#include "common/scenario/herding_model.h"
+#include "common/scenario/scenario_loader.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"herd_field: print F^f (Eq. combVectField1, not normalised) and the largest sigma "

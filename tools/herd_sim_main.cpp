@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <iostream>
 
-#include "common/embedded_simulator.h"
-#include "common/run_output.h"
-#include "common/run_protocol.h"
-#include "common/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
+#include "common/sim/run_output.h"
+#include "common/protocol/run_protocol.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace {
 

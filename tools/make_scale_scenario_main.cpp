@@ -7,9 +7,9 @@
 #include <fstream>
 #include <iostream>
 
-#include "common/arc_formation.h"
-#include "common/scenario.h"
-#include "common/scenario_loader.h"
+#include "common/herding/arc_formation.h"
+#include "common/scenario/scenario.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "agents/dds_entities.h"
+#include "agents/dds/dds_entities.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -22,7 +22,7 @@
 
 #include <fastrtps/utils/IPLocator.h>
 
-#include "common/run_protocol.h"
+#include "common/protocol/run_protocol.h"
 #include "herdingPubSubTypes.h"
 
 namespace herding::dds {
@@ -34,7 +34,7 @@ eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
                           static_cast<uint32_t>((ms.count() % 1000) * 1000000));
 }
 
-// The command writers' liveliness lease: the run protocol's silence limit (common/run_protocol.h).
+// The command writers' liveliness lease: the run protocol's silence limit (common/protocol/run_protocol.h).
 constexpr auto kLease = std::chrono::milliseconds(static_cast<int>(core::kSilenceLimit * 1000));
 // Reliable repair: a lost sample is asked again within this period, not the default 3 s (10 ms:
 // 68 steps/s at 10% packet loss, against 41 with 25 ms and 25 with 50 ms; docs/reliability.md).

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "agents/reliability.h"
-#include "agents/security_files.h"
+#include "agents/dds/reliability.h"
+#include "agents/dds/security_files.h"
 
 namespace herding::dds {
 

@@ -5,7 +5,7 @@
 // PR 3362 fixed it in 2.9.2 and 2.10.0; docs/security.md, "Why secured handshakes get stuck").
 //
 // The contract: this executable defines the two mangled member functions itself, exports them
-// (agents/fastdds_race_fix.list, -Wl,--dynamic-list), so the library's own calls bind to these
+// (agents/dds/fastdds_race_fix.list, -Wl,--dynamic-list), so the library's own calls bind to these
 // copies; each takes a mutex of its SecurityManager (`this`) and calls the library's function.
 // One mutex per instance, not per process: a matching call can take over a second, and one
 // participant's must not hold every other participant's discovery. Built only for 2.9.0-2.9.1
@@ -39,7 +39,7 @@ Member library(const char* name) {
   if (f == nullptr) f = dlsym(RTLD_NEXT, name);
   if (f == nullptr) {
     std::fprintf(stderr,
-                 "herding: the Fast DDS library has no %s, which agents/fastdds_race_fix.cpp wraps (built for "
+                 "herding: the Fast DDS library has no %s, which agents/dds/fastdds_race_fix.cpp wraps (built for "
                  "Fast DDS 2.9.0-2.9.1; the library loaded is another): aborting\n",
                  name);
     std::abort();

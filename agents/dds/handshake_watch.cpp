@@ -1,4 +1,4 @@
-#include "agents/handshake_watch.h"
+#include "agents/dds/handshake_watch.h"
 
 #include <algorithm>
 

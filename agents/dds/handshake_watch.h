@@ -24,7 +24,7 @@ class HandshakeWatch : public eprosima::fastdds::dds::DomainParticipantListener 
   // `id_of`: the roster's id of a participant name (its token), or nothing for a stranger, whose
   // failed handshake is its own business (an outsider must not make us renew).
   // `next`: a listener that hears of participants and writers too (a participant has one
-  // listener; the world's keeps its writers' partitions, agents/writer_partitions.h).
+  // listener; the world's keeps its writers' partitions, agents/dds/writer_partitions.h).
   explicit HandshakeWatch(std::function<std::optional<std::string>(const std::string&)> id_of,
                           eprosima::fastdds::dds::DomainParticipantListener* next = nullptr)
       : id_of_(std::move(id_of)), next_(next) {}

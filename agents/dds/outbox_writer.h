@@ -1,6 +1,6 @@
 #pragma once
 // A DataWriter's writes on a thread of their own, in the order and with the replacements of
-// core::Outbox (common/outbox.h). A write that blocks in the middleware then holds neither the
+// core::Outbox (common/protocol/outbox.h). A write that blocks in the middleware then holds neither the
 // caller's loop nor its locks; what is posted meanwhile waits in the outbox, a steady-state sample
 // replacing the one before it, a catch-up sample never.
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -10,8 +10,8 @@
 #include <thread>
 #include <utility>
 
-#include "agents/translators.h"
-#include "common/outbox.h"
+#include "agents/dds/translators.h"
+#include "common/protocol/outbox.h"
 
 namespace herding::dds {
 

@@ -1,4 +1,4 @@
-#include "agents/roster.h"
+#include "agents/dds/roster.h"
 
 #include <cerrno>
 #include <cstring>
@@ -6,7 +6,7 @@
 #include <regex>
 #include <sstream>
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::dds {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "agents/security_files.h"
+#include "agents/dds/security_files.h"
 
 namespace herding::dds {
 

@@ -1,4 +1,4 @@
-#include "agents/security_files.h"
+#include "agents/dds/security_files.h"
 
 #include <openssl/bio.h>
 #include <openssl/err.h>

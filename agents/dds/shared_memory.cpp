@@ -1,4 +1,4 @@
-#include "agents/shared_memory.h"
+#include "agents/dds/shared_memory.h"
 
 #include <fcntl.h>
 #include <sys/wait.h>

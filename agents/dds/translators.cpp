@@ -1,6 +1,6 @@
-#include "agents/translators.h"
+#include "agents/dds/translators.h"
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::dds {
 

@@ -1,9 +1,9 @@
 #pragma once
 // Conversions between the generated wire types of idl/herding.idl and the core's plain messages
-// (common/protocol_messages.h): field for field, nothing decided here. What a message must satisfy
+// (common/protocol/protocol_messages.h): field for field, nothing decided here. What a message must satisfy
 // is checked by the protocol state machines that read it.
-#include "common/protocol_messages.h"
-#include "common/scenario.h"
+#include "common/protocol/protocol_messages.h"
+#include "common/scenario/scenario.h"
 #include "herding.h"
 
 namespace herding::dds {

@@ -1,4 +1,4 @@
-#include "agents/writer_partitions.h"
+#include "agents/dds/writer_partitions.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 

@@ -34,7 +34,7 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
   Verdict check(const eprosima::fastrtps::rtps::GUID_t& writer, const std::string& partition) const;
 
   // What discovery knows of the agent `id` (its participant `name`, a command writer in its
-  // `partition`: agents/roster.h), for the world's join-timeout message: which step is missing.
+  // `partition`: agents/dds/roster.h), for the world's join-timeout message: which step is missing.
   std::string describe(const std::string& id, const std::string& name, const std::string& partition) const;
 
   // How many remote writers of the watched topic discovery reports now.

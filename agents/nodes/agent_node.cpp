@@ -1,4 +1,4 @@
-#include "agents/agent_node.h"
+#include "agents/nodes/agent_node.h"
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
@@ -9,12 +9,12 @@
 #include <random>
 #include <vector>
 
-#include "agents/dds_entities.h"
-#include "agents/handshake_watch.h"
-#include "agents/outbox_writer.h"
-#include "agents/roster.h"
-#include "agents/translators.h"
-#include "common/agent_protocol.h"
+#include "agents/dds/dds_entities.h"
+#include "agents/dds/handshake_watch.h"
+#include "agents/dds/outbox_writer.h"
+#include "agents/dds/roster.h"
+#include "agents/dds/translators.h"
+#include "common/protocol/agent_protocol.h"
 #include "herding.h"
 
 namespace herding::agents {
@@ -95,7 +95,7 @@ class AgentNode : public fdds::DataReaderListener {
 
   void connect() {
     // Secured, the name and the partition are this identity's roster token: nothing in clear says
-    // which agent this is (agents/roster.h). A fresh participant, a fresh watch of its handshakes.
+    // which agent this is (agents/dds/roster.h). A fresh participant, a fresh watch of its handshakes.
     if (roster_.secured()) {
       watch_ = std::make_unique<dds::HandshakeWatch>([this](const std::string& name) { return roster_.idOfParticipant(name); });
     }

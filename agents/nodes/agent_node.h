@@ -1,12 +1,12 @@
 #pragma once
 // An agent process (the attacker or one defender): the core's agent protocol
-// (common/agent_protocol.h) wired to DDS. It takes the scenario and the world state from the wire,
+// (common/protocol/agent_protocol.h) wired to DDS. It takes the scenario and the world state from the wire,
 // computes its own command with the core, and publishes it.
 #include <atomic>
 #include <string>
 
-#include "agents/reliability.h"
-#include "common/run_protocol.h"
+#include "agents/dds/reliability.h"
+#include "common/protocol/run_protocol.h"
 
 namespace herding::agents {
 

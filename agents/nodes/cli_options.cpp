@@ -1,4 +1,4 @@
-#include "agents/cli_options.h"
+#include "agents/nodes/cli_options.h"
 
 namespace herding::agents {
 

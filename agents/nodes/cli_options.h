@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "agents/reliability.h"
+#include "agents/dds/reliability.h"
 
 namespace herding::agents {
 

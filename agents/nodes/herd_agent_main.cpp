@@ -1,13 +1,13 @@
-#include "agents/herd_agent_main.h"
+#include "agents/nodes/herd_agent_main.h"
 
 #include <CLI/CLI.hpp>
 
 #include <iostream>
 
-#include "agents/agent_node.h"
-#include "agents/cli_options.h"
-#include "agents/process_signals.h"
-#include "common/scenario.h"
+#include "agents/nodes/agent_node.h"
+#include "agents/nodes/cli_options.h"
+#include "agents/nodes/process_signals.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::agents {
 

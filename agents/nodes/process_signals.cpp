@@ -1,4 +1,4 @@
-#include "agents/process_signals.h"
+#include "agents/nodes/process_signals.h"
 
 #include <csignal>
 

@@ -1,4 +1,4 @@
-#include "agents/world_node.h"
+#include "agents/nodes/world_node.h"
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
@@ -15,15 +15,15 @@
 #include <thread>
 #include <vector>
 
-#include "agents/dds_entities.h"
-#include "agents/handshake_watch.h"
-#include "agents/outbox_writer.h"
-#include "agents/roster.h"
-#include "agents/translators.h"
-#include "agents/writer_partitions.h"
-#include "common/run_output.h"
-#include "common/scenario_loader.h"
-#include "common/state_read_gate.h"
+#include "agents/dds/dds_entities.h"
+#include "agents/dds/handshake_watch.h"
+#include "agents/dds/outbox_writer.h"
+#include "agents/dds/roster.h"
+#include "agents/dds/translators.h"
+#include "agents/dds/writer_partitions.h"
+#include "common/sim/run_output.h"
+#include "common/scenario/scenario_loader.h"
+#include "common/protocol/state_read_gate.h"
 #include "herding.h"
 
 namespace herding::agents {
@@ -138,7 +138,7 @@ class WorldNode : public fdds::DataReaderListener {
   }
 
  private:
-  // Each agent's command partition (agents/roster.h); throws SecurityError for an agent the
+  // Each agent's command partition (agents/dds/roster.h); throws SecurityError for an agent the
   // keystore's roster lacks.
   static std::map<std::string, std::string> partitionsOf(const dds::Roster& roster, const core::Scenario& scenario) {
     std::map<std::string, std::string> partitions;

@@ -1,13 +1,13 @@
 #pragma once
-// The world process: the core's world protocol (common/world_protocol.h) wired to DDS. Commands
+// The world process: the core's world protocol (common/protocol/world_protocol.h) wired to DDS. Commands
 // become events, the protocol's actions become writes, log lines and the run folder's files.
 #include <atomic>
 #include <string>
 
-#include "agents/reliability.h"
-#include "common/run_protocol.h"
-#include "common/scenario.h"
-#include "common/world_protocol.h"
+#include "agents/dds/reliability.h"
+#include "common/protocol/run_protocol.h"
+#include "common/scenario/scenario.h"
+#include "common/protocol/world_protocol.h"
 
 namespace herding::agents {
 

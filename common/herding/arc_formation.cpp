@@ -1,4 +1,4 @@
-#include "common/arc_formation.h"
+#include "common/herding/arc_formation.h"
 
 #include <cmath>
 

@@ -1,7 +1,7 @@
 #pragma once
 // The circular arc formation round the attacker (Sec. IV): alpha_j, Delta_j, Delta_min, Delta_S,
 // psi' and the defenders' goals, Eqs. (desired_psi_dash), (desiredDefPos), (desiredDefVel).
-#include "common/types.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -1,4 +1,4 @@
-#include "common/attacker_controller.h"
+#include "common/herding/attacker_controller.h"
 
 #include <cmath>
 

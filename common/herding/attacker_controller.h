@@ -2,9 +2,9 @@
 // The attacker's vector field and control: Eqs. (attackVectField1) and (attack_control).
 #include <vector>
 
-#include "common/blending.h"
-#include "common/obstacle_model.h"
-#include "common/types.h"
+#include "common/herding/blending.h"
+#include "common/herding/obstacle_model.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -1,4 +1,4 @@
-#include "common/blending.h"
+#include "common/herding/blending.h"
 
 #include <cmath>
 

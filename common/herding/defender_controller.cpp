@@ -1,11 +1,11 @@
-#include "common/defender_controller.h"
+#include "common/herding/defender_controller.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "common/angles.h"
-#include "common/arc_formation.h"
-#include "common/formation_field.h"
+#include "common/math/angles.h"
+#include "common/herding/arc_formation.h"
+#include "common/herding/formation_field.h"
 
 namespace herding::core {
 

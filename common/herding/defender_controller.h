@@ -5,9 +5,9 @@
 #include <optional>
 #include <vector>
 
-#include "common/herding_model.h"
-#include "common/neighbour_grid.h"
-#include "common/types.h"
+#include "common/scenario/herding_model.h"
+#include "common/math/neighbour_grid.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -1,4 +1,4 @@
-#include "common/finite_time_control.h"
+#include "common/herding/finite_time_control.h"
 
 #include <cmath>
 

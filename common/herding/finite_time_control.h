@@ -1,6 +1,6 @@
 #pragma once
 // The defenders' finite-time tracking law: Eq. (defendCont0) and the gains of Sec. VI.
-#include "common/types.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -1,6 +1,6 @@
-#include "common/formation_field.h"
+#include "common/herding/formation_field.h"
 
-#include "common/herding_model.h"
+#include "common/scenario/herding_model.h"
 
 #include <algorithm>
 #include <cmath>

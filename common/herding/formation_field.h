@@ -2,8 +2,8 @@
 // The formation's reference field F^f: Eqs. (repulsField1), (attractField1), (combVectField1).
 #include <vector>
 
-#include "common/obstacle_model.h"
-#include "common/types.h"
+#include "common/herding/obstacle_model.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -1,9 +1,9 @@
-#include "common/obstacle_model.h"
+#include "common/herding/obstacle_model.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "common/angles.h"
+#include "common/math/angles.h"
 
 namespace herding::core {
 

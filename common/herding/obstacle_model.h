@@ -1,9 +1,9 @@
 #pragma once
 // One model per rectangular obstacle, shared by the formation field, the defenders, the attacker
 // model and the safety metrics (paper-notes G3: one super-elliptic distance per obstacle).
-#include "common/blending.h"
-#include "common/super_ellipse.h"
-#include "common/types.h"
+#include "common/herding/blending.h"
+#include "common/math/super_ellipse.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

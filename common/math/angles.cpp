@@ -1,8 +1,8 @@
-#include "common/angles.h"
+#include "common/math/angles.h"
 
 #include <cmath>
 
-#include "common/types.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

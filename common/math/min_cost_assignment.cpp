@@ -1,4 +1,4 @@
-#include "common/min_cost_assignment.h"
+#include "common/math/min_cost_assignment.h"
 
 #include <limits>
 

@@ -1,4 +1,4 @@
-#include "common/neighbour_grid.h"
+#include "common/math/neighbour_grid.h"
 
 #include <algorithm>
 #include <cmath>

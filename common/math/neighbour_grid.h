@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/types.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -1,4 +1,4 @@
-#include "common/super_ellipse.h"
+#include "common/math/super_ellipse.h"
 
 #include <cmath>
 #include <limits>

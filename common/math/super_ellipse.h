@@ -1,7 +1,7 @@
 #pragma once
 // Super-elliptic model of a rectangular obstacle: Eqs. (superEllDist1), (superQuadCont2) and
 // (contour_tangent_slope).
-#include "common/types.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

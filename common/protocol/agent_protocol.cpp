@@ -1,10 +1,10 @@
-#include "common/agent_protocol.h"
+#include "common/protocol/agent_protocol.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::core {
 

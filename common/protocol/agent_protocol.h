@@ -11,14 +11,14 @@
 #include <variant>
 #include <vector>
 
-#include "common/agent_brains.h"
-#include "common/herding_model.h"
-#include "common/middleware_allowances.h"
-#include "common/participant_renewal.h"
-#include "common/protocol_messages.h"
-#include "common/run_protocol.h"
-#include "common/scenario.h"
-#include "common/world.h"
+#include "common/sim/agent_brains.h"
+#include "common/scenario/herding_model.h"
+#include "common/protocol/middleware_allowances.h"
+#include "common/protocol/participant_renewal.h"
+#include "common/protocol/protocol_messages.h"
+#include "common/protocol/run_protocol.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/world.h"
 
 namespace herding::core {
 
@@ -40,7 +40,7 @@ struct AgentProtocolConfig {
 struct AgentLinkStatus {
   // Secured: how long (s) the world's participant has been discovered (its announcement travels in
   // clear) and not authenticated; 0 while it is undiscovered, once it is authenticated, and
-  // unsecured (agents/handshake_watch.h).
+  // unsecured (agents/dds/handshake_watch.h).
   double world_unauthenticated_for = 0.0;
 };
 

@@ -7,7 +7,7 @@
 // well-behaved link; every property holds in both (tests/protocol_sim_test.cpp).
 //
 // The protocol's own timing (heartbeat, silence limit, takeover delay, the grace for answers that
-// overtake each other, a node's own descheduling) is in common/run_protocol.h.
+// overtake each other, a node's own descheduling) is in common/protocol/run_protocol.h.
 #include <limits>
 
 namespace herding::core {

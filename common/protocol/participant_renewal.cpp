@@ -1,6 +1,6 @@
-#include "common/participant_renewal.h"
+#include "common/protocol/participant_renewal.h"
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::core {
 

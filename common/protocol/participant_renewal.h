@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "common/middleware_allowances.h"
+#include "common/protocol/middleware_allowances.h"
 
 namespace herding::core {
 
@@ -17,7 +17,7 @@ class ParticipantRenewal {
  public:
   struct Config {
     // A peer whose handshake has not completed this long after it appeared is stuck; the node
-    // reports it only then (agents/handshake_watch.h, or an agent's own timer).
+    // reports it only then (agents/dds/handshake_watch.h, or an agent's own timer).
     double stuck_after = kFastDds29Allowances.handshake_stuck_after;
     int max_renewals = -1;  // at most this many renewals; -1: no limit
   };

@@ -1,8 +1,8 @@
-#include "common/protocol_messages.h"
+#include "common/protocol/protocol_messages.h"
 
 #include <cmath>
 
-#include "common/scenario.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::core {
 

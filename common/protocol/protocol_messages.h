@@ -1,15 +1,15 @@
 #pragma once
 // The run protocol's messages as plain structs, field for field those of idl/herding.idl, and the
-// conversions between them and the core's world state. agents/translators.* moves them to and from
+// conversions between them and the core's world state. agents/dds/translators.* moves them to and from
 // the generated DDS types; the protocol state machines and their simulator use only these.
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "common/scenario.h"
-#include "common/types.h"
-#include "common/world.h"
+#include "common/scenario/scenario.h"
+#include "common/math/types.h"
+#include "common/sim/world.h"
 
 namespace herding::core {
 

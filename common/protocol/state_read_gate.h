@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "common/middleware_allowances.h"
-#include "common/participant_renewal.h"
+#include "common/protocol/middleware_allowances.h"
+#include "common/protocol/participant_renewal.h"
 
 namespace herding::core {
 

@@ -1,8 +1,8 @@
-#include "common/takeover_rule.h"
+#include "common/protocol/takeover_rule.h"
 
 #include <algorithm>
 
-#include "common/run_protocol.h"
+#include "common/protocol/run_protocol.h"
 
 namespace herding::core {
 

@@ -4,7 +4,7 @@
 // WorldProtocol feeds it on every tick of a standby; tests/takeover_rule_test.cpp checks each case.
 #include <cstdint>
 
-#include "common/middleware_allowances.h"
+#include "common/protocol/middleware_allowances.h"
 
 namespace herding::core {
 

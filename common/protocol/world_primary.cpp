@@ -1,12 +1,12 @@
-#include "common/world_primary.h"
+#include "common/protocol/world_primary.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "common/run_output.h"
-#include "common/scenario_loader.h"
+#include "common/sim/run_output.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::core {
 

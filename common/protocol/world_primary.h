@@ -9,8 +9,8 @@
 #include <string>
 #include <utility>
 
-#include "common/world_protocol_types.h"
-#include "common/world_run_copy.h"
+#include "common/protocol/world_protocol_types.h"
+#include "common/protocol/world_run_copy.h"
 
 namespace herding::core {
 

@@ -1,4 +1,4 @@
-#include "common/world_protocol.h"
+#include "common/protocol/world_protocol.h"
 
 #include <limits>
 

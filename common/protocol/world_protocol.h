@@ -5,8 +5,8 @@
 // turns DDS samples into these events and the actions into writes; the protocol simulator of the
 // tests drives the same class over a simulated network.
 //
-// A world holds one copy of the run (common/world_run_copy.h) and plays one role on it: a primary
-// (common/world_primary.h) or a standby (common/world_standby.h). A takeover moves the copy to a
+// A world holds one copy of the run (common/protocol/world_run_copy.h) and plays one role on it: a primary
+// (common/protocol/world_primary.h) or a standby (common/protocol/world_standby.h). A takeover moves the copy to a
 // primary; stepping down moves it back to a standby.
 #include <cstdint>
 #include <functional>
@@ -14,12 +14,12 @@
 #include <variant>
 #include <vector>
 
-#include "common/scenario.h"
-#include "common/world.h"
-#include "common/world_primary.h"
-#include "common/world_protocol_types.h"
-#include "common/world_run_copy.h"
-#include "common/world_standby.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/world.h"
+#include "common/protocol/world_primary.h"
+#include "common/protocol/world_protocol_types.h"
+#include "common/protocol/world_run_copy.h"
+#include "common/protocol/world_standby.h"
 
 namespace herding::core {
 

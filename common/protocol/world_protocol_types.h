@@ -1,17 +1,17 @@
 #pragma once
 // The vocabulary of the world's side of the run protocol (docs/architecture.md, "Protocol"): its
-// configuration, the events' arguments and the actions it gives its node. common/world_protocol.h
+// configuration, the events' arguments and the actions it gives its node. common/protocol/world_protocol.h
 // is the state machine over them.
 #include <cstdint>
 #include <string>
 #include <variant>
 #include <vector>
 
-#include "common/middleware_allowances.h"
-#include "common/outbox.h"
-#include "common/protocol_messages.h"
-#include "common/run_protocol.h"
-#include "common/safety_metrics.h"
+#include "common/protocol/middleware_allowances.h"
+#include "common/protocol/outbox.h"
+#include "common/protocol/protocol_messages.h"
+#include "common/protocol/run_protocol.h"
+#include "common/sim/safety_metrics.h"
 
 namespace herding::core {
 

@@ -1,9 +1,9 @@
-#include "common/world_run_copy.h"
+#include "common/protocol/world_run_copy.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::core {
 

@@ -2,7 +2,7 @@
 // One world's copy of a run: the state, its monitor and metrics, the agents' slots and owners, the
 // answers and states it keeps for a takeover, and how it steps. Both roles work on it: a primary
 // steps it from the agents' commands, a standby follows the primary's run with it; a takeover hands
-// the same copy to a primary, stepping down hands it back (common/world_protocol.h).
+// the same copy to a primary, stepping down hands it back (common/protocol/world_protocol.h).
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "common/herding_model.h"
-#include "common/scenario.h"
-#include "common/world.h"
-#include "common/world_protocol_types.h"
+#include "common/scenario/herding_model.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/world.h"
+#include "common/protocol/world_protocol_types.h"
 
 namespace herding::core {
 

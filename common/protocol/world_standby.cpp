@@ -1,9 +1,9 @@
-#include "common/world_standby.h"
+#include "common/protocol/world_standby.h"
 
 #include <algorithm>
 
-#include "common/scenario_loader.h"
-#include "common/takeover_rule.h"
+#include "common/scenario/scenario_loader.h"
+#include "common/protocol/takeover_rule.h"
 
 namespace herding::core {
 

@@ -2,7 +2,7 @@
 // The standby world: it writes nothing. Awaiting: no primary of its scenario heard yet (what comes
 // before the primary's scenario is kept, then replayed in order). Following: its copy goes where
 // the run shows it went, from the primary's states or, between them, from the agents' answers
-// (lockstep); when the primary falls silent (common/takeover_rule.h) the caller makes it a primary.
+// (lockstep); when the primary falls silent (common/protocol/takeover_rule.h) the caller makes it a primary.
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -11,8 +11,8 @@
 #include <variant>
 #include <vector>
 
-#include "common/world_protocol_types.h"
-#include "common/world_run_copy.h"
+#include "common/protocol/world_protocol_types.h"
+#include "common/protocol/world_run_copy.h"
 
 namespace herding::core {
 

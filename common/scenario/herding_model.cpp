@@ -1,4 +1,4 @@
-#include "common/herding_model.h"
+#include "common/scenario/herding_model.h"
 
 namespace herding::core {
 

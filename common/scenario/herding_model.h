@@ -2,10 +2,10 @@
 // Everything the controllers need, derived once from a validated scenario.
 #include <vector>
 
-#include "common/attacker_controller.h"
-#include "common/finite_time_control.h"
-#include "common/obstacle_model.h"
-#include "common/scenario.h"
+#include "common/herding/attacker_controller.h"
+#include "common/herding/finite_time_control.h"
+#include "common/herding/obstacle_model.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::core {
 

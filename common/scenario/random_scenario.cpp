@@ -1,4 +1,4 @@
-#include "common/random_scenario.h"
+#include "common/scenario/random_scenario.h"
 
 #include <cmath>
 #include <random>

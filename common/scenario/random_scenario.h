@@ -2,7 +2,7 @@
 // Random feasible scenarios for batch evaluation: every one passes validateScenario.
 #include <cstdint>
 
-#include "common/scenario.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::core {
 

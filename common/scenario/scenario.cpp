@@ -1,14 +1,14 @@
-#include "common/scenario.h"
+#include "common/scenario/scenario.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cctype>
 #include <cstdio>
 
-#include "common/arc_formation.h"
-#include "common/herding_model.h"
-#include "common/obstacle_model.h"
-#include "common/super_ellipse.h"
+#include "common/herding/arc_formation.h"
+#include "common/scenario/herding_model.h"
+#include "common/herding/obstacle_model.h"
+#include "common/math/super_ellipse.h"
 
 namespace herding::core {
 

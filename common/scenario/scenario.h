@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "common/blending.h"
-#include "common/types.h"
+#include "common/herding/blending.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -1,4 +1,4 @@
-#include "common/agent_brains.h"
+#include "common/sim/agent_brains.h"
 
 namespace herding::core {
 

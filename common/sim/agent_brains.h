@@ -3,12 +3,12 @@
 // and what each agent process runs for itself, so both give the same commands to the last bit.
 #include <vector>
 
-#include "common/attacker_controller.h"
-#include "common/defender_controller.h"
-#include "common/herding_model.h"
-#include "common/scenario.h"
-#include "common/team_assignment.h"
-#include "common/world.h"
+#include "common/herding/attacker_controller.h"
+#include "common/herding/defender_controller.h"
+#include "common/scenario/herding_model.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/team_assignment.h"
+#include "common/sim/world.h"
 
 namespace herding::core {
 

@@ -1,4 +1,4 @@
-#include "common/embedded_simulator.h"
+#include "common/sim/embedded_simulator.h"
 
 namespace herding::core {
 

@@ -3,11 +3,11 @@
 #include <functional>
 #include <vector>
 
-#include "common/agent_brains.h"
-#include "common/herding_model.h"
-#include "common/safety_metrics.h"
-#include "common/scenario.h"
-#include "common/world.h"
+#include "common/sim/agent_brains.h"
+#include "common/scenario/herding_model.h"
+#include "common/sim/safety_metrics.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/world.h"
 
 namespace herding::core {
 

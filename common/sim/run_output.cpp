@@ -1,4 +1,4 @@
-#include "common/run_output.h"
+#include "common/sim/run_output.h"
 
 #include <nlohmann/json.hpp>
 
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "common/scenario_loader.h"
+#include "common/scenario/scenario_loader.h"
 
 namespace herding::core {
 

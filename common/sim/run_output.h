@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "common/safety_metrics.h"
-#include "common/world.h"
+#include "common/sim/safety_metrics.h"
+#include "common/sim/world.h"
 
 namespace herding::core {
 

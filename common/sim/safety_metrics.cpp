@@ -1,4 +1,4 @@
-#include "common/safety_metrics.h"
+#include "common/sim/safety_metrics.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "common/neighbour_grid.h"
-#include "common/herding_model.h"
-#include "common/team_assignment.h"
-#include "common/world.h"
+#include "common/math/neighbour_grid.h"
+#include "common/scenario/herding_model.h"
+#include "common/sim/team_assignment.h"
+#include "common/sim/world.h"
 
 namespace herding::core {
 

@@ -1,12 +1,12 @@
-#include "common/team_assignment.h"
+#include "common/sim/team_assignment.h"
 
 #include <algorithm>
 #include <limits>
 #include <tuple>
 
-#include "common/arc_formation.h"
-#include "common/min_cost_assignment.h"
-#include "common/scenario.h"
+#include "common/herding/arc_formation.h"
+#include "common/math/min_cost_assignment.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::core {
 

@@ -7,10 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "common/defender_controller.h"
-#include "common/herding_model.h"
-#include "common/scenario.h"
-#include "common/types.h"
+#include "common/herding/defender_controller.h"
+#include "common/scenario/herding_model.h"
+#include "common/scenario/scenario.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

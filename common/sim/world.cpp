@@ -1,4 +1,4 @@
-#include "common/world.h"
+#include "common/sim/world.h"
 
 #include <cmath>
 

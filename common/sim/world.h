@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/defender_controller.h"
-#include "common/scenario.h"
-#include "common/types.h"
+#include "common/herding/defender_controller.h"
+#include "common/scenario/scenario.h"
+#include "common/math/types.h"
 
 namespace herding::core {
 

@@ -15,16 +15,16 @@
 #include <set>
 #include <thread>
 
-#include "agents/dds_entities.h"
-#include "agents/handshake_watch.h"
-#include "agents/process_signals.h"
-#include "agents/roster.h"
-#include "agents/translators.h"
-#include "common/herding_model.h"
-#include "common/run_output.h"
-#include "common/safety_metrics.h"
-#include "common/scenario_loader.h"
-#include "common/state_read_gate.h"
+#include "agents/dds/dds_entities.h"
+#include "agents/dds/handshake_watch.h"
+#include "agents/nodes/process_signals.h"
+#include "agents/dds/roster.h"
+#include "agents/dds/translators.h"
+#include "common/scenario/herding_model.h"
+#include "common/sim/run_output.h"
+#include "common/sim/safety_metrics.h"
+#include "common/scenario/scenario_loader.h"
+#include "common/protocol/state_read_gate.h"
 #include "tools/logger/mcap_file.h"
 #include "tools/logger/scene.h"
 #include "tools/logger/serve.h"
@@ -49,7 +49,7 @@ constexpr std::chrono::seconds kReadersWait{5};
 constexpr std::chrono::seconds kUndeliverableAfter{10};
 
 // --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none),
-// and the keystore's roster, to tell who is who (agents/roster.h).
+// and the keystore's roster, to tell who is who (agents/dds/roster.h).
 std::string security_dir;
 const dds::Roster& roster() {
   static const dds::Roster loaded(security_dir);

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "common/scenario_loader.h"
-#include "common/super_ellipse.h"
+#include "common/scenario/scenario_loader.h"
+#include "common/math/super_ellipse.h"
 
 namespace herding::logger {
 

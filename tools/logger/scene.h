@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "common/herding_model.h"
-#include "common/protocol_messages.h"
-#include "common/safety_metrics.h"
-#include "common/scenario.h"
-#include "common/team_assignment.h"
-#include "common/world.h"
+#include "common/scenario/herding_model.h"
+#include "common/protocol/protocol_messages.h"
+#include "common/sim/safety_metrics.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/team_assignment.h"
+#include "common/sim/world.h"
 
 namespace herding::logger {
 

@@ -16,11 +16,11 @@
 #include <optional>
 #include <thread>
 
-#include "agents/handshake_watch.h"
-#include "agents/process_signals.h"
-#include "agents/translators.h"
-#include "common/participant_renewal.h"
-#include "common/scenario_loader.h"
+#include "agents/dds/handshake_watch.h"
+#include "agents/nodes/process_signals.h"
+#include "agents/dds/translators.h"
+#include "common/protocol/participant_renewal.h"
+#include "common/scenario/scenario_loader.h"
 #include "tools/logger/foxglove_server.h"
 #include "tools/logger/scene.h"
 #include "tools/logger/viewer_page.h"

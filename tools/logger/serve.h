@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "agents/dds_entities.h"
+#include "agents/dds/dds_entities.h"
 
 namespace herding::logger {
 
@@ -16,7 +16,7 @@ struct ServeOptions {
   std::uint16_t port = 8765;
   double duration = 0;  // s; 0: until SIGINT or SIGTERM
   // Secured: a peer of the roster (`id_of` maps a participant name to its id) discovered but not
-  // authenticated for this long makes serve renew its participant (agents/handshake_watch.h);
+  // authenticated for this long makes serve renew its participant (agents/dds/handshake_watch.h);
   // 0: never.
   double renew_after = 0;
   std::function<std::optional<std::string>(const std::string&)> id_of;

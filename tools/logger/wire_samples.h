@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "agents/dds_entities.h"
+#include "agents/dds/dds_entities.h"
 #include "herding.h"
 
 namespace herding::logger {
