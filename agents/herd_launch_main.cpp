@@ -26,7 +26,7 @@
 #include "agents/dds/shared_memory.h"
 #include "agents/nodes/world_node.h"
 #include "common/scenario/scenario.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace {
 

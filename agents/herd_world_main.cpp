@@ -7,7 +7,7 @@
 #include "agents/dds/dds_entities.h"
 #include "agents/nodes/process_signals.h"
 #include "agents/nodes/world_node.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 int main(int argc, char** argv) {
   using namespace herding;

@@ -51,6 +51,9 @@ set_target_properties(protocol_sim_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 
+# The layers of docs/architecture.md on the includes; the core includes no middleware header.
+add_test(NAME layering_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
+
 # The keystore's roster (agents/dds/roster.*): no DDS traffic.
 add_executable(roster_test roster_test.cpp)
 target_link_libraries(roster_test PRIVATE herding_dds GTest::gtest_main herding_warnings)

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 #include "test_support.h"
 
 namespace herding::core {

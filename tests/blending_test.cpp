@@ -1,4 +1,4 @@
-#include "common/herding/blending.h"
+#include "common/math/blending.h"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,7 @@
 
 #include "common/herding/defender_controller.h"
 #include "common/sim/embedded_simulator.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::core {
 namespace {

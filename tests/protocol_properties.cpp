@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "common/sim/run_output.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/run_output.h"
+#include "common/io/scenario_loader.h"
 #include "tests/protocol_simulator.h"
 
 namespace herding::testing {

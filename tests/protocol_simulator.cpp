@@ -14,8 +14,8 @@
 #include "common/protocol/agent_protocol.h"
 #include "common/herding/arc_formation.h"
 #include "common/protocol/outbox.h"
-#include "common/sim/run_output.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/run_output.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::testing {
 

@@ -1,8 +1,9 @@
-#include "common/scenario/random_scenario.h"
+#include "common/io/random_scenario.h"
 
 #include <gtest/gtest.h>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
+#include "common/herding/scenario_checks.h"
 
 namespace herding::core {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 #include <gtest/gtest.h>
 

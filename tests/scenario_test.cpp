@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "common/sim/embedded_simulator.h"
-#include "common/sim/run_output.h"
+#include "common/io/run_output.h"
 #include "test_support.h"
 
 namespace herding::core {

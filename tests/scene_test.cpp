@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/sim/embedded_simulator.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 #include "test_support.h"
 
 namespace herding::logger {

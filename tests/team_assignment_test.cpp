@@ -7,7 +7,7 @@
 #include <random>
 
 #include "common/sim/embedded_simulator.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 #include "common/sim/world.h"
 #include "test_support.h"
 

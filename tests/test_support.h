@@ -2,9 +2,9 @@
 // Shared fixtures for the core tests: the paper's scenario and its model.
 #include <string>
 
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/scenario/scenario.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::testing {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "common/sim/embedded_simulator.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_core: time the embedded simulator on a scenario and print steps/s."};

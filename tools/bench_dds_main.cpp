@@ -26,8 +26,8 @@
 #include "agents/dds/dds_entities.h"
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
-#include "common/sim/run_output.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/run_output.h"
+#include "common/io/scenario_loader.h"
 #include "common/sim/world.h"
 #include "herding.h"
 

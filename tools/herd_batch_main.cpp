@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "common/sim/embedded_simulator.h"
-#include "common/scenario/random_scenario.h"
-#include "common/sim/run_output.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/random_scenario.h"
+#include "common/io/run_output.h"
+#include "common/io/scenario_loader.h"
 
 namespace {
 

@@ -7,9 +7,9 @@
 #include <map>
 #include <sstream>
 
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/sim/safety_metrics.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"herd_metrics: read a run's trajectory.csv and print, per state, CSV "

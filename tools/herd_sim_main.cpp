@@ -7,9 +7,9 @@
 #include <iostream>
 
 #include "common/sim/embedded_simulator.h"
-#include "common/sim/run_output.h"
+#include "common/io/run_output.h"
 #include "common/protocol/run_protocol.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace {
 

@@ -9,7 +9,8 @@
 
 #include "common/herding/arc_formation.h"
 #include "common/scenario/scenario.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
+#include "common/herding/scenario_checks.h"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <regex>
 #include <sstream>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::dds {
 

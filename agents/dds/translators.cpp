@@ -1,6 +1,6 @@
 #include "agents/dds/translators.h"
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::dds {
 

@@ -21,8 +21,8 @@
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
 #include "agents/dds/writer_partitions.h"
-#include "common/sim/run_output.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/run_output.h"
+#include "common/io/scenario_loader.h"
 #include "common/protocol/state_read_gate.h"
 #include "herding.h"
 

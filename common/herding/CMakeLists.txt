@@ -1,11 +1,13 @@
-# herding_control: the paper's fields and controllers, one agent at a time.
+# herding_control: the paper's fields and controllers, one agent at a time, the model they share
+# (derived from a scenario) and the paper's conditions on a scenario.
 add_library(herding_control STATIC
-  blending.cpp
   obstacle_model.cpp
   formation_field.cpp
   attacker_controller.cpp
   arc_formation.cpp
   finite_time_control.cpp
   defender_controller.cpp
+  herding_model.cpp
+  scenario_checks.cpp
 )
-target_link_libraries(herding_control PUBLIC herding_math PRIVATE herding_warnings)
+target_link_libraries(herding_control PUBLIC herding_scenario PRIVATE herding_warnings)

@@ -2,7 +2,7 @@
 // The attacker's vector field and control: Eqs. (attackVectField1) and (attack_control).
 #include <vector>
 
-#include "common/herding/blending.h"
+#include "common/math/blending.h"
 #include "common/herding/obstacle_model.h"
 #include "common/math/types.h"
 

@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/math/neighbour_grid.h"
 #include "common/math/types.h"
 

@@ -1,6 +1,6 @@
 #include "common/herding/formation_field.h"
 
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 
 #include <algorithm>
 #include <cmath>

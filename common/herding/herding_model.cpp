@@ -1,4 +1,4 @@
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 
 namespace herding::core {
 

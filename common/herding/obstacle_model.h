@@ -1,7 +1,7 @@
 #pragma once
 // One model per rectangular obstacle, shared by the formation field, the defenders, the attacker
 // model and the safety metrics (paper-notes G3: one super-elliptic distance per obstacle).
-#include "common/herding/blending.h"
+#include "common/math/blending.h"
 #include "common/math/super_ellipse.h"
 #include "common/math/types.h"
 

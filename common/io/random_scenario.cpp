@@ -1,4 +1,5 @@
-#include "common/scenario/random_scenario.h"
+#include "common/io/random_scenario.h"
+#include "common/herding/scenario_checks.h"
 
 #include <cmath>
 #include <random>

@@ -1,4 +1,4 @@
-#include "common/sim/run_output.h"
+#include "common/io/run_output.h"
 
 #include <nlohmann/json.hpp>
 
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::core {
 

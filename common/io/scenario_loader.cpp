@@ -1,4 +1,5 @@
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
+#include "common/herding/scenario_checks.h"
 
 #include <yaml-cpp/yaml.h>
 

@@ -1,7 +1,9 @@
-# herding_math: vectors, angles, super-ellipses, the neighbour grid, the assignment problem.
+# herding_math: vectors, angles, super-ellipses, the blending function, the neighbour grid, the
+# assignment problem.
 add_library(herding_math STATIC
   angles.cpp
   super_ellipse.cpp
+  blending.cpp
   neighbour_grid.cpp
   min_cost_assignment.cpp
 )

@@ -11,4 +11,4 @@ add_library(herding_protocol STATIC
   state_read_gate.cpp
   participant_renewal.cpp
 )
-target_link_libraries(herding_protocol PUBLIC herding_sim PRIVATE herding_warnings)
+target_link_libraries(herding_protocol PUBLIC herding_io PRIVATE herding_warnings)

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::core {
 

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "common/sim/agent_brains.h"
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/protocol/middleware_allowances.h"
 #include "common/protocol/participant_renewal.h"
 #include "common/protocol/protocol_messages.h"

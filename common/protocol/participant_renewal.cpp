@@ -1,6 +1,6 @@
 #include "common/protocol/participant_renewal.h"
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::core {
 

@@ -5,8 +5,8 @@
 #include <limits>
 #include <sstream>
 
-#include "common/sim/run_output.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/run_output.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::core {
 

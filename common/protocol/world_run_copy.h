@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/scenario/scenario.h"
 #include "common/sim/world.h"
 #include "common/protocol/world_protocol_types.h"

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 #include "common/protocol/takeover_rule.h"
 
 namespace herding::core {

@@ -1,8 +1,3 @@
-# herding_scenario: scenarios, their YAML, their checks, and the model derived from one.
-add_library(herding_scenario STATIC
-  scenario.cpp
-  scenario_loader.cpp
-  herding_model.cpp
-  random_scenario.cpp
-)
-target_link_libraries(herding_scenario PUBLIC herding_control PRIVATE yaml-cpp herding_warnings)
+# herding_scenario: a scenario's data (areas, obstacles, agents, parameters) and its agents' ids.
+add_library(herding_scenario STATIC scenario.cpp)
+target_link_libraries(herding_scenario PUBLIC herding_math PRIVATE herding_warnings)

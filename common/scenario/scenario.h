@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "common/herding/blending.h"
+#include "common/math/blending.h"
 #include "common/math/types.h"
 
 namespace herding::core {
@@ -97,8 +97,5 @@ struct Violation {
   std::string key;
   std::string message;
 };
-
-// The paper's conditions and the sanity rules on a structurally complete scenario. Empty when valid.
-std::vector<Violation> validateScenario(const Scenario& scenario);
 
 }  // namespace herding::core

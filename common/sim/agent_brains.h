@@ -5,7 +5,7 @@
 
 #include "common/herding/attacker_controller.h"
 #include "common/herding/defender_controller.h"
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/scenario/scenario.h"
 #include "common/sim/team_assignment.h"
 #include "common/sim/world.h"

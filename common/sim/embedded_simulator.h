@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "common/sim/agent_brains.h"
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/sim/safety_metrics.h"
 #include "common/scenario/scenario.h"
 #include "common/sim/world.h"

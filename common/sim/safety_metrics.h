@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "common/math/neighbour_grid.h"
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/sim/team_assignment.h"
 #include "common/sim/world.h"
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "common/herding/defender_controller.h"
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/scenario/scenario.h"
 #include "common/math/types.h"
 

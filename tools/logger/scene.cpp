@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 #include "common/math/super_ellipse.h"
 
 namespace herding::logger {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "common/scenario/herding_model.h"
+#include "common/herding/herding_model.h"
 #include "common/protocol/protocol_messages.h"
 #include "common/sim/safety_metrics.h"
 #include "common/scenario/scenario.h"

@@ -20,7 +20,7 @@
 #include "agents/nodes/process_signals.h"
 #include "agents/dds/translators.h"
 #include "common/protocol/participant_renewal.h"
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 #include "tools/logger/foxglove_server.h"
 #include "tools/logger/scene.h"
 #include "tools/logger/viewer_page.h"

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "common/scenario/scenario_loader.h"
+#include "common/io/scenario_loader.h"
 #include "herdingPubSubTypes.h"
 
 namespace herding::logger {

@@ -1,0 +1,373 @@
+#include "common/herding/scenario_checks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "common/herding/arc_formation.h"
+#include "common/herding/herding_model.h"
+#include "common/herding/obstacle_model.h"
+#include "common/math/super_ellipse.h"
+
+namespace herding::core {
+
+namespace {
+
+std::string num(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
+std::string obstacleKey(std::size_t k) { return "obstacles[" + std::to_string(k) + "]"; }
+
+// Boundary samples of the level set {E = level}: the super-ellipse is convex (n >= 1), so two of
+// them intersect only if a boundary point of one lies in the other or one holds the other's centre.
+bool levelSetsIntersect(const ObstacleModel& p, const ObstacleModel& q) {
+  const Vec2 reach_p = p.formation_reach;
+  const Vec2 reach_q = q.formation_reach;
+  const Vec2 gap = (p.rect.center - q.rect.center).cwiseAbs();
+  if (gap.x() >= reach_p.x() + reach_q.x() || gap.y() >= reach_p.y() + reach_q.y()) return false;
+  const auto inside = [](const ObstacleModel& o, const Vec2& r) {
+    return superEllipticDistance(o.shape, r) <= o.formation_levels.upper;
+  };
+  if (inside(p, q.rect.center) || inside(q, p.rect.center)) return true;
+  constexpr int kSamples = 1440;
+  for (const ObstacleModel* a : {&p, &q}) {
+    const ObstacleModel& b = (a == &p) ? q : p;
+    for (int i = 0; i < kSamples; ++i) {
+      const Vec2 r = levelSetBoundaryPoint(a->shape, a->formation_levels.upper, 2.0 * kPi * i / kSamples);
+      if (inside(b, r)) return true;
+    }
+  }
+  return false;
+}
+
+// True when the disc lies wholly outside O^u of the obstacle.
+bool discClearOf(const Circle& disc, const ObstacleModel& o) {
+  const auto inside = [&](const Vec2& r) {
+    return superEllipticDistance(o.shape, r) <= o.formation_levels.upper;
+  };
+  if (inside(disc.center)) return false;
+  // The point of the rectangle nearest the disc's centre lies inside O^u: if the disc holds it the
+  // sets meet.
+  const Vec2 half(0.5 * o.rect.width, 0.5 * o.rect.height);
+  const Vec2 nearest = disc.center.cwiseMax(o.rect.center - half).cwiseMin(o.rect.center + half);
+  if ((nearest - disc.center).norm() <= disc.radius) return false;
+  constexpr int kSamples = 1440;
+  for (int i = 0; i < kSamples; ++i) {
+    if (inside(disc.center + disc.radius * unitFromAngle(2.0 * kPi * i / kSamples))) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<Violation> validateScenario(const Scenario& s) {
+  std::vector<Violation> out;
+  const auto fail = [&out](const std::string& key, const std::string& message) {
+    out.push_back({key, message});
+  };
+  const auto positive = [&](const std::string& key, double value) {
+    if (!(value > 0.0)) fail(key, key + " (" + num(value) + ") must be positive");
+    return value > 0.0;
+  };
+
+  // Plain sanity first: later rules divide by these.
+  bool sane = true;
+  if (s.name.empty()) fail("name", "name must not be empty");
+  sane &= positive("dt", s.dt);
+  sane &= positive("duration", s.duration);
+  if (sane && s.duration < s.dt) {
+    fail("duration", "duration (" + num(s.duration) + ") must be at least dt (" + num(s.dt) + ")");
+  }
+  sane &= positive("protected_area.radius", s.protected_area.radius);
+  sane &= positive("safe_area.radius", s.safe_area.radius);
+  // `attacker.KEY` for a file with `attacker:`, `attackers[i].KEY` for a list.
+  const bool listed = s.listsAttackers();
+  const auto attackerKey = [&](std::size_t i, const std::string& field) {
+    return (listed ? "attackers[" + std::to_string(i) + "]" : std::string("attacker")) +
+           (field.empty() ? "" : "." + field);
+  };
+  if (s.attackers.empty()) {
+    fail("attackers", "attackers must list at least one attacker");
+    return out;
+  }
+  const AttackerSpec& a0 = s.attackerModel();
+  sane &= positive(attackerKey(0, "radius"), a0.radius);
+  sane &= positive(attackerKey(0, "max_speed"), a0.max_speed);
+  sane &= positive(attackerKey(0, "sensing_radius"), a0.sensing_radius);
+  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+    const AttackerSpec& a = s.attackers[i];
+    // Ids travel as DDS keys and partition names and head trajectory rows.
+    const bool plain = !a.id.empty() && a.id.size() <= 32 &&
+                       std::all_of(a.id.begin(), a.id.end(), [](char c) {
+                         return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+                       });
+    if (!plain) {
+      fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id +
+                                     "') must be 1 to 32 letters, digits, '_' or '-'");
+      sane = false;
+    }
+    if (looksLikeDefenderId(a.id)) {
+      fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id + "') is a defender's id (d1..dN)");
+      sane = false;
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (s.attackers[k].id == a.id) {
+        fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id + "') is also the id of " + attackerKey(k, ""));
+        sane = false;
+      }
+    }
+    if (i == 0) continue;
+    const auto same = [&](const char* field, double value, double first) {
+      if (value == first) return;
+      fail(attackerKey(i, field), attackerKey(i, field) + " (" + num(value) + ") must equal " +
+                                      attackerKey(0, field) + " (" + num(first) +
+                                      "): every attacker shares one model");
+      sane = false;
+    };
+    same("radius", a.radius, a0.radius);
+    same("max_speed", a.max_speed, a0.max_speed);
+    same("sensing_radius", a.sensing_radius, a0.sensing_radius);
+  }
+  sane &= positive("defenders.radius", s.defenders.radius);
+  sane &= positive("defenders.max_speed", s.defenders.max_speed);
+  sane &= positive("defenders.sensing_radius", s.defenders.sensing_radius);
+  for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+    const Rectangle& r = s.obstacles[k];
+    if (!(r.width > 0.0) || !(r.height > 0.0)) {
+      fail(obstacleKey(k) + ".size", obstacleKey(k) + ".size ([" + num(r.width) + ", " +
+                                         num(r.height) + "]) must be positive");
+      sane = false;
+    }
+  }
+  const HerdingParams& h = s.herding;
+  sane &= positive("herding.spread_deg", h.spread_deg);
+  sane &= positive("herding.formation_radius", h.formation_radius);
+  sane &= positive("herding.safe_margin", h.safe_margin);
+  sane &= positive("herding.transition_time", h.transition_time);
+  sane &= positive("herding.deadlock_eps", h.deadlock_eps);
+  if (!(h.trap_eps > 0.0 && h.trap_eps < 0.5 * kPi)) {
+    fail("herding.trap_eps", "herding.trap_eps (" + num(h.trap_eps) + ") must lie in (0, pi/2)");
+    sane = false;
+  }
+  if (!(h.k_d2 > 0.0 && h.k_d2 < 1.0)) {
+    fail("herding.k_d2", "herding.k_d2 (" + num(h.k_d2) + ") must lie in (0, 1)");
+    sane = false;
+  }
+  if (!(h.psi_prime_rate_max >= 0.0)) {
+    fail("herding.psi_prime_rate_max",
+         "herding.psi_prime_rate_max (" + num(h.psi_prime_rate_max) + ") must not be negative");
+    sane = false;
+  }
+  const auto triplet = [&](const std::string& key, const Triplet& t) {
+    if (!isValidTriplet(t) || !(t.lower > 0.0)) {
+      fail(key, key + " ([" + num(t.lower) + ", " + num(t.bar) + ", " + num(t.upper) +
+                    "]) must satisfy 0 < lower <= bar < upper");
+      return false;
+    }
+    return true;
+  };
+  sane &= triplet("herding.attacker_defender_triplet", h.attacker_defender);
+  sane &= triplet("herding.defender_defender_triplet", h.defender_defender);
+  sane &= triplet("herding.defender_obstacle_margins", h.defender_obstacle);
+  const auto extras = [&](const std::string& key, double bar, double upper) {
+    if (!(bar >= 0.0 && bar < upper)) {
+      fail(key, key + " ([" + num(bar) + ", " + num(upper) + "]) must satisfy 0 <= bar < upper");
+      return false;
+    }
+    return true;
+  };
+  sane &= extras("herding.formation_obstacle_margins", h.formation_obstacle_bar_extra,
+                 h.formation_obstacle_upper_extra);
+  sane &= extras("herding.attacker_obstacle_margins", h.attacker_obstacle_bar_extra,
+                 h.attacker_obstacle_upper_extra);
+  const int n = s.defenderCount();
+  const int m = s.attackerCount();
+  if (m == 1 && n < kMinimumTeamSize) {
+    fail("defenders.positions", "defenders.positions has " + std::to_string(n) +
+                                    " defender(s); the arc formation needs at least 2");
+    sane = false;
+  } else if (n < kMinimumTeamSize * m) {
+    fail("defenders.positions", "defenders.positions has " + std::to_string(n) + " defender(s) for " +
+                                    std::to_string(m) + " attackers; each attacker's arc needs a team of at least " +
+                                    std::to_string(kMinimumTeamSize) + " (N >= " +
+                                    std::to_string(kMinimumTeamSize * m) + ")");
+    sane = false;
+  }
+  if (!sane) return out;
+
+  // The paper's conditions.
+  const double v_a = a0.max_speed;
+  const double v_d = s.defenders.max_speed;
+  if (!(v_d > v_a)) {
+    fail("defenders.max_speed", "defenders.max_speed (" + num(v_d) +
+                                    ") must exceed " + attackerKey(0, "max_speed") + " (" + num(v_a) + ")");
+    return out;
+  }
+  const double r_ad = h.formation_radius;
+  const double k_d0 = v_d - v_a - r_ad * h.psi_prime_rate_max;
+  if (!(k_d0 > 0.0)) {
+    fail("herding.psi_prime_rate_max",
+         "k_d0 = defenders.max_speed - attacker.max_speed - herding.formation_radius * "
+         "herding.psi_prime_rate_max = " + num(k_d0) + " must be positive (Sec. VI)");
+  }
+  const Triplet& ad = h.attacker_defender;
+  if (r_ad < ad.lower || r_ad > ad.bar) {
+    fail("herding.formation_radius",
+         "herding.formation_radius (" + num(r_ad) + ") must lie in [R_d^{a,m}, R_bar_d^a] = [" +
+             num(ad.lower) + ", " + num(ad.bar) +
+             "] of herding.attacker_defender_triplet so that sigma_dj^a = 1 in formation "
+             "(paper-notes E3)");
+  }
+  if (a0.sensing_radius < ad.upper) {
+    fail(attackerKey(0, "sensing_radius"), attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
+                                               ") must reach R_d^{a,u} (" + num(ad.upper) + ")");
+  }
+  const Triplet& dd = h.defender_defender;
+  if (dd.lower < 2.0 * s.defenders.radius) {
+    fail("herding.defender_defender_triplet",
+         "herding.defender_defender_triplet lower (" + num(dd.lower) +
+             ") must be at least 2 * defenders.radius (" + num(2.0 * s.defenders.radius) +
+             ") (paper-notes E8)");
+  }
+  if (h.safe_margin < 2.0 * s.defenders.radius) {
+    fail("herding.safe_margin", "herding.safe_margin (" + num(h.safe_margin) +
+                                    ") must be at least 2 * defenders.radius (" +
+                                    num(2.0 * s.defenders.radius) + ") (Assumption R_safe)");
+  }
+  if (h.defender_obstacle.upper >= h.safe_margin + s.defenders.radius) {
+    fail("herding.defender_obstacle_margins",
+         "herding.defender_obstacle_margins upper (" + num(h.defender_obstacle.upper) +
+             ") must be below herding.safe_margin + defenders.radius (" +
+             num(h.safe_margin + s.defenders.radius) +
+             ") so that the goals on the arc lie outside the defenders' obstacle zones");
+  }
+
+  // The arc conditions hold for every team size the split of N defenders into M teams gives
+  // (one team of N for one attacker, with today's messages).
+  const double spread = h.spread_deg * kPi / 180.0;
+  const std::vector<int> team_sizes = balancedTeamSizes(n, m);
+  for (const int size : team_sizes) {
+    const std::string team = m == 1 ? std::string()
+                                    : " (a team of " + std::to_string(size) + " of " + std::to_string(n) +
+                                          " defenders for " + std::to_string(m) + " attackers)";
+    const double spread_min = minimumSpread(size, dd.lower, ad.lower);
+    if (spread < spread_min) {
+      fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
+                                     ") must be at least Delta_min (" +
+                                     num(spread_min * 180.0 / kPi) + ") for " + std::to_string(size) +
+                                     " defenders" + team);
+    }
+    const double spread_max = kPi * (2.0 * size - 2.0) / size;
+    if (spread >= spread_max) {
+      fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
+                                     ") must be below " + num(spread_max * 180.0 / kPi) +
+                                     " so that the arc's repulsions add up (Delta_S > 0)" + team);
+      return out;
+    }
+    const double chord = neighbourChord(size, spread, r_ad);
+    if (chord < dd.upper) {
+      fail("herding.spread_deg",
+           "herding.spread_deg (" + num(h.spread_deg) + ") gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = " +
+               num(chord) + " below R_d^{d,u} (" + num(dd.upper) +
+               "): defenders in formation would repel each other (paper-notes G1)" + team);
+    }
+  }
+  const double margin_time = (0.5 * kPi - h.trap_eps) * r_ad / (v_d - v_a);
+  if (h.transition_time < margin_time) {
+    fail("herding.transition_time",
+         "herding.transition_time (" + num(h.transition_time) +
+             ") must be at least (pi/2 - eps_s) R_ad / (v_d - v_a) = " + num(margin_time) +
+             " (paper-notes E7)");
+  }
+  const double rho_s_min = v_a * h.transition_time + v_a * r_ad / (v_d - v_a);
+  if (s.safe_area.radius < rho_s_min) {
+    fail("safe_area.radius", "safe_area.radius (" + num(s.safe_area.radius) +
+                                 ") must be at least v_a Delta T_t + v_a R_ad / (v_d - v_a) = " +
+                                 num(rho_s_min) + " (Sec. V-D)");
+  }
+  const double gap = (s.safe_area.center - s.protected_area.center).norm();
+  if (gap <= s.safe_area.radius + s.protected_area.radius) {
+    fail("safe_area.center", "safe_area and protected_area overlap (centres " + num(gap) +
+                                 " apart, radii " + num(s.safe_area.radius) + " and " +
+                                 num(s.protected_area.radius) + ")");
+  }
+  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+    if ((s.attackers[i].position - s.protected_area.center).norm() <= s.protected_area.radius) {
+      fail(attackerKey(i, "position"), attackerKey(i, "position") + " starts inside the protected area");
+    }
+  }
+
+  // Obstacles: build their models and check Assumption (obstacle_field) and the attacker's model.
+  const HerdingModel model = buildHerdingModel(s);
+  double largest_push = 0.0;
+  for (std::size_t k = 0; k < model.obstacles.size(); ++k) {
+    const ObstacleModel& o = model.obstacles[k];
+    const std::string key = obstacleKey(k);
+    if (!std::isfinite(o.shape.n)) {
+      fail(key, key + ": the exponent n of Eq. (superQuadCont2) does not converge");
+      continue;
+    }
+    if (!discClearOf(s.safe_area, o)) {
+      fail(key, key + " at [" + num(o.rect.center.x()) + ", " + num(o.rect.center.y()) +
+                    "]: its influence zone O^u reaches the safe area (Assumption obstacle_field)");
+    }
+    for (std::size_t l = k + 1; l < model.obstacles.size(); ++l) {
+      if (levelSetsIntersect(o, model.obstacles[l])) {
+        fail(obstacleKey(l), obstacleKey(l) + " and " + key +
+                                 ": their influence zones O^u overlap (Assumption obstacle_field)");
+      }
+    }
+    const Triplet& ra = o.attacker_distances;
+    if (!(ra.upper > ra.bar)) {
+      fail(attackerKey(0, "sensing_radius"),
+           attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
+               ") must exceed R_bar^a (" + num(ra.bar) + ") of " + key + " (paper-notes G4)");
+    }
+    // The largest push the attacker can feel inside this obstacle's zone: its own plus every
+    // obstacle whose zone overlaps it (an upper bound on |sum sigma F_ok^a|).
+    double push = 1.0;
+    for (std::size_t l = 0; l < model.obstacles.size(); ++l) {
+      if (l == k) continue;
+      const double reach = ra.upper + model.obstacles[l].attacker_distances.upper;
+      if ((o.rect.center - model.obstacles[l].rect.center).norm() < reach) push += 1.0;
+    }
+    largest_push = std::max(largest_push, push);
+    for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+      if (superEllipticDistance(o.shape, s.attackers[i].position) <= 0.0) {
+        fail(attackerKey(i, "position"), attackerKey(i, "position") + " lies inside " + key);
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      if (superEllipticDistance(o.shape, s.defenders.positions[j]) <= o.defender_levels.lower) {
+        fail("defenders.positions", "defenders.positions[" + std::to_string(j) + "] (" +
+                                        defenderId(j) + ") lies inside " + key +
+                                        "'s minimum distance");
+      }
+    }
+  }
+  // Delta_S grows with the team: the smallest team feels the obstacles most.
+  const int smallest_team = team_sizes.front();
+  const double arc = arcMagnitude(smallest_team, spread);
+  if (!(arc > largest_push) && !model.obstacles.empty()) {
+    fail("herding.spread_deg",
+         "herding.spread_deg (" + num(h.spread_deg) + ") gives Delta_S = " + num(arc) +
+             ", which must exceed the largest obstacle push the attacker can feel (" +
+             num(largest_push) + ") (paper-notes E1, E2)" +
+             (m == 1 ? std::string() : " for a team of " + std::to_string(smallest_team)));
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int l = j + 1; l < n; ++l) {
+      const double d = (s.defenders.positions[j] - s.defenders.positions[l]).norm();
+      if (d <= dd.lower) {
+        fail("defenders.positions", defenderId(j) + " and " + defenderId(l) + " start " + num(d) +
+                                        " apart, within R_d^{d,m} (" + num(dd.lower) + ")");
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace herding::core
