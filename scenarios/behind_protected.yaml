@@ -1,6 +1,6 @@
 # S lies on the far side of P from the attacker (angle at P ~ 180 deg). The formation field ignores
 # P, so the paper's controller herds the attacker straight through the protected area on its way
-# to S (paper-notes G8).
+# to S (docs/paper.md G8).
 # Measured: breach at t ~ 46 s, then herded into S at ~87 s; R_ad also broken (G6).
 # expect: failure herded=true breached=true violated=R_ad
 name: behind-protected

@@ -1,5 +1,5 @@
 # The paper's city with four defenders: a wider arc (Delta = 150 deg >= the chord bound of
-# paper-notes G1, 128 deg for N = 4) herds the attacker round the same obstacles.
+# docs/paper.md G1, 128 deg for N = 4) herds the attacker round the same obstacles.
 # expect: success
 name: four-defenders
 dt: 0.01

@@ -1,7 +1,7 @@
 # The attacker comes from the east, with S to the north: the defenders must circle round the
 # attacker to reach their slots on its far side.
 # The paper's controller herds it into S but fails strictly: a defender circling round the
-# attacker to its slot cuts within R_d^{a,m} (R_ad ratio ~1.9, paper-notes G6).
+# attacker to its slot cuts within R_d^{a,m} (R_ad ratio ~1.9, docs/paper.md G6).
 # expect: failure herded=true breached=false violated=R_ad
 name: from-east
 dt: 0.01

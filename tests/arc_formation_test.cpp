@@ -22,10 +22,10 @@ TEST(ArcFormation, OffsetsAreSymmetricAndSpanTheSpread) {
 }
 
 TEST(ArcFormation, MinimumSpreadOfThePaperIs78Degrees) {
-  EXPECT_NEAR(minimumSpread(3, 0.2, 0.3) / kDeg, 77.88, 0.01);  // paper-notes: 77.9 deg
+  EXPECT_NEAR(minimumSpread(3, 0.2, 0.3) / kDeg, 77.88, 0.01);  // docs/paper.md: 77.9 deg
 }
 
-// paper-notes E1: Delta_S is the magnitude of the sum of the arc's unit repulsions.
+// docs/paper.md E1: Delta_S is the magnitude of the sum of the arc's unit repulsions.
 TEST(ArcFormation, ArcMagnitudeIsTheNormOfTheSummedRepulsions) {
   for (int n = 2; n <= 8; ++n) {
     for (double spread_deg : {60.0, 100.0, 150.0, 200.0}) {
@@ -35,13 +35,13 @@ TEST(ArcFormation, ArcMagnitudeIsTheNormOfTheSummedRepulsions) {
       Vec2 sum = Vec2::Zero();
       for (int j = 1; j <= n; ++j) sum -= unitFromAngle(arcAngle(psi_prime, arcOffset(j, n, spread)));
       EXPECT_NEAR(sum.norm(), arcMagnitude(n, spread), 1e-12);
-      // ... and it points along psi' (paper-notes E1: the sign dropped in Eq. attackVectField2).
+      // ... and it points along psi' (docs/paper.md E1: the sign dropped in Eq. attackVectField2).
       EXPECT_NEAR(sum.normalized().dot(unitFromAngle(psi_prime)), 1.0, 1e-12);
     }
   }
 }
 
-// paper-notes G1: with the paper's values 80 deg violates the neighbour chord, 100 deg satisfies it.
+// docs/paper.md G1: with the paper's values 80 deg violates the neighbour chord, 100 deg satisfies it.
 TEST(ArcFormation, NeighbourChordDecidesTheSpread) {
   EXPECT_LT(neighbourChord(3, 80.0 * kDeg, 0.55), 0.4);
   EXPECT_GE(neighbourChord(3, 100.0 * kDeg, 0.55), 0.4);
@@ -68,7 +68,7 @@ TEST(ArcFormation, GoalVelocityIsTheDerivativeOfTheGoal) {
   EXPECT_NEAR((numeric - analytic).norm(), 0.0, 1e-8);
 }
 
-// paper-notes E2: solving Eq. (desired_psi_dash) for psi'.
+// docs/paper.md E2: solving Eq. (desired_psi_dash) for psi'.
 TEST(ArcFormation, PsiPrimeSatisfiesEqDesiredPsiDash) {
   const double arc = arcMagnitude(3, 100.0 * kDeg);
   for (double psi : {-3.0, -1.2, 0.0, 0.5, 2.9}) {

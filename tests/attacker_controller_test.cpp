@@ -26,7 +26,7 @@ TEST(AttackerController, IsRepelledByACloseDefender) {
   EXPECT_NEAR(f.normalized().dot(Vec2(0, 1)), 1.0, 1e-12);
 }
 
-// paper-notes E2: psi' = psi + asin((F_o/Delta_S) sin(psi - gamma)) makes F^a point along +psi
+// docs/paper.md E2: psi' = psi + asin((F_o/Delta_S) sin(psi - gamma)) makes F^a point along +psi
 // when the defenders sit on the arc at alpha_j = psi' + pi + Delta_j.
 TEST(AttackerController, ArcAtPsiPrimeSteersTheAttackerAlongPsi) {
   const HerdingModel& m = testing::paperModel();

@@ -9,7 +9,7 @@ const Triplet kTriplets[] = {{0.3, 0.6, 0.65}, {0.2, 0.3, 0.4}, {0.0, 1.0, 5.0},
 
 TEST(Blending, IsOneUpToBarAndZeroFromUpper) {
   for (const Triplet& t : kTriplets) {
-    EXPECT_EQ(blend(t.lower - 1.0, t), 1.0);  // paper-notes E9: 1 below delta^m
+    EXPECT_EQ(blend(t.lower - 1.0, t), 1.0);  // docs/paper.md E9: 1 below delta^m
     EXPECT_EQ(blend(t.lower, t), 1.0);
     EXPECT_EQ(blend(t.bar, t), 1.0);
     EXPECT_EQ(blend(t.upper, t), 0.0);
@@ -47,7 +47,7 @@ TEST(Blending, IsContinuouslyDifferentiableAndMonotone) {
 
 TEST(Blending, RejectsMisorderedTriplets) {
   EXPECT_TRUE(isValidTriplet({0.3, 0.6, 0.65}));
-  EXPECT_FALSE(isValidTriplet({0.3, 0.8, 0.65}));  // paper-notes E3: the paper's literal values
+  EXPECT_FALSE(isValidTriplet({0.3, 0.8, 0.65}));  // docs/paper.md E3: the paper's literal values
   EXPECT_FALSE(isValidTriplet({0.5, 0.4, 0.65}));
 }
 

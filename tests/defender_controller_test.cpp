@@ -42,7 +42,7 @@ class Defender {
   std::optional<TeamCoordinator> coordinator_;
 };
 
-// Eq. (formationHeadAngle2) with paper-notes E6.
+// Eq. (formationHeadAngle2) with docs/paper.md E6.
 TEST(DefenderController, TrapRotationRampsToNinetyDegreesMinusEps) {
   EXPECT_EQ(trapRotation(10.0, std::nullopt, 3.0, 0.01), 0.0);
   EXPECT_EQ(trapRotation(9.0, 10.0, 3.0, 0.01), 0.0);
@@ -59,7 +59,7 @@ TEST(DefenderController, HoldsUntilTheAttackerIsSensedThenLatches) {
   EXPECT_EQ(far.mode, DefenderMode::kHold);
   EXPECT_EQ(far.velocity, Vec2::Zero());
   EXPECT_NE(d.command(observe(Vec2(0, 60), Vec2::Zero(), team)).mode, DefenderMode::kHold);
-  // Latched (paper-notes G2): it keeps tracking after the attacker leaves the sensing zone.
+  // Latched (docs/paper.md G2): it keeps tracking after the attacker leaves the sensing zone.
   EXPECT_NE(d.command(observe(Vec2(0, 80), Vec2::Zero(), team)).mode, DefenderMode::kHold);
 }
 
@@ -89,7 +89,7 @@ TEST(DefenderController, HeadingFollowsTheFormationField) {
   EXPECT_NEAR(formationPsiPrime(m, r_a, 0.0, std::nullopt, 3), std::atan2(to_safe.y(), to_safe.x()), 1e-12);
 }
 
-// The psi' rate is the derivative of psi' along the attacker's motion (paper-notes E2).
+// The psi' rate is the derivative of psi' along the attacker's motion (docs/paper.md E2).
 TEST(DefenderController, PsiPrimeRateMatchesTheMotionOfTheAttacker) {
   const HerdingModel& m = testing::paperModel();
   const Vec2 r_a(15, 38.6);  // in the blending zone of the obstacle at (15, 43)

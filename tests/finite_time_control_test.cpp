@@ -7,7 +7,7 @@
 namespace herding::core {
 namespace {
 
-// paper-notes: with v_d = 3, v_a = 1, R_ad = 0.55, psi'_max = 1, k_d2 = 0.5.
+// docs/paper.md: with v_d = 3, v_a = 1, R_ad = 0.55, psi'_max = 1, k_d2 = 0.5.
 FiniteTimeGains paperGains() { return finiteTimeGains(3.0, 1.0, 0.55, 1.0, 0.5); }
 
 TEST(FiniteTimeControl, GainsMatchThePaperNotes) {

@@ -23,7 +23,7 @@ bool insideMinimum(const Vec2& r) {
   return false;
 }
 
-// The spot values of paper-notes for the paper's scenario.
+// The spot values of docs/paper.md for the paper's scenario.
 TEST(FormationField, MatchesThePaperNotesSpotValues) {
   const FieldSample a = sample(15, 37);
   EXPECT_NEAR(a.field.x(), -0.656179, 1e-6);
@@ -90,7 +90,7 @@ TEST(FormationField, AttractiveFieldVanishesOnlyAtTheSafeCentre) {
 }
 
 // Eq. (fieldAngle): on the ray towards the target the field points straight at it; across the
-// opposite ray it flips by pi (the split, paper-notes E5).
+// opposite ray it flips by pi (the split, docs/paper.md E5).
 TEST(FormationField, RepulsiveFieldPointsAtTheTargetAndSplitsBehind) {
   for (const ObstacleModel& o : testing::paperModel().obstacles) {
     const Vec2 towards = unitOrZero(safeCenter() - o.rect.center);

@@ -34,7 +34,7 @@ TEST(ScenarioLoader, ReadsThePaperScenarioWithDefaults) {
   EXPECT_EQ(s.defenderCount(), 3);
   EXPECT_EQ(s.defenders.positions[1], Vec2(6, 2));
   EXPECT_EQ(s.herding.formation_radius, 0.55);
-  EXPECT_EQ(s.herding.attacker_defender.bar, 0.6);  // paper-notes E3
+  EXPECT_EQ(s.herding.attacker_defender.bar, 0.6);  // docs/paper.md E3
 }
 
 TEST(ScenarioLoader, CanonicalYamlRoundTripsExactly) {

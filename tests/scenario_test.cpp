@@ -24,13 +24,13 @@ TEST(PaperScenario, HerdsTheAttackerSafelyAsInSectionVII) {
   EXPECT_TRUE(r.herded);
   EXPECT_FALSE(r.breached);
   ASSERT_TRUE(r.t_safe.has_value());
-  EXPECT_NEAR(*r.t_safe, 74.1, 10.0);  // the reference run of paper-notes
+  EXPECT_NEAR(*r.t_safe, 74.1, 10.0);  // the reference run of docs/paper.md
   EXPECT_LT(r.max_ratio.e_ao, 1.0);
   EXPECT_LT(r.max_ratio.e_do, 1.0);
   EXPECT_LT(r.max_ratio.r_dd, 1.0);
   EXPECT_LT(r.max_ratio.r_ad, 1.0);
   EXPECT_LE(r.max_defender_speed_ratio, 1.0);
-  // The reference maxima of paper-notes: E_ao 0.26, E_do 0.54, R_dd 0.58, R_ad 0.55, speed 2.5/3.
+  // The reference maxima of docs/paper.md: E_ao 0.26, E_do 0.54, R_dd 0.58, R_ad 0.55, speed 2.5/3.
   EXPECT_NEAR(r.max_ratio.e_ao, 0.26, 0.03);
   EXPECT_NEAR(r.max_ratio.e_do, 0.54, 0.03);
   EXPECT_NEAR(r.max_ratio.r_dd, 0.58, 0.03);

@@ -36,7 +36,7 @@ TEST(SuperEllipse, ExponentIsTheFixedPointOfEqSuperQuadCont2) {
   for (const ObstacleModel& o : testing::paperModel().obstacles) {
     const double n = o.shape.n;
     EXPECT_NEAR(n, 1.0 / (1.0 - std::exp(-inflationLevel(o.rect, 0.85, n))), 1e-12);
-    // paper-notes: n_ok ranges 1.07..1.23 for the paper's obstacles.
+    // docs/paper.md: n_ok ranges 1.07..1.23 for the paper's obstacles.
     EXPECT_GT(n, 1.06);
     EXPECT_LT(n, 1.24);
   }
@@ -52,7 +52,7 @@ TEST(SuperEllipse, TangentIsTangentToTheContourAndCounterClockwise) {
       const double h = 1e-6;
       // Moving along the tangent keeps E constant to first order ...
       EXPECT_NEAR((superEllipticDistance(o.shape, point + h * tangent) - level) / h, 0.0, 1e-4);
-      // ... and turns counter-clockwise round the centre (paper-notes E5).
+      // ... and turns counter-clockwise round the centre (docs/paper.md E5).
       const Vec2 radial = point - o.rect.center;
       EXPECT_GT(radial.x() * tangent.y() - radial.y() * tangent.x(), 0.0);
     }

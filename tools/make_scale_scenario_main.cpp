@@ -34,7 +34,7 @@ Scenario scaleScenario(int n) {
   // still adds up (Delta < pi (2N-2)/N) and keeps Delta_S well above 1.
   h.spread_deg = n <= 3 ? 100.0 : 180.0;
   const double spread = h.spread_deg * kPi / 180.0;
-  // Neighbour chord 2 R_ad sin(Delta/(2N-2)) >= R_d^{d,u} (paper-notes G1), with 10% to spare.
+  // Neighbour chord 2 R_ad sin(Delta/(2N-2)) >= R_d^{d,u} (docs/paper.md G1), with 10% to spare.
   const double chord_radius = 1.1 * h.defender_defender.upper / (2.0 * std::sin(spread / (2.0 * n - 2.0)));
   h.formation_radius = std::max(0.55, chord_radius);
   const double r_ad = h.formation_radius;

@@ -18,20 +18,20 @@ double minimumSpread(int count, double defender_defender_min, double attacker_de
   return static_cast<double>(count - 1) * std::acos(1.0 - 0.5 * ratio * ratio);
 }
 
-// Eq. (attackVectField3) with paper-notes E1.
+// Eq. (attackVectField3) with docs/paper.md E1.
 double arcMagnitude(int count, double spread) {
   if (count < 2) return 1.0;
   const double half_step = spread / static_cast<double>(2 * count - 2);
   return std::sin(static_cast<double>(count) * half_step) / std::sin(half_step);
 }
 
-// paper-notes G1.
+// docs/paper.md G1.
 double neighbourChord(int count, double spread, double formation_radius) {
   if (count < 2) return 0.0;
   return 2.0 * formation_radius * std::sin(spread / static_cast<double>(2 * count - 2));
 }
 
-// Eq. (desired_psi_dash), paper-notes E2.
+// Eq. (desired_psi_dash), docs/paper.md E2.
 double solvePsiPrime(double psi, double push_magnitude, double push_angle, double arc_magnitude) {
   return psi + std::asin(push_magnitude / arc_magnitude * std::sin(psi - push_angle));
 }

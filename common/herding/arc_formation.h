@@ -16,14 +16,14 @@ double minimumSpread(int count, double defender_defender_min, double attacker_de
 
 // Delta_S = sin(N Delta / (2N - 2)) / sin(Delta / (2N - 2)): the magnitude of the sum of the N unit
 // repulsions of the arc, Eq. (attackVectField3). The paper's bar Delta_S is its inverse
-// (paper-notes E1). 1 for a lone defender.
+// (docs/paper.md E1). 1 for a lone defender.
 double arcMagnitude(int count, double spread);
 
 // The chord between neighbours on the arc, 2 R_ad sin(Delta / (2N - 2)). It must reach
-// R_d^{d,u} so that sigma_dl^dj = 0 in formation (paper-notes G1).
+// R_d^{d,u} so that sigma_dl^dj = 0 in formation (docs/paper.md G1).
 double neighbourChord(int count, double spread, double formation_radius);
 
-// Eq. (desired_psi_dash) solved as paper-notes E2: psi' = psi + asin((F_o / Delta_S) sin(psi - gamma)),
+// Eq. (desired_psi_dash) solved as docs/paper.md E2: psi' = psi + asin((F_o / Delta_S) sin(psi - gamma)),
 // the branch that makes F^a point along +psi. Requires Delta_S > F_o.
 double solvePsiPrime(double psi, double push_magnitude, double push_angle, double arc_magnitude);
 

@@ -13,7 +13,7 @@ struct AttackerModel {
   double max_speed = 1.0;     // v_max_a: the attacker always moves at this speed (Sec. VII)
   double sensing_radius = 10; // rho_a^s
   double deadlock_eps = 0.01; // epsilon_a of Eq. (attack_control)
-  Triplet defender_triplet;   // (R_d^{a,m}, R_bar_d^a, R_d^{a,u}), paper-notes E3
+  Triplet defender_triplet;   // (R_d^{a,m}, R_bar_d^a, R_d^{a,u}), docs/paper.md E3
 };
 
 // The obstacle part of Eq. (attackVectField1): the attacker models each obstacle it senses as a

@@ -18,7 +18,7 @@ const char* toString(DefenderMode mode) {
   return "unknown";
 }
 
-// Eq. (formationHeadAngle2), paper-notes E6.
+// Eq. (formationHeadAngle2), docs/paper.md E6.
 double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time,
                     double trap_eps) {
   if (!safe_entry_time) return 0.0;
@@ -35,7 +35,7 @@ double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
                                                  model.defender.trap_eps);
 }
 
-// Eq. (desired_psi_dash), paper-notes E2.
+// Eq. (desired_psi_dash), docs/paper.md E2.
 double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time,
                          std::optional<double> safe_entry_time, int count, double* psi_out) {
   const double psi = formationHeading(model, r_a, time, safe_entry_time);
@@ -47,7 +47,7 @@ double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time
                        arcMagnitude(count, model.defender.spread));
 }
 
-// Eq. (defendCombVectField1), paper-notes E4.
+// Eq. (defendCombVectField1), docs/paper.md E4.
 DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
                             const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
                             int self, const std::vector<int>* neighbours) {
@@ -84,7 +84,7 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
   return {keep * unitOrZero(r_gj - r_dj) + repulsion, conflict, near_obstacle};
 }
 
-// Safe approach (paper-notes G6): close to the attacker a defender flows round it towards its
+// Safe approach, this project's remedy for docs/paper.md G6: close to the attacker a defender flows round it towards its
 // goal (the field angle of Eq. (fieldAngle) for a circle round r_a), tilted outwards so that the
 // attacker, which flees it at full speed, cannot close in. Blended like the other repulsions,
 // never active in formation (the zone ends inside R_ad).
@@ -140,7 +140,7 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   const Vec2& self = obs.defender_positions[index_];
   out.goal = self;
 
-  // Assumption 1, paper-notes G2: no team until its attacker has entered SZ (TeamCoordinator).
+  // Assumption 1, docs/paper.md G2: no team until its attacker has entered SZ (TeamCoordinator).
   const int attacker = plan.attacker_of[static_cast<std::size_t>(index_)];
   if (attacker < 0) return out;
   const std::size_t a = static_cast<std::size_t>(attacker);
@@ -150,7 +150,7 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   const Vec2& v_a = obs.attacker_velocities[a];
   const std::optional<double>& safe_entry_time = plan.safe_entry_time[a];
 
-  // psi' and its rate: a central difference of psi' along the attacker's motion (paper-notes E2).
+  // psi' and its rate: a central difference of psi' along the attacker's motion (docs/paper.md E2).
   out.psi_prime = formationPsiPrime(m, r_a, obs.time, safe_entry_time, count, &out.psi);
   const double h = d.rate_step;
   const Vec2 shift = h * v_a;
@@ -184,7 +184,7 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   if (field.conflict) {
     out.mode = DefenderMode::kAvoid;
     out.velocity = v0;
-    // Safe approach (paper-notes G6), not in the paper: the detour round the attacker is a flow
+    // Safe approach (this project's remedy for docs/paper.md G6), not in the paper: the detour round the attacker is a flow
     // in the attacker's frame, so the attacker's velocity is added (unless an obstacle is near:
     // its repulsion must not be overridden; neighbours in the detour all move with the attacker,
     // so their spacing is unchanged). Without it a defender in front of the fleeing attacker only

@@ -25,14 +25,14 @@ struct DefenderObservation {
 // With one attacker the team is every live defender, ranked in index order: the paper's arc.
 struct TeamPlan {
   std::vector<int> attacker_of;  // per defender: the attacker its team herds, -1 none (dead, spare,
-                                 // or no attacker sensed yet: it holds, paper-notes G2)
+                                 // or no attacker sensed yet: it holds, docs/paper.md G2)
   std::vector<int> rank;         // per defender: its slot j = 1..N_team on the team's arc, 0 none
   std::vector<int> team_size;    // per attacker: N_team, 0 without a team
   std::vector<std::optional<double>> safe_entry_time;  // per attacker: T_s of its team (E6, G9)
 };
 
 enum class DefenderMode {
-  kHold,   // the attacker has not entered the sensing zone yet (paper-notes G2)
+  kHold,   // the attacker has not entered the sensing zone yet (docs/paper.md G2)
   kTrack,  // no conflict: r_g_dot + v^0 (first case of Eq. defendCont1)
   kAvoid,  // in some obstacle's or defender's blending zone: v^0 only
 };
@@ -47,7 +47,7 @@ struct DefenderCommand {
   DefenderMode mode = DefenderMode::kHold;
 };
 
-// Eq. (formationHeadAngle2) rotation term with paper-notes E6:
+// Eq. (formationHeadAngle2) rotation term with docs/paper.md E6:
 // 0 before T_s, (pi/2 - eps_s)(t - T_s)/Delta T_t during the transition, pi/2 - eps_s after.
 double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time,
                     double trap_eps);
@@ -56,7 +56,7 @@ double trapRotation(double time, std::optional<double> safe_entry_time, double t
 double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
                         std::optional<double> safe_entry_time);
 
-// psi' at (r_a, t) for an arc of `count` defenders: Eq. (desired_psi_dash) via paper-notes E2, with
+// psi' at (r_a, t) for an arc of `count` defenders: Eq. (desired_psi_dash) via docs/paper.md E2, with
 // F_o and gamma from the attacker's own obstacle model (Eq. attackVectField3).
 double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time,
                          std::optional<double> safe_entry_time, int count, double* psi = nullptr);
@@ -68,7 +68,7 @@ struct DefenderField {
   bool detour = false;         // safe approach: within the attacker's detour zone
 };
 
-// Eq. (defendCombVectField1) with paper-notes E4 (the defender product uses sigma_dl(R_dl)).
+// Eq. (defendCombVectField1) with docs/paper.md E4 (the defender product uses sigma_dl(R_dl)).
 // F_ok^dj is Eq. (defendRepulsField1), the field angle taken towards r_gj.
 // Dead defenders are not sensed. `neighbours`, when given, lists in ascending order every defender
 // that may be within delta^u of r_dj (NeighbourGrid::candidates); the others are skipped unseen,

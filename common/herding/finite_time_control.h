@@ -24,7 +24,7 @@ Vec2 finiteTimeVelocity(const Vec2& error, const Vec2& field, const FiniteTimeGa
 
 // The time for |e| to reach 0 under the conflict-free error dynamics of Eq. (def_err_dyn) from
 // |e(0)| = e0, in closed form: ln(sinh e0 / sinh e_t) / k_d0 to reach e_t (the bound of Lemma 4
-// cited in Theorem 3 once its missing factor 1/k_d0 is restored), then
+// cited in Theorem 3 once its missing factor 1/k_d0 is restored: docs/paper.md E10), then
 // e_t^(1 - k_d2) / (k_d1 (1 - k_d2)) to reach 0 (Lemma 1 of the cited finite-time result).
 double settlingTime(double e0, const FiniteTimeGains& gains);
 

@@ -12,7 +12,7 @@ struct FieldSample {
   double sigma = 0.0;    // the largest sigma^f_ok over the obstacles
 };
 
-// Eq. (attractField1): unit vector to r_s, zero at r_s (paper-notes E6).
+// Eq. (attractField1): unit vector to r_s, zero at r_s (docs/paper.md E6).
 Vec2 attractiveField(const Vec2& r, const Vec2& safe_center);
 
 // Eq. (combVectField1) at r.
@@ -21,7 +21,7 @@ FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Ve
 
 struct ProtectedZone;
 // The same with the protected area as one more (circular) obstacle when the zone is active (safe
-// approach, paper-notes G8); the paper's field otherwise.
+// approach, docs/paper.md G8); the paper's field otherwise.
 FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center,
                            const ProtectedZone& zone, const Vec2& r);
 

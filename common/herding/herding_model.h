@@ -12,7 +12,7 @@ namespace herding::core {
 struct DefenderModel {
   double max_speed = 3.0;
   double radius = 0.1;
-  double sensing_radius = 70.0;   // rho_d^s round r_p (paper-notes G2: latched once sensed)
+  double sensing_radius = 70.0;   // rho_d^s round r_p (docs/paper.md G2: latched once sensed)
   double formation_radius = 0.55; // R_ad
   double spread = 0.0;            // Delta, rad
   double transition_time = 3.0;   // Delta T_t
@@ -26,7 +26,7 @@ struct DefenderModel {
   double formation_tolerance = 0.05;  // safe approach: T_s counts once every |e_j| is below this
 };
 
-// Safe approach: P as an obstacle of the formation field (paper-notes G8), in distance from r_p.
+// Safe approach: P as an obstacle of the formation field (this project's remedy for docs/paper.md G8), in distance from r_p.
 struct ProtectedZone {
   bool active = false;
   Triplet distances;      // sigma 1 up to bar, 0 from upper

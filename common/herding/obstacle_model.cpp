@@ -38,7 +38,7 @@ TargetBearing targetBearing(const SuperEllipse& shape, const Vec2& target) {
   return {beta, wrapTwoPi(tangentAngle(shape, beta) - beta)};
 }
 
-// Eq. (fieldAngle). Angle differences wrap into [0, 2 pi) (paper-notes E5); the jump of pi on the
+// Eq. (fieldAngle). Angle differences wrap into [0, 2 pi) (docs/paper.md E5); the jump of pi on the
 // ray Delta_beta = pi is where the flow splits round the two sides, by design.
 double repulsiveFieldAngle(const SuperEllipse& shape, const Vec2& r, const TargetBearing& target) {
   const Vec2 d = r - shape.center;

@@ -1,6 +1,6 @@
 #pragma once
 // One model per rectangular obstacle, shared by the formation field, the defenders, the attacker
-// model and the safety metrics (paper-notes G3: one super-elliptic distance per obstacle).
+// model and the safety metrics (docs/paper.md G3: one super-elliptic distance per obstacle).
 #include "common/math/blending.h"
 #include "common/math/super_ellipse.h"
 #include "common/math/types.h"
@@ -30,14 +30,14 @@ struct ObstacleModel {
 
 inline constexpr double kFarRatio = 0.01;
 
-// Margins of the rectangle edge used to build the E-unit triplets (paper-notes G3).
+// Margins of the rectangle edge used to build the E-unit triplets (docs/paper.md G3).
 struct ObstacleMargins {
   double formation_inflation;   // rho_f + R_safe: gives xi^m exactly
   double formation_bar_extra;   // xi_bar at formation_inflation + this
   double formation_upper_extra; // xi^u at formation_inflation + this
   Triplet defender;             // margins for the defenders' own triplet
   double attacker_bar_extra;    // R_bar^a = R^{a,m} + this
-  double attacker_upper_extra;  // R^{a,u} = R^{a,m} + this, capped at rho_a^s (paper-notes G4)
+  double attacker_upper_extra;  // R^{a,u} = R^{a,m} + this, capped at rho_a^s (docs/paper.md G4)
   double attacker_sensing_radius;
 };
 

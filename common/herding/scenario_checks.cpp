@@ -219,7 +219,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
          "herding.formation_radius (" + num(r_ad) + ") must lie in [R_d^{a,m}, R_bar_d^a] = [" +
              num(ad.lower) + ", " + num(ad.bar) +
              "] of herding.attacker_defender_triplet so that sigma_dj^a = 1 in formation "
-             "(paper-notes E3)");
+             "(docs/paper.md E3)");
   }
   if (a0.sensing_radius < ad.upper) {
     fail(attackerKey(0, "sensing_radius"), attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
@@ -230,7 +230,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
     fail("herding.defender_defender_triplet",
          "herding.defender_defender_triplet lower (" + num(dd.lower) +
              ") must be at least 2 * defenders.radius (" + num(2.0 * s.defenders.radius) +
-             ") (paper-notes E8)");
+             ") (docs/paper.md E8)");
   }
   if (h.safe_margin < 2.0 * s.defenders.radius) {
     fail("herding.safe_margin", "herding.safe_margin (" + num(h.safe_margin) +
@@ -272,7 +272,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
       fail("herding.spread_deg",
            "herding.spread_deg (" + num(h.spread_deg) + ") gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = " +
                num(chord) + " below R_d^{d,u} (" + num(dd.upper) +
-               "): defenders in formation would repel each other (paper-notes G1)" + team);
+               "): defenders in formation would repel each other (docs/paper.md G1)" + team);
     }
   }
   const double margin_time = (0.5 * kPi - h.trap_eps) * r_ad / (v_d - v_a);
@@ -280,7 +280,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
     fail("herding.transition_time",
          "herding.transition_time (" + num(h.transition_time) +
              ") must be at least (pi/2 - eps_s) R_ad / (v_d - v_a) = " + num(margin_time) +
-             " (paper-notes E7)");
+             " (docs/paper.md E7)");
   }
   const double rho_s_min = v_a * h.transition_time + v_a * r_ad / (v_d - v_a);
   if (s.safe_area.radius < rho_s_min) {
@@ -324,7 +324,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
     if (!(ra.upper > ra.bar)) {
       fail(attackerKey(0, "sensing_radius"),
            attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
-               ") must exceed R_bar^a (" + num(ra.bar) + ") of " + key + " (paper-notes G4)");
+               ") must exceed R_bar^a (" + num(ra.bar) + ") of " + key + " (docs/paper.md G4)");
     }
     // The largest push the attacker can feel inside this obstacle's zone: its own plus every
     // obstacle whose zone overlaps it (an upper bound on |sum sigma F_ok^a|).
@@ -355,7 +355,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
     fail("herding.spread_deg",
          "herding.spread_deg (" + num(h.spread_deg) + ") gives Delta_S = " + num(arc) +
              ", which must exceed the largest obstacle push the attacker can feel (" +
-             num(largest_push) + ") (paper-notes E1, E2)" +
+             num(largest_push) + ") (docs/paper.md E1, E2)" +
              (m == 1 ? std::string() : " for a team of " + std::to_string(smallest_team)));
   }
   for (int j = 0; j < n; ++j) {

@@ -3,7 +3,7 @@
 
 namespace herding::core {
 
-// Wraps an angle into [0, 2*pi) (paper-notes E5: angle differences live in [0, 2*pi)).
+// Wraps an angle into [0, 2*pi) (docs/paper.md E5: angle differences live in [0, 2*pi)).
 double wrapTwoPi(double angle);
 
 // Wraps an angle into [-pi, pi).

@@ -17,7 +17,7 @@ CubicCoefficients blendCoefficients(const Triplet& t) {
   return {2.0 / cube, -3.0 * (u + b) / cube, 6.0 * u * b / cube, u * u * (u - 3.0 * b) / cube};
 }
 
-// Eq. (blendFun), with sigma = 1 below delta^m (paper-notes E9).
+// Eq. (blendFun), with sigma = 1 below delta^m (docs/paper.md E9).
 double blend(double delta, const Triplet& t) {
   if (delta <= t.bar) return 1.0;
   if (delta >= t.upper) return 0.0;

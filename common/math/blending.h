@@ -20,7 +20,7 @@ struct CubicCoefficients {
 // Coefficients A, B, C, D of Eq. (blendFun) for the cubic on [delta_bar, delta^u].
 CubicCoefficients blendCoefficients(const Triplet& t);
 
-// Eq. (blendFun). Below delta^m the paper leaves sigma undefined; it is 1 there (paper-notes E9).
+// Eq. (blendFun). Below delta^m the paper leaves sigma undefined; it is 1 there (docs/paper.md E9).
 double blend(double delta, const Triplet& t);
 
 }  // namespace herding::core

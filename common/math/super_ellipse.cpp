@@ -17,7 +17,7 @@ SuperEllipse makeSuperEllipse(const Rectangle& rect, double n) {
   return s;
 }
 
-// paper-notes G3 (the xi^m expression of Eq. (superQuadCont2) for any margin).
+// docs/paper.md G3 (the xi^m expression of Eq. (superQuadCont2) for any margin).
 double inflationLevel(const Rectangle& rect, double margin, double n) {
   const double gx = (rect.width + 2.0 * margin) / rect.width;
   const double gy = (rect.height + 2.0 * margin) / rect.height;
@@ -57,7 +57,7 @@ Vec2 levelSetBoundaryPoint(const SuperEllipse& s, double level, double t) {
                          reach.y() * std::copysign(std::pow(std::abs(sn), inv), sn));
 }
 
-// Eq. (contour_tangent_slope) with paper-notes E5 (orientation) and E8 (|C|, |S| powers).
+// Eq. (contour_tangent_slope) with docs/paper.md E5 (orientation) and E8 (|C|, |S| powers).
 double tangentAngle(const SuperEllipse& s, double beta) {
   const double c = std::cos(beta);
   const double sn = std::sin(beta);

@@ -19,12 +19,12 @@ struct SuperEllipse {
 SuperEllipse makeSuperEllipse(const Rectangle& rect, double n);
 
 // xi(d) = 0.5 (((w+2d)/w)^(2n) + ((h+2d)/h)^(2n)) - 1: the E value of the rectangle inflated by a
-// margin d, measured at its corner (paper-notes G3). d = rho_f + R_safe gives xi^m of
+// margin d, measured at its corner (docs/paper.md G3). d = rho_f + R_safe gives xi^m of
 // Eq. (superQuadCont2).
 double inflationLevel(const Rectangle& rect, double margin, double n);
 
 // n_ok of Eq. (superQuadCont2): the fixed point of n = 1 / (1 - exp(-xi^m(n))), iterated from
-// n = 1 (paper-notes G3: a contraction, |f'| ~ 0.4). Returns NaN if it does not converge.
+// n = 1 (docs/paper.md G3: a contraction, |f'| ~ 0.4). Returns NaN if it does not converge.
 double solveExponent(const Rectangle& rect, double inflation_margin);
 
 // Eq. (superEllDist1).
@@ -37,7 +37,7 @@ Vec2 levelSetHalfExtent(const SuperEllipse& s, double level);
 // (a' sgn(C)|C|^(1/n), b' sgn(S)|S|^(1/n)) with a', b' the level set's half extents.
 Vec2 levelSetBoundaryPoint(const SuperEllipse& s, double level, double t);
 
-// Eq. (contour_tangent_slope), oriented as paper-notes E5: the outward normal
+// Eq. (contour_tangent_slope), oriented as docs/paper.md E5: the outward normal
 // g = (C|C|^(2n-2)/a^(2n), S|S|^(2n-2)/b^(2n)) rotated by +pi/2, so beta_bar = atan2(g_x, -g_y).
 double tangentAngle(const SuperEllipse& s, double beta);
 

@@ -25,13 +25,13 @@ struct DefenderTeamSpec {
   std::vector<Vec2> positions;   // d1..dN in this order
 };
 
-// How defenders approach their slots (paper-notes G6, G8, G9).
+// How defenders approach their slots (docs/paper.md G6, G8, G9).
 enum class Approach {
   kPaper,  // the paper's controller, as printed (with the errata)
   kSafe,   // + a detour round the attacker, P treated as an obstacle of F^f, T_s once formed
 };
 
-// Every tunable of the method. Defaults are the values of paper-notes that work for Sec. VII.
+// Every tunable of the method. Defaults are the values of docs/paper.md that work for Sec. VII.
 struct HerdingParams {
   Approach approach = Approach::kPaper;
   double spread_deg = 100.0;          // Delta
@@ -42,7 +42,7 @@ struct HerdingParams {
   double k_d2 = 0.5;                  // exponent of the finite-time law
   double psi_prime_rate_max = 1.0;    // psi'_dot_max
   double deadlock_eps = 0.01;         // epsilon_a
-  Triplet attacker_defender{0.3, 0.6, 0.65};  // (R_d^{a,m}, R_bar_d^a, R_d^{a,u}), paper-notes E3
+  Triplet attacker_defender{0.3, 0.6, 0.65};  // (R_d^{a,m}, R_bar_d^a, R_d^{a,u}), docs/paper.md E3
   Triplet defender_defender{0.2, 0.3, 0.4};   // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
   double formation_obstacle_bar_extra = 0.3;    // xi_bar at rho_f + R_safe + this
   double formation_obstacle_upper_extra = 1.5;  // xi^u at rho_f + R_safe + this

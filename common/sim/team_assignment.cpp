@@ -82,7 +82,7 @@ TeamCoordinator::TeamCoordinator(const HerdingModel& model, const Scenario& scen
 const TeamPlan& TeamCoordinator::update(const DefenderObservation& obs) {
   const HerdingModel& m = *model_;
   const std::size_t attackers = plan_.team_size.size();
-  // Assumption 1, paper-notes G2: an attacker is herded from its entry into SZ on (latched).
+  // Assumption 1, docs/paper.md G2: an attacker is herded from its entry into SZ on (latched).
   for (std::size_t a = 0; a < attackers; ++a) {
     if (!sensed_[a] && (obs.attacker_positions[a] - m.protected_area.center).norm() <= m.defender.sensing_radius) {
       sensed_[a] = true;
@@ -98,8 +98,8 @@ const TeamPlan& TeamCoordinator::update(const DefenderObservation& obs) {
       assignTeams(obs);
     }
   }
-  // T_s: the first time the attacker is in S (paper-notes E6: latched); with the safe approach
-  // only once its team's formation holds (paper-notes G9).
+  // T_s: the first time the attacker is in S (docs/paper.md E6: latched); with the safe approach
+  // only once its team's formation holds (docs/paper.md G9).
   for (std::size_t a = 0; a < attackers; ++a) {
     if (plan_.team_size[a] == 0 || plan_.safe_entry_time[a]) continue;
     if ((obs.attacker_positions[a] - m.safe_area.center).norm() <= m.safe_area.radius &&
