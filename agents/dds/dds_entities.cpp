@@ -210,8 +210,7 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   announcements.period = eprosima::fastrtps::Duration_t(0, 50000000);
   // Fast DDS 2.9 numbers each participant 0 and moves its unicast ports up one participant slot
   // while they are taken, at most mutation_tries times: with the default 100, the 101st process
-  // of a domain on one host had no unicast port and never heard from anyone (measured with 100
-  // defenders: exactly one agent, or a late logger, never got the scenario; docs/performance.md).
+  // of a domain on one host would have no unicast port and hear from no one (docs/performance.md).
   qos.wire_protocol().builtin.mutation_tries = kPortMutationTries;
   if (qos.wire_protocol().participant_id < 0) {  // unless an XML profile chose it
     qos.wire_protocol().participant_id = randomFreeSlot(qos.wire_protocol().port, domain);
@@ -293,8 +292,8 @@ fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<st
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   applyTopicQos(kind, 1, q);
   // A best-effort reader of a reliable writer: no acknowledgments, no repair requests, no
-  // heartbeats to it. With both ends best effort Fast DDS 2.9 sent over UDP instead of shared
-  // memory from 30 agents on (strace), so writers stay reliable and only readers choose.
+  // heartbeats to it. With both ends best effort Fast DDS 2.9 falls back from shared memory to
+  // UDP at 30 agents and more (docs/performance.md), so writers stay reliable and readers choose.
   if (reliability == Reliability::kBestEffort && perStep(kind)) {
     q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
   }

@@ -116,8 +116,8 @@ class DataWaiter {
 // The RTPS heartbeat period of a reliable writer with `readers` readers: 10 ms (a lost sample is
 // repaired within a lockstep step or two), but at most about 1,000 heartbeats a second in all.
 // While any reader has not acknowledged a sample, the writer heartbeats every reader, holding its
-// lock: with 101 readers every 10 ms, the world's event thread did nothing else and its receive
-// thread waited on that lock for the acknowledgments that would have stopped it (gdb; 0 steps).
+// lock: 101 readers every 10 ms keep the event thread busy and the receive thread waiting on that
+// lock, so the run makes no step at all (docs/performance.md, "N = 100 on 2 cores").
 std::chrono::milliseconds heartbeatPeriodFor(int readers);
 
 }  // namespace herding::dds

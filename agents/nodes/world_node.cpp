@@ -208,7 +208,8 @@ class WorldNode : public fdds::DataReaderListener {
   // Keep-all: a standby gets the primary's history (its last states) when it joins, and every state
   // after, even while it falls behind for a moment. A participant's reader gets its own writers'
   // samples too (Fast DDS 2.9 cannot ignore local endpoints): a state reader costs the primary a
-  // take of each of its own states (paper: 4,971 against 3,793 steps/s), so it has none alone.
+  // take of each of its own states (a quarter of its step rate, docs/performance.md), so it has
+  // none alone.
   void createStateReader() {
     try {
       state_reader_ = participant_->createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
@@ -228,9 +229,8 @@ class WorldNode : public fdds::DataReaderListener {
     if (standby_) {
       // Once every agent's command writer matched (or after the join timeout): the primary, which
       // waits for its state readers (herd_launch --standby gives it --wait-readers), starts the run
-      // only then, so the standby hears every answer from the first step on. (Started after the
-      // agents on a loaded machine, it once matched them only after the primary had been killed,
-      // and left for want of agents.)
+      // only then, so the standby hears every answer from the first step on; a standby that
+      // matches the agents late would otherwise have no run to take over (docs/reliability.md).
       // A secured standby whose handshake with an agent is stuck renews its participant first.
       fdds::SubscriptionMatchedStatus writers;
       command_reader_->get_subscription_matched_status(writers);

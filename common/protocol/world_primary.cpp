@@ -320,7 +320,7 @@ void PrimaryRole::takeOver(RunCopy& run, double now) {
   run.step_started = now;
   next_deadline_ = now + run.period;
   // This copy's last 64 states, then the one it is at, even when every answer to it is in: the
-  // old world may have died before a recorder got them (a CI run's recording lacked a step); then
+  // old world may have died before a recorder got them; then
   // on. Agents ignore the older ones; an exporter keeps the first of each step (the same state).
   // Also at the run's last step: the recorder may lack the steps before it.
   for (WorldStateMessage& m : run.recent_states) {

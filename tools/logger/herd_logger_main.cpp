@@ -450,7 +450,7 @@ int list(int domain, double duration) {
   std::optional<msg::WorldState> latest;
   {
     // The listener is there from the participant's first moment: set afterwards, it missed the
-    // participants discovered in between (a CI run listed none).
+    // participants discovered in between.
     dds::Participant participant = loggerParticipant(domain, &discovery);
     Taps taps(participant, {*logger::findTopic("world_state")}, [&](std::vector<logger::RawSample>& samples) {
       msg::WorldState s;
@@ -528,7 +528,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
   const auto writerFor = [&](dds::TopicKind kind, const std::string& partition) {
     auto& w = writers[{kind, partition}];
     // Keep-all on the reliable topics: a recorder that falls behind slows the replay down instead
-    // of losing samples (a 1000-deep keep-last writer lost 15% of them in one loaded CI run).
+    // of losing samples, as a keep-last writer of any depth may under load.
     const auto history = kind == dds::TopicKind::kDiagnostics ? dds::Participant::History::kKeepLast
                                                               : dds::Participant::History::kKeepAll;
     if (!w) w = participant.createWriter(kind, partition, 1000, 1, history);
