@@ -60,6 +60,12 @@ target_link_libraries(roster_test PRIVATE herding_dds GTest::gtest_main herding_
 set_target_properties(roster_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(roster_test DISCOVERY_TIMEOUT 60)
 
+# The nodes' clock and nonces (agents/nodes/node_clock.*): no DDS traffic.
+add_executable(node_clock_test node_clock_test.cpp)
+target_link_libraries(node_clock_test PRIVATE herding_nodes GTest::gtest_main herding_warnings)
+set_target_properties(node_clock_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(node_clock_test DISCOVERY_TIMEOUT 60)
+
 # Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).
 add_executable(hostile_agent hostile_agent_main.cpp)
 target_link_libraries(hostile_agent PRIVATE herding_dds herding_warnings)

@@ -2,6 +2,7 @@
 # agents' shared main, and what every executable's main uses (signals, common options).
 add_library(herding_nodes STATIC
   world_node.cpp
+  node_clock.cpp
   agent_node.cpp
   herd_agent_main.cpp
   process_signals.cpp

@@ -14,6 +14,7 @@
 #include "agents/dds/outbox_writer.h"
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
+#include "agents/nodes/node_clock.h"
 #include "common/protocol/agent_protocol.h"
 #include "herding.h"
 
@@ -22,15 +23,13 @@ namespace herding::agents {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
-using Clock = std::chrono::steady_clock;
 
-double now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+double now() { return monotonicNow(); }
 
 core::AgentProtocolConfig protocolConfig(const AgentOptions& options) {
   core::AgentProtocolConfig config;
   config.id = options.id;
-  std::random_device device;
-  while (config.owner == 0) config.owner = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  config.owner = randomNonce();
   config.join_timeout = options.join_timeout;
   config.world_timeout = options.world_timeout;
   config.wait_for_world = options.wait_for_world;

@@ -21,6 +21,7 @@
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
 #include "agents/dds/writer_partitions.h"
+#include "agents/nodes/node_clock.h"
 #include "common/io/run_output.h"
 #include "common/io/scenario_loader.h"
 #include "common/protocol/state_read_gate.h"
@@ -31,21 +32,13 @@ namespace herding::agents {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
-using Clock = std::chrono::steady_clock;
 
 // A standby writes its copy of the trajectory beside the primary's; the world that ends the run
 // makes its own the run's trajectory.csv.
 constexpr const char* kTrajectoryFile = "trajectory.csv";
 constexpr const char* kStandbyTrajectoryFile = "trajectory.standby.csv";
 
-double now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
-
-std::uint64_t randomNonce() {
-  std::random_device device;
-  std::uint64_t value = 0;
-  while (value == 0) value = (static_cast<std::uint64_t>(device()) << 32) ^ device();
-  return value;
-}
+double now() { return monotonicNow(); }
 
 core::CommandOrigin originOf(dds::WriterPartitions::Verdict verdict) {
   switch (verdict) {
