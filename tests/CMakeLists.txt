@@ -66,6 +66,12 @@ target_link_libraries(node_clock_test PRIVATE herding_nodes GTest::gtest_main he
 set_target_properties(node_clock_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(node_clock_test DISCOVERY_TIMEOUT 60)
 
+# Wire <-> plain message translators (agents/dds/translators.*): no DDS traffic.
+add_executable(translators_test translators_test.cpp)
+target_link_libraries(translators_test PRIVATE herding_dds GTest::gtest_main herding_warnings)
+set_target_properties(translators_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(translators_test DISCOVERY_TIMEOUT 60)
+
 # Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).
 add_executable(hostile_agent hostile_agent_main.cpp)
 target_link_libraries(hostile_agent PRIVATE herding_dds herding_warnings)

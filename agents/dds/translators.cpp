@@ -98,6 +98,17 @@ void toWire(const core::DiagnosticsMessage& in, msg::Diagnostics& out) {
   out.mode(in.mode);
 }
 
+void fromWire(const msg::Diagnostics& in, core::DiagnosticsMessage& out) {
+  out.agent_id = in.agent_id();
+  out.run_id = in.run_id();
+  out.step = in.step();
+  out.psi = in.psi();
+  out.psi_prime = in.psi_prime();
+  out.psi_prime_rate = in.psi_prime_rate();
+  out.goal = fromWire(in.goal());
+  out.mode = in.mode();
+}
+
 core::Scenario scenarioFromWire(const msg::ScenarioDescription& message) {
   return core::parseScenario(message.yaml(), "scenario '" + message.name() + "' from the world");
 }

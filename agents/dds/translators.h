@@ -19,6 +19,7 @@ void toWire(const core::CommandMessage& in, msg::Command& out);
 void fromWire(const msg::Command& in, core::CommandMessage& out);
 
 void toWire(const core::DiagnosticsMessage& in, msg::Diagnostics& out);
+void fromWire(const msg::Diagnostics& in, core::DiagnosticsMessage& out);
 
 // The scenario a world published, parsed and validated by the one loader; throws
 // core::ScenarioError naming the world's scenario as the origin.

@@ -159,8 +159,7 @@ class SceneRecorder {
       msg::Diagnostics d;
       if (!logger::decode(s.cdr, d) || d.run_id() != run_id_) return;
       core::DiagnosticsMessage plain;
-      plain.agent_id = d.agent_id();
-      plain.goal = {d.goal().x(), d.goal().y()};
+      dds::fromWire(d, plain);
       builder_->addDiagnostics(plain);
     } else if (s.kind == dds::TopicKind::kWorldState && builder_) {
       msg::WorldState w;

@@ -103,14 +103,7 @@ class SceneWorker {
       for (const auto& [id, d] : diagnostics) {
         if (d.run_id() != run_id) continue;
         core::DiagnosticsMessage plain;
-        plain.agent_id = d.agent_id();
-        plain.run_id = d.run_id();
-        plain.step = d.step();
-        plain.psi = d.psi();
-        plain.psi_prime = d.psi_prime();
-        plain.psi_prime_rate = d.psi_prime_rate();
-        plain.goal = {d.goal().x(), d.goal().y()};
-        plain.mode = d.mode();
+        dds::fromWire(d, plain);
         builder->addDiagnostics(plain);
       }
       const bool wanted = server_.hasSubscribers(channel_);
