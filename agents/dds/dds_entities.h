@@ -37,6 +37,10 @@ class DdsError : public std::runtime_error {
 // Who is writing, for the QoS choices that depend on it.
 enum class TopicKind { kScenario, kWorldState, kCommand, kDiagnostics };
 
+// Written by each agent into its own partition, keyed by agent id (commands, diagnostics); the
+// others are the world's, in the default partition.
+constexpr bool perAgent(TopicKind kind) { return kind == TopicKind::kCommand || kind == TopicKind::kDiagnostics; }
+
 // Whom a participant announces itself to in SIMPLE discovery. The standard is everyone (the
 // domain's multicast group), so every participant of a domain matches every other one: with 100
 // agents on 2 cores that mesh alone kept the machine saturated for minutes and the lockstep never

@@ -75,7 +75,7 @@ class Taps : public fdds::DataReaderListener {
   }
   // One more topic, from now on.
   fdds::DataReader* add(const logger::TopicInfo& t) {
-    const bool keyed = t.kind == dds::TopicKind::kCommand || t.kind == dds::TopicKind::kDiagnostics;
+    const bool keyed = dds::perAgent(t.kind);
     fdds::DataReader* r = participant_.createReader(
         t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{},
         keyed ? 256 : 1, true);
@@ -538,7 +538,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
   for (const mcap::Message& m : file.messages) {
     const auto kind = channelKind(file.channels[m.channel_id]);
     if (!kind || !wanted.count(*kind)) continue;
-    const bool keyed = *kind == dds::TopicKind::kCommand || *kind == dds::TopicKind::kDiagnostics;
+    const bool keyed = dds::perAgent(*kind);
     writerFor(*kind, keyed ? partitionOf(logger::agentOf(*kind, m.data)) : "");
   }
   const auto matched = [&] {
@@ -563,7 +563,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
       std::this_thread::sleep_until(start + std::chrono::nanoseconds(static_cast<std::int64_t>(
                                                 static_cast<double>(m.log_time - first) / rate)));
     }
-    const bool keyed = *kind == dds::TopicKind::kCommand || *kind == dds::TopicKind::kDiagnostics;
+    const bool keyed = dds::perAgent(*kind);
     fdds::DataWriter* w = writerFor(*kind, keyed ? partitionOf(logger::agentOf(*kind, m.data)) : "");
     // A full keep-all history: wait for the readers to acknowledge, a while at most.
     auto result = logger::writeRaw(w, *kind, m.data);

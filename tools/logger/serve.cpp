@@ -164,7 +164,7 @@ class Feed : public fdds::DataReaderListener {
         if (k == kind) return;
       }
     }
-    const bool keyed = kind == dds::TopicKind::kCommand || kind == dds::TopicKind::kDiagnostics;
+    const bool keyed = dds::perAgent(kind);
     fdds::DataReader* r = participant_.createReader(
         kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{}, keyed ? 256 : 1,
         false, kind == dds::TopicKind::kWorldState ? dds::Reliability::kReliable : dds::Reliability::kBestEffort);
