@@ -3,8 +3,7 @@
 set -u
 BIN="$1"; SRC="$2"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fails=0; passes=0
-check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 
 "$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/run" > "$tmp/stdout" 2> "$tmp/stderr"; rc=$?
 check "herd_sim paper exits 0" '[ $rc -eq 0 ]'
@@ -120,5 +119,4 @@ else
   echo "FAIL: /usr/bin/python3 lacks matplotlib or PIL (tools/setup.sh installs them)"; fails=$((fails+1))
 fi
 
-echo "cli: $passes passed, $fails failed"
-[ $fails -eq 0 ]
+case_name=cli finish

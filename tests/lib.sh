@@ -2,7 +2,7 @@
 # Source it after setting case_name; it makes $tmp and kills every started process on exit.
 tmp=$(mktemp -d)
 pids=()
-fails=0; passes=0
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 cleanup() {
   # Each started process leads its own process group: stop the whole group, children included.
   for p in "${pids[@]}"; do kill -TERM -- "-$p" 2>/dev/null; kill -TERM "$p" 2>/dev/null; done
@@ -14,8 +14,6 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
-finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
 start() { setsid "$@" & pids+=($!); }   # a background process (group) that cleanup() will kill
 json() { node -e "const j=JSON.parse(require('fs').readFileSync(0,'utf8')); console.log($1)"; }  # EXPR of the JSON j on stdin
 

@@ -33,9 +33,7 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-fails=0; passes=0
-check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
-finish() { echo "$case_name: $passes passed, $fails failed"; [ $fails -eq 0 ]; exit $?; }
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 die() { echo "FAIL: $1"; exit 1; }
 
 ip netns add "${tag}_hub" || die "cannot create a network namespace"

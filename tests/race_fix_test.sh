@@ -7,8 +7,7 @@ symbols=(
   _ZN8eprosima8fastrtps4rtps8security15SecurityManager23match_builtin_endpointsERKNS1_20ParticipantProxyDataE
   _ZN8eprosima8fastrtps4rtps8security15SecurityManager36match_builtin_key_exchange_endpointsERKNS1_20ParticipantProxyDataE
 )
-fails=0; passes=0
-check() { if eval "$2"; then passes=$((passes+1)); else echo "FAIL: $1"; fails=$((fails+1)); fi; }
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 for exe in "$@"; do
   name=$(basename "$exe")
   exported=$(nm -D --defined-only "$exe")
@@ -21,5 +20,4 @@ for exe in "$@"; do
       'grep -q "binding file [^ ]*libfastrtps[^ ]* \[0\] to [^ ]*$name \[0\]: normal symbol .$s" <<< "$bindings"'
   done
 done
-echo "race_fix: $passes passed, $fails failed"
-[ $fails -eq 0 ]
+case_name=race_fix finish
