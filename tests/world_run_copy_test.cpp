@@ -11,7 +11,7 @@ namespace {
 
 constexpr std::uint64_t kRun = 7;
 
-RunCopy paperCopy(WorldProtocolConfig config = {}) { return RunCopy(testing::paperScenario(), config, kRun, {}); }
+RunCopy paperCopy(const WorldProtocolConfig& config = {}) { return RunCopy(testing::paperScenario(), config, kRun, {}); }
 
 CommandMessage answer(std::size_t slot, std::int64_t step, std::uint64_t owner, double vx = 0.1) {
   CommandMessage c;

@@ -65,7 +65,7 @@ class Reader {
       if (it != lines_.end()) return it->second;
       const std::size_t cut = k.find_last_of(".[");
       if (cut == std::string::npos) break;
-      k = k.substr(0, cut);
+      k.resize(cut);
     }
     return 0;
   }

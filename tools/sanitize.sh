@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The unit tests and the protocol simulator under AddressSanitizer and UndefinedBehaviorSanitizer
+# (Debug, -O1), in their own build folder. Any report fails the run.
+#   tools/sanitize.sh [BUILD_DIR]   (default build-sanitize beside build/)
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${1:-$root/build-sanitize}
+tests=(blending_test neighbour_grid_test super_ellipse_test formation_field_test attacker_controller_test
+       arc_formation_test finite_time_control_test scenario_loader_test scenario_test world_test
+       safety_metrics_test defender_controller_test min_cost_assignment_test team_assignment_test
+       random_scenario_test protocol_messages_test world_protocol_test world_run_copy_test world_roles_test
+       agent_protocol_test state_read_gate_test outbox_test takeover_rule_test participant_renewal_test
+       scene_test mcap_file_test protocol_sim_test)
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
+    -DCMAKE_CXX_FLAGS="-O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > /dev/null
+fi
+cmake --build "$build" -j2 --target "${tests[@]}"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:halt_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+failed=()
+for t in "${tests[@]}"; do
+  if ! (cd "$root" && "$build/tests/$t" --gtest_brief=1 > "$build/$t.log" 2>&1); then
+    failed+=("$t")
+    tail -n 40 "$build/$t.log"
+  fi
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "sanitize: ${#failed[@]} of ${#tests[@]} failed: ${failed[*]}"
+  exit 1
+fi
+echo "sanitize: ${#tests[@]} of ${#tests[@]} clean (ASan + UBSan)"
