@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "agents/nodes/cli_options.h"
+#include "agents/nodes/launch_plan.h"
 #include "agents/nodes/process_signals.h"
 #include "agents/dds/shared_memory.h"
 #include "agents/nodes/world_node.h"
@@ -59,15 +60,6 @@ std::string binDir() {
   if (n <= 0) return ".";
   std::string path(buffer, static_cast<std::size_t>(n));
   return path.substr(0, path.find_last_of('/'));
-}
-
-std::string shellQuote(const std::string& word) {
-  if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:") == std::string::npos) {
-    return word;
-  }
-  std::string quoted = "'";
-  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
 }
 
 bool spawn(Child& child) {
@@ -171,150 +163,11 @@ bool stopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
   return killed;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// Forwards the children's output until every world has ended, and answers an agent's death
+// (--respawn starts it again `restart_after` later). The code of the world that ended the run, or
+// kExitInterrupted after SIGINT/SIGTERM (every child stopped).
+int supervise(std::vector<Child>& children, bool respawn, Clock::duration restart_after) {
   using namespace herding;
-  CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
-               "one herd_attacker per attacker and one herd_defender per defender, over DDS. Forwards their output "
-               "with a [name] prefix and returns the world's exit code. An agent that dies is the "
-               "world's to handle (it goes on without it); only the world's end ends the launch."};
-  std::string scenario_path, mode = "lockstep", out_dir;
-  int domain = 0;
-  double rate = 0.0, join_timeout = 30.0, agent_timeout = 0.0, world_timeout = 0.0;
-  bool print_only = false;
-  std::string record_path, security_dir;
-  bool resources = false, respawn = false, standby = false;
-  double respawn_delay = -1.0;
-  dds::Reliability reliability = dds::Reliability::kBestEffort;
-  app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
-  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--mode", mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate", rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
-  app.add_option("--out", out_dir, "folder for summary.json and trajectory.csv");
-  app.add_option("--join-timeout", join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
-  app.add_option("--agent-timeout", agent_timeout,
-                 "passed to herd_world: s of silence before an agent is lost (raise it for large teams "
-                 "on few cores)")->check(CLI::PositiveNumber);
-  app.add_option("--world-timeout", world_timeout,
-                 "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")->check(CLI::PositiveNumber);
-  app.add_option("--record", record_path, "also record every topic to this MCAP file (herd_logger record)");
-  app.add_option("--security", security_dir,
-                 "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
-      ->check(CLI::ExistingDirectory);
-  CLI::Option* reliability_option =
-      agents::addReliabilityOption(app, reliability, "the world's command reader and the agents' world-state readers",
-                                   "best-effort; reliable with --print");
-  app.add_flag("--standby", standby,
-               "start a standby world beside the primary (herd_world --standby): it takes the run over "
-               "if the primary dies; the launch ends with whichever world ends the run");
-  app.add_flag("--respawn", respawn,
-               "start an agent that dies (killed, crashed; not one that ended or was refused) again with "
-               "the same id; it rejoins the run");
-  app.add_option("--respawn-delay", respawn_delay,
-                 "s before a dead agent is started again (default: the world's --agent-timeout + 0.25 s, "
-                 "by when the world has declared it lost)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_flag("--resources", resources,
-               "at the end, print each process's peak resident memory and CPU time "
-               "(\"herd_launch: resources NAME RSS MB CPU s\")");
-  app.add_flag("--print", print_only, "print the command of each process (to start them on other machines) and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : core::kExitBadInput;
-  }
-  core::Scenario scenario;
-  if (!core::loadScenarioOrReport(scenario_path, scenario, std::cerr)) return core::kExitBadInput;
-  const std::string bin = binDir();
-  const std::string dom = std::to_string(domain);
-  std::vector<Child> children;
-  Child world = makeChild("world", {bin + "/herd_world", scenario_path, "--domain", dom, "--mode",
-                                    mode, "--join-timeout", core::formatDouble(join_timeout)});
-  if (!print_only) world.argv.push_back("--no-shm-clean");  // cleaned here, before anyone starts
-  if (rate > 0.0) world.argv.insert(world.argv.end(), {"--rate", core::formatDouble(rate)});
-  if (agent_timeout > 0.0) world.argv.insert(world.argv.end(), {"--agent-timeout", core::formatDouble(agent_timeout)});
-  if (!out_dir.empty()) world.argv.insert(world.argv.end(), {"--out", out_dir});
-  if (!record_path.empty() || standby) {
-    // The world starts only once the recorder and the standby read the world state too: they see
-    // the whole run from its first state (the agents, the recorder, the standby's reader).
-    world.argv.insert(world.argv.end(), {"--wait-readers", std::to_string(scenario.agentCount() +
-                                                                          (record_path.empty() ? 0 : 1) +
-                                                                          (standby ? 1 : 0))});
-  }
-  world.world = true;
-  children.push_back(world);
-  if (standby) {
-    Child second = world;
-    second.name = "standby";
-    // Not --wait-readers: that is the primary's start; a standby starts nothing.
-    const auto wait = std::find(second.argv.begin(), second.argv.end(), "--wait-readers");
-    if (wait != second.argv.end()) second.argv.erase(wait, wait + 2);
-    second.argv.push_back("--standby");
-    children.push_back(second);
-  }
-  // Agents wait for the world as long as the world waits for them (discovery of 100 processes
-  // on 2 cores takes longer than the agents' default 30 s).
-  const std::string join = core::formatDouble(join_timeout);
-  for (const core::AttackerSpec& a : scenario.attackers) {
-    Child attacker = makeChild(a.id, {bin + "/herd_attacker", "--domain", dom, "--join-timeout", join});
-    if (scenario.listsAttackers()) attacker.argv.insert(attacker.argv.begin() + 1, {"--id", a.id});
-    children.push_back(attacker);
-    children.back().agent = true;
-  }
-  for (int j = 0; j < scenario.defenderCount(); ++j) {
-    children.push_back(makeChild(core::defenderId(j), {bin + "/herd_defender", "--id", core::defenderId(j),
-                                                       "--domain", dom, "--join-timeout", join}));
-    children.back().agent = true;
-  }
-  if (!record_path.empty()) {
-    children.push_back(makeChild("recorder", {bin + "/herd_logger", "record", "-o", record_path, "--domain", dom}));
-  }
-  if (!security_dir.empty()) {
-    for (Child& c : children) c.argv.insert(c.argv.end(), {"--security", security_dir});
-  }
-  if (standby && world_timeout <= 0.0) world_timeout = core::kFastDds29Allowances.standby_world_timeout;
-  if (world_timeout > 0.0) {
-    for (std::size_t i = 1; i < children.size(); ++i) {
-      if (!children[i].agent) continue;
-      children[i].argv.insert(children[i].argv.end(), {"--world-timeout", core::formatDouble(world_timeout)});
-    }
-  }
-  // Every process of a launch shares this host, where samples are lost only to overload and the
-  // lockstep's re-publish repairs them for less than the middleware's acknowledgments (3 defenders:
-  // 4,838-5,005 steps/s against 3,721-3,767; 100: 120 against at most 32; docs/performance.md).
-  // Printed commands are for other machines, whose losses are real: reliable unless asked.
-  if (print_only && reliability_option->count() == 0) reliability = dds::Reliability::kReliable;
-  if (reliability != dds::Reliability::kReliable) {
-    for (Child& c : children) {
-      if (c.name != "recorder") c.argv.insert(c.argv.end(), {"--reliability", dds::toString(reliability)});
-    }
-  }
-  if (print_only) {
-    std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";
-    for (const Child& c : children) {
-      std::string line;
-      for (const std::string& a : c.argv) line += (line.empty() ? "" : " ") + shellQuote(a);
-      std::cout << line << "\n";
-    }
-    return 0;
-  }
-
-  agents::installStopHandlers();
-  signal(SIGPIPE, SIG_IGN);
-  agents::cleanSharedMemory();  // leftovers of killed runs; the world is told not to clean again
-  for (Child& c : children) {
-    if (!spawn(c)) {
-      std::cerr << "herd_launch: cannot start " << c.argv[0] << ": " << std::strerror(errno) << "\n";
-      stopAll(children, std::chrono::milliseconds(2000));
-      return core::kExitBadInput;
-    }
-  }
-  // A dead agent is started again this long after it died (--respawn): by then the world has
-  // declared it lost and gives its slot to the new process.
-  const double agent_limit = agent_timeout > 0.0 ? agent_timeout : core::kSilenceLimit;
-  const auto restart_after = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(respawn_delay >= 0.0 ? respawn_delay : agent_limit + 0.25));
   std::vector<std::optional<Clock::time_point>> restart_at(children.size());
   std::vector<bool> reported(children.size(), false);
   int code = -1;
@@ -369,6 +222,90 @@ int main(int argc, char** argv) {
     // The launch ends with the run: once every world has ended.
     if (!worlds_running) break;
   }
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace herding;
+  CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
+               "one herd_attacker per attacker and one herd_defender per defender, over DDS. Forwards their output "
+               "with a [name] prefix and returns the world's exit code. An agent that dies is the "
+               "world's to handle (it goes on without it); only the world's end ends the launch."};
+  agents::LaunchOptions o;
+  bool resources = false, respawn = false;
+  double respawn_delay = -1.0;
+  app.add_option("SCENARIO", o.scenario_path, "scenario YAML file")->required();
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--mode", o.mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate", o.rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
+  app.add_option("--out", o.out_dir, "folder for summary.json and trajectory.csv");
+  app.add_option("--join-timeout", o.join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
+  app.add_option("--agent-timeout", o.agent_timeout,
+                 "passed to herd_world: s of silence before an agent is lost (raise it for large teams "
+                 "on few cores)")->check(CLI::PositiveNumber);
+  app.add_option("--world-timeout", o.world_timeout,
+                 "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")->check(CLI::PositiveNumber);
+  app.add_option("--record", o.record_path, "also record every topic to this MCAP file (herd_logger record)");
+  app.add_option("--security", o.security_dir,
+                 "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
+      ->check(CLI::ExistingDirectory);
+  CLI::Option* reliability_option =
+      agents::addReliabilityOption(app, o.reliability, "the world's command reader and the agents' world-state readers",
+                                   "best-effort; reliable with --print");
+  app.add_flag("--standby", o.standby,
+               "start a standby world beside the primary (herd_world --standby): it takes the run over "
+               "if the primary dies; the launch ends with whichever world ends the run");
+  app.add_flag("--respawn", respawn,
+               "start an agent that dies (killed, crashed; not one that ended or was refused) again with "
+               "the same id; it rejoins the run");
+  app.add_option("--respawn-delay", respawn_delay,
+                 "s before a dead agent is started again (default: the world's --agent-timeout + 0.25 s, "
+                 "by when the world has declared it lost)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--resources", resources,
+               "at the end, print each process's peak resident memory and CPU time "
+               "(\"herd_launch: resources NAME RSS MB CPU s\")");
+  app.add_flag("--print", o.print_only, "print the command of each process (to start them on other machines) and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : core::kExitBadInput;
+  }
+  core::Scenario scenario;
+  if (!core::loadScenarioOrReport(o.scenario_path, scenario, std::cerr)) return core::kExitBadInput;
+  o.reliability_given = reliability_option->count() > 0;
+  const std::vector<agents::PlannedProcess> plan = agents::planLaunch(o, scenario, binDir());
+  if (o.print_only) {
+    std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";
+    for (const agents::PlannedProcess& p : plan) std::cout << agents::commandLine(p) << "\n";
+    return 0;
+  }
+  std::vector<Child> children;
+  for (const agents::PlannedProcess& p : plan) {
+    children.push_back(makeChild(p.name, p.argv));
+    children.back().world = p.world;
+    children.back().agent = p.agent;
+  }
+
+  agents::installStopHandlers();
+  signal(SIGPIPE, SIG_IGN);
+  agents::cleanSharedMemory();  // leftovers of killed runs; the world is told not to clean again
+  for (Child& c : children) {
+    if (!spawn(c)) {
+      std::cerr << "herd_launch: cannot start " << c.argv[0] << ": " << std::strerror(errno) << "\n";
+      stopAll(children, std::chrono::milliseconds(2000));
+      return core::kExitBadInput;
+    }
+  }
+  // A dead agent is started again this long after it died (--respawn): by then the world has
+  // declared it lost and gives its slot to the new process.
+  const double agent_limit = o.agent_timeout > 0.0 ? o.agent_timeout : core::kSilenceLimit;
+  const auto restart_after = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(respawn_delay >= 0.0 ? respawn_delay : agent_limit + 0.25));
+  const int code = supervise(children, respawn, restart_after);
+  if (code == core::kExitInterrupted && agents::stopFlag()) return code;
   // The world is done; the agents saw the end of the run and are leaving.
   const auto until = Clock::now() + std::chrono::seconds(3);
   while (anyRunning(children) && Clock::now() < until) pump(children, 20);

@@ -66,6 +66,13 @@ target_link_libraries(node_clock_test PRIVATE herding_nodes GTest::gtest_main he
 set_target_properties(node_clock_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(node_clock_test DISCOVERY_TIMEOUT 60)
 
+# herd_launch's process plan (agents/nodes/launch_plan.*): no process started.
+add_executable(launch_plan_test launch_plan_test.cpp)
+target_link_libraries(launch_plan_test PRIVATE herding_nodes GTest::gtest_main herding_warnings)
+target_compile_definitions(launch_plan_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(launch_plan_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(launch_plan_test DISCOVERY_TIMEOUT 60)
+
 # Wire <-> plain message translators (agents/dds/translators.*): no DDS traffic.
 add_executable(translators_test translators_test.cpp)
 target_link_libraries(translators_test PRIVATE herding_dds GTest::gtest_main herding_warnings)

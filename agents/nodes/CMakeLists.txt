@@ -5,6 +5,7 @@ add_library(herding_nodes STATIC
   node_clock.cpp
   agent_node.cpp
   herd_agent_main.cpp
+  launch_plan.cpp
   process_signals.cpp
   cli_options.cpp
 )
