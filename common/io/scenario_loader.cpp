@@ -216,6 +216,95 @@ void readHerding(Reader& reader, const YAML::Node& root, HerdingParams& h) {
   pair("attacker_obstacle_margins", h.attacker_obstacle_bar_extra, h.attacker_obstacle_upper_extra);
 }
 
+void readObstacles(Reader& reader, const YAML::Node& root, std::vector<Rectangle>& out) {
+  const YAML::Node obstacles = reader.child(root, "obstacles", "", false);
+  if (obstacles.IsDefined()) {
+    if (!obstacles.IsSequence()) {
+      reader.error(Reader::lineOf(obstacles), "obstacles must be a list");
+    } else {
+      for (std::size_t k = 0; k < obstacles.size(); ++k) {
+        const std::string p = "obstacles[" + std::to_string(k) + "]";
+        const YAML::Node o = obstacles[k];
+        Rectangle rect;
+        if (!reader.map(o, p, {"center", "size"})) continue;
+        reader.child(o, "center", p, false);  // records the obstacle's line
+        reader.vec2(o, "center", p, rect.center);
+        Vec2 size{0.0, 0.0};
+        reader.vec2(o, "size", p, size);
+        rect.width = size.x();
+        rect.height = size.y();
+        out.push_back(rect);
+      }
+    }
+  }
+
+}
+
+void readAttacker(Reader& reader, const YAML::Node& node, const std::string& p, bool with_id, AttackerSpec& a) {
+  if (!reader.map(node, p, with_id ? std::set<std::string>{"id", "position", "radius", "max_speed", "sensing_radius"}
+                                   : std::set<std::string>{"position", "radius", "max_speed", "sensing_radius"})) {
+    return;
+  }
+  if (with_id) {
+    const YAML::Node id = reader.child(node, "id", p, false);
+    if (id.IsDefined()) {
+      if (id.IsScalar()) a.id = id.Scalar();
+      else reader.error(Reader::lineOf(id), p + ".id must be a string");
+    }
+  }
+  reader.child(node, "position", p, false);  // records the entry's line
+  reader.vec2(node, "position", p, a.position);
+  reader.number(node, "radius", p, a.radius);
+  reader.number(node, "max_speed", p, a.max_speed);
+  reader.number(node, "sensing_radius", p, a.sensing_radius);
+}
+
+// `attacker:` (one attacker, id "attacker", today's files) or `attackers:` (a list), exactly one.
+void readAttackers(Reader& reader, const YAML::Node& root, Scenario& s) {
+  const YAML::Node attacker = reader.child(root, "attacker", "", false);
+  const YAML::Node attackers = reader.child(root, "attackers", "", false);
+  if (attacker.IsDefined() && attackers.IsDefined()) {
+    reader.error(Reader::lineOf(attackers), "attackers: and attacker: are both given; a scenario has exactly one of them");
+  } else if (attacker.IsDefined()) {
+    readAttacker(reader, attacker, "attacker", false, s.attackers.front());
+  } else if (attackers.IsDefined()) {
+    if (!attackers.IsSequence() || attackers.size() == 0) {
+      reader.error(Reader::lineOf(attackers), "attackers must be a non-empty list of attackers");
+    } else {
+      s.attackers.assign(attackers.size(), AttackerSpec{});
+      for (std::size_t i = 0; i < attackers.size(); ++i) {
+        s.attackers[i].id = listedAttackerId(static_cast<int>(i));
+        readAttacker(reader, attackers[i], "attackers[" + std::to_string(i) + "]", true, s.attackers[i]);
+      }
+    }
+  } else {
+    reader.error(Reader::lineOf(root), "missing key attacker (or attackers, a list)");
+  }
+}
+
+void readDefenders(Reader& reader, const YAML::Node& root, DefenderTeamSpec& out) {
+  const YAML::Node defenders = reader.child(root, "defenders", "", true);
+  if (defenders.IsDefined() &&
+      reader.map(defenders, "defenders", {"radius", "max_speed", "sensing_radius", "positions"})) {
+    reader.number(defenders, "radius", "defenders", out.radius);
+    reader.number(defenders, "max_speed", "defenders", out.max_speed);
+    reader.number(defenders, "sensing_radius", "defenders", out.sensing_radius);
+    const YAML::Node positions = reader.child(defenders, "positions", "defenders", true);
+    if (positions.IsDefined()) {
+      if (!positions.IsSequence()) {
+        reader.error(Reader::lineOf(positions), "defenders.positions must be a list of [x, y]");
+      } else {
+        for (std::size_t j = 0; j < positions.size(); ++j) {
+          double xy[2];
+          if (reader.numbers(positions[j], "defenders.positions[" + std::to_string(j) + "]", 2, xy)) {
+            out.positions.emplace_back(xy[0], xy[1]);
+          }
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& origin) {
@@ -242,85 +331,9 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin) 
   reader.circle(root, "protected_area", s.protected_area);
   reader.circle(root, "safe_area", s.safe_area);
 
-  const YAML::Node obstacles = reader.child(root, "obstacles", "", false);
-  if (obstacles.IsDefined()) {
-    if (!obstacles.IsSequence()) {
-      reader.error(Reader::lineOf(obstacles), "obstacles must be a list");
-    } else {
-      for (std::size_t k = 0; k < obstacles.size(); ++k) {
-        const std::string p = "obstacles[" + std::to_string(k) + "]";
-        const YAML::Node o = obstacles[k];
-        Rectangle rect;
-        if (!reader.map(o, p, {"center", "size"})) continue;
-        reader.child(o, "center", p, false);  // records the obstacle's line
-        reader.vec2(o, "center", p, rect.center);
-        Vec2 size{0.0, 0.0};
-        reader.vec2(o, "size", p, size);
-        rect.width = size.x();
-        rect.height = size.y();
-        s.obstacles.push_back(rect);
-      }
-    }
-  }
-
-  // `attacker:` (one attacker, id "attacker", today's files) or `attackers:` (a list), exactly one.
-  const auto readAttacker = [&](const YAML::Node& node, const std::string& p, bool with_id, AttackerSpec& a) {
-    if (!reader.map(node, p, with_id ? std::set<std::string>{"id", "position", "radius", "max_speed", "sensing_radius"}
-                                     : std::set<std::string>{"position", "radius", "max_speed", "sensing_radius"})) {
-      return;
-    }
-    if (with_id) {
-      const YAML::Node id = reader.child(node, "id", p, false);
-      if (id.IsDefined()) {
-        if (id.IsScalar()) a.id = id.Scalar();
-        else reader.error(Reader::lineOf(id), p + ".id must be a string");
-      }
-    }
-    reader.child(node, "position", p, false);  // records the entry's line
-    reader.vec2(node, "position", p, a.position);
-    reader.number(node, "radius", p, a.radius);
-    reader.number(node, "max_speed", p, a.max_speed);
-    reader.number(node, "sensing_radius", p, a.sensing_radius);
-  };
-  const YAML::Node attacker = reader.child(root, "attacker", "", false);
-  const YAML::Node attackers = reader.child(root, "attackers", "", false);
-  if (attacker.IsDefined() && attackers.IsDefined()) {
-    reader.error(Reader::lineOf(attackers), "attackers: and attacker: are both given; a scenario has exactly one of them");
-  } else if (attacker.IsDefined()) {
-    readAttacker(attacker, "attacker", false, s.attackers.front());
-  } else if (attackers.IsDefined()) {
-    if (!attackers.IsSequence() || attackers.size() == 0) {
-      reader.error(Reader::lineOf(attackers), "attackers must be a non-empty list of attackers");
-    } else {
-      s.attackers.assign(attackers.size(), AttackerSpec{});
-      for (std::size_t i = 0; i < attackers.size(); ++i) {
-        s.attackers[i].id = listedAttackerId(static_cast<int>(i));
-        readAttacker(attackers[i], "attackers[" + std::to_string(i) + "]", true, s.attackers[i]);
-      }
-    }
-  } else {
-    reader.error(Reader::lineOf(root), "missing key attacker (or attackers, a list)");
-  }
-  const YAML::Node defenders = reader.child(root, "defenders", "", true);
-  if (defenders.IsDefined() &&
-      reader.map(defenders, "defenders", {"radius", "max_speed", "sensing_radius", "positions"})) {
-    reader.number(defenders, "radius", "defenders", s.defenders.radius);
-    reader.number(defenders, "max_speed", "defenders", s.defenders.max_speed);
-    reader.number(defenders, "sensing_radius", "defenders", s.defenders.sensing_radius);
-    const YAML::Node positions = reader.child(defenders, "positions", "defenders", true);
-    if (positions.IsDefined()) {
-      if (!positions.IsSequence()) {
-        reader.error(Reader::lineOf(positions), "defenders.positions must be a list of [x, y]");
-      } else {
-        for (std::size_t j = 0; j < positions.size(); ++j) {
-          double xy[2];
-          if (reader.numbers(positions[j], "defenders.positions[" + std::to_string(j) + "]", 2, xy)) {
-            s.defenders.positions.emplace_back(xy[0], xy[1]);
-          }
-        }
-      }
-    }
-  }
+  readObstacles(reader, root, s.obstacles);
+  readAttackers(reader, root, s);
+  readDefenders(reader, root, s.defenders);
   readHerding(reader, root, s.herding);
 
   if (!reader.errors().empty()) throw ScenarioError(reader.errors());

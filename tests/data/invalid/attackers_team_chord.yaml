@@ -1,4 +1,4 @@
-# expect: attackers_team_chord.yaml:13: herding.spread_deg (100) gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = 0.315484 below R_d^{d,u} (0.4): defenders in formation would repel each other (paper-notes G1) (a team of 4 of 7 defenders for 2 attackers)
+# expect: attackers_team_chord.yaml:13: herding.spread_deg (100) gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = 0.315484 below R_d^{d,u} (0.4): defenders in formation would repel each other (docs/paper.md G1) (a team of 4 of 7 defenders for 2 attackers)
 name: several
 dt: 0.01
 duration: 150

@@ -17,6 +17,6 @@ defenders:
   max_speed: 3.0
   sensing_radius: 70     # rho_d^s, around the protected area
   positions: [[-10, 16], [6, 2], [-5, -1]]   # ids d1, d2, d3 in this order
-herding:                 # every key defaults to the values of paper-notes
+herding:                 # every key defaults to the values of docs/paper.md
   spread_deg: 100
   formation_radius: 0.7        # Delta
