@@ -141,10 +141,15 @@ wait_for_world)
   check "agents with --wait-for-world join a new world, which runs to success" '[ $rc -eq 0 ] && grep -q "\"success\": true" "$tmp/second/summary.json"'
   ;;
 shutdown)
-  ls /dev/shm > "$tmp/shm_before" 2>/dev/null
   setsid "$BIN/herd_launch" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((56 + off)) --mode realtime > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
   require "the run did not start" wait_for_line "$tmp/log" "all 4 agents joined" 60
+  # The shared memory of this launch: what its processes have mapped (other tests' processes on
+  # this host make and leave their own files meanwhile).
+  mapped=$(for p in $(pgrep -f "herd_.*--domain $((56 + off))( |$)"); do
+             grep -o "/dev/shm/[^ ]*" "/proc/$p/maps" 2>/dev/null
+           done | sort -u)
+  check "the launch's processes map shared memory (the check below has files to check)" '[ -n "$mapped" ]'
   kill -INT "$launcher"
   t0=$(now_ms)
   wait "$launcher"; rc=$?
@@ -153,12 +158,12 @@ shutdown)
   echo "  shutdown: ${ms} ms from SIGINT to the launcher's exit"
   check "nothing stays running" '! pgrep -f "herd_.*--domain $((56 + off))( |$)" > /dev/null'
   leftover=""
-  for f in $(ls /dev/shm 2>/dev/null); do
-    grep -qx "$f" "$tmp/shm_before" && continue
-    fuser -s "/dev/shm/$f" 2>/dev/null && continue   # in use by another test's live process
-    leftover="$leftover $f"
+  for f in $mapped; do
+    [ -e "$f" ] || continue
+    fuser -s "$f" 2>/dev/null && continue   # shared with another test's live process
+    leftover="$leftover ${f#/dev/shm/}"
   done
-  check "no shared-memory file stays behind (${leftover:-none})" '[ -z "$leftover" ]'
+  check "no shared-memory file of the launch stays behind (${leftover:-none})" '[ -z "$leftover" ]'
   ;;
 launch_agent_loss|launch_respawn)
   # Under herd_launch an agent's death is the world's to handle: the run goes on (and with
