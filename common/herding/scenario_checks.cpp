@@ -61,6 +61,232 @@ bool discClearOf(const Circle& disc, const ObstacleModel& o) {
   return true;
 }
 
+// `attacker.KEY` for a file with `attacker:`, `attackers[i].KEY` for a list.
+std::string attackerKey(const Scenario& s, std::size_t i, const std::string& field) {
+  return (s.listsAttackers() ? "attackers[" + std::to_string(i) + "]" : std::string("attacker")) +
+         (field.empty() ? "" : "." + field);
+}
+
+// The sanity rules: each adds its violations to `out` and returns whether it holds.
+
+bool positive(const std::string& key, double value, std::vector<Violation>& out) {
+  if (!(value > 0.0)) out.push_back({key, key + " (" + num(value) + ") must be positive"});
+  return value > 0.0;
+}
+
+void nameIsGiven(const Scenario& s, std::vector<Violation>& out) {
+  if (s.name.empty()) out.push_back({"name", "name must not be empty"});
+}
+
+bool stepAndDurationArePositive(const Scenario& s, std::vector<Violation>& out) {
+  bool holds = positive("dt", s.dt, out);
+  holds &= positive("duration", s.duration, out);
+  return holds;
+}
+
+// Not a sanity failure: no later rule divides by the number of steps.
+void durationCoversOneStep(const Scenario& s, std::vector<Violation>& out) {
+  if (s.duration < s.dt) {
+    out.push_back({"duration", "duration (" + num(s.duration) + ") must be at least dt (" + num(s.dt) + ")"});
+  }
+}
+
+bool areaRadiiArePositive(const Scenario& s, std::vector<Violation>& out) {
+  bool holds = positive("protected_area.radius", s.protected_area.radius, out);
+  holds &= positive("safe_area.radius", s.safe_area.radius, out);
+  return holds;
+}
+
+bool attackersAreListed(const Scenario& s, std::vector<Violation>& out) {
+  if (!s.attackers.empty()) return true;
+  out.push_back({"attackers", "attackers must list at least one attacker"});
+  return false;
+}
+
+bool attackerModelIsPositive(const Scenario& s, std::vector<Violation>& out) {
+  const AttackerSpec& a0 = s.attackerModel();
+  bool holds = positive(attackerKey(s, 0, "radius"), a0.radius, out);
+  holds &= positive(attackerKey(s, 0, "max_speed"), a0.max_speed, out);
+  holds &= positive(attackerKey(s, 0, "sensing_radius"), a0.sensing_radius, out);
+  return holds;
+}
+
+// Ids travel as DDS keys and partition names and head trajectory rows.
+bool attackerIdIsPlain(const Scenario& s, std::size_t i, std::vector<Violation>& out) {
+  const std::string& id = s.attackers[i].id;
+  const bool plain = !id.empty() && id.size() <= 32 && std::all_of(id.begin(), id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+  if (!plain) {
+    const std::string key = attackerKey(s, i, "id");
+    out.push_back({key, key + " ('" + id + "') must be 1 to 32 letters, digits, '_' or '-'"});
+  }
+  return plain;
+}
+
+bool attackerIdIsNoDefenderId(const Scenario& s, std::size_t i, std::vector<Violation>& out) {
+  const std::string& id = s.attackers[i].id;
+  if (!looksLikeDefenderId(id)) return true;
+  const std::string key = attackerKey(s, i, "id");
+  out.push_back({key, key + " ('" + id + "') is a defender's id (d1..dN)"});
+  return false;
+}
+
+// One violation for every earlier attacker with the same id.
+bool attackerIdIsUnique(const Scenario& s, std::size_t i, std::vector<Violation>& out) {
+  const std::string& id = s.attackers[i].id;
+  const std::string key = attackerKey(s, i, "id");
+  bool holds = true;
+  for (std::size_t k = 0; k < i; ++k) {
+    if (s.attackers[k].id != id) continue;
+    out.push_back({key, key + " ('" + id + "') is also the id of " + attackerKey(s, k, "")});
+    holds = false;
+  }
+  return holds;
+}
+
+// Attacker i has the radius, max_speed and sensing_radius of attacker 0.
+bool attackerSharesTheModel(const Scenario& s, std::size_t i, std::vector<Violation>& out) {
+  bool holds = true;
+  const auto same = [&](const char* field, double value, double first) {
+    if (value == first) return;
+    const std::string key = attackerKey(s, i, field);
+    out.push_back({key, key + " (" + num(value) + ") must equal " + attackerKey(s, 0, field) + " (" + num(first) +
+                            "): every attacker shares one model"});
+    holds = false;
+  };
+  const AttackerSpec& a = s.attackers[i];
+  const AttackerSpec& a0 = s.attackerModel();
+  same("radius", a.radius, a0.radius);
+  same("max_speed", a.max_speed, a0.max_speed);
+  same("sensing_radius", a.sensing_radius, a0.sensing_radius);
+  return holds;
+}
+
+// Attacker by attacker, in file order: its id, then (after the first) its share of the model.
+bool attackersAreWellFormed(const Scenario& s, std::vector<Violation>& out) {
+  bool holds = true;
+  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+    holds &= attackerIdIsPlain(s, i, out);
+    holds &= attackerIdIsNoDefenderId(s, i, out);
+    holds &= attackerIdIsUnique(s, i, out);
+    if (i > 0) holds &= attackerSharesTheModel(s, i, out);
+  }
+  return holds;
+}
+
+bool defenderModelIsPositive(const Scenario& s, std::vector<Violation>& out) {
+  bool holds = positive("defenders.radius", s.defenders.radius, out);
+  holds &= positive("defenders.max_speed", s.defenders.max_speed, out);
+  holds &= positive("defenders.sensing_radius", s.defenders.sensing_radius, out);
+  return holds;
+}
+
+bool obstacleSizesArePositive(const Scenario& s, std::vector<Violation>& out) {
+  bool holds = true;
+  for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+    const Rectangle& r = s.obstacles[k];
+    if (!(r.width > 0.0) || !(r.height > 0.0)) {
+      out.push_back({obstacleKey(k) + ".size",
+                     obstacleKey(k) + ".size ([" + num(r.width) + ", " + num(r.height) + "]) must be positive"});
+      holds = false;
+    }
+  }
+  return holds;
+}
+
+bool herdingScalarsArePositive(const HerdingParams& h, std::vector<Violation>& out) {
+  bool holds = positive("herding.spread_deg", h.spread_deg, out);
+  holds &= positive("herding.formation_radius", h.formation_radius, out);
+  holds &= positive("herding.safe_margin", h.safe_margin, out);
+  holds &= positive("herding.transition_time", h.transition_time, out);
+  holds &= positive("herding.deadlock_eps", h.deadlock_eps, out);
+  return holds;
+}
+
+bool trapEpsIsBelowRightAngle(const HerdingParams& h, std::vector<Violation>& out) {
+  if (h.trap_eps > 0.0 && h.trap_eps < 0.5 * kPi) return true;
+  out.push_back({"herding.trap_eps", "herding.trap_eps (" + num(h.trap_eps) + ") must lie in (0, pi/2)"});
+  return false;
+}
+
+bool finiteTimeExponentIsBelowOne(const HerdingParams& h, std::vector<Violation>& out) {
+  if (h.k_d2 > 0.0 && h.k_d2 < 1.0) return true;
+  out.push_back({"herding.k_d2", "herding.k_d2 (" + num(h.k_d2) + ") must lie in (0, 1)"});
+  return false;
+}
+
+bool psiRateBoundIsNotNegative(const HerdingParams& h, std::vector<Violation>& out) {
+  if (h.psi_prime_rate_max >= 0.0) return true;
+  out.push_back({"herding.psi_prime_rate_max",
+                 "herding.psi_prime_rate_max (" + num(h.psi_prime_rate_max) + ") must not be negative"});
+  return false;
+}
+
+bool tripletIsOrdered(const std::string& key, const Triplet& t, std::vector<Violation>& out) {
+  if (isValidTriplet(t) && t.lower > 0.0) return true;
+  out.push_back({key, key + " ([" + num(t.lower) + ", " + num(t.bar) + ", " + num(t.upper) +
+                          "]) must satisfy 0 < lower <= bar < upper"});
+  return false;
+}
+
+bool marginsAreOrdered(const std::string& key, double bar, double upper, std::vector<Violation>& out) {
+  if (bar >= 0.0 && bar < upper) return true;
+  out.push_back({key, key + " ([" + num(bar) + ", " + num(upper) + "]) must satisfy 0 <= bar < upper"});
+  return false;
+}
+
+bool herdingTripletsAreOrdered(const HerdingParams& h, std::vector<Violation>& out) {
+  bool holds = tripletIsOrdered("herding.attacker_defender_triplet", h.attacker_defender, out);
+  holds &= tripletIsOrdered("herding.defender_defender_triplet", h.defender_defender, out);
+  holds &= tripletIsOrdered("herding.defender_obstacle_margins", h.defender_obstacle, out);
+  holds &= marginsAreOrdered("herding.formation_obstacle_margins", h.formation_obstacle_bar_extra,
+                             h.formation_obstacle_upper_extra, out);
+  holds &= marginsAreOrdered("herding.attacker_obstacle_margins", h.attacker_obstacle_bar_extra,
+                             h.attacker_obstacle_upper_extra, out);
+  return holds;
+}
+
+// The arc formation needs two defenders, and each attacker's team as many.
+bool everyAttackerHasATeam(const Scenario& s, std::vector<Violation>& out) {
+  const int n = s.defenderCount();
+  const int m = s.attackerCount();
+  if (m == 1 && n < kMinimumTeamSize) {
+    out.push_back({"defenders.positions", "defenders.positions has " + std::to_string(n) +
+                                              " defender(s); the arc formation needs at least 2"});
+    return false;
+  }
+  if (n < kMinimumTeamSize * m) {
+    out.push_back({"defenders.positions",
+                   "defenders.positions has " + std::to_string(n) + " defender(s) for " + std::to_string(m) +
+                       " attackers; each attacker's arc needs a team of at least " + std::to_string(kMinimumTeamSize) +
+                       " (N >= " + std::to_string(kMinimumTeamSize * m) + ")"});
+    return false;
+  }
+  return true;
+}
+
+// Plain sanity first: later rules divide by these. False when one fails; with no attacker at all
+// the rules that read attacker 0 do not run.
+bool sanityRulesHold(const Scenario& s, std::vector<Violation>& out) {
+  nameIsGiven(s, out);
+  bool sane = stepAndDurationArePositive(s, out);
+  if (sane) durationCoversOneStep(s, out);
+  sane &= areaRadiiArePositive(s, out);
+  if (!attackersAreListed(s, out)) return false;
+  sane &= attackerModelIsPositive(s, out);
+  sane &= attackersAreWellFormed(s, out);
+  sane &= defenderModelIsPositive(s, out);
+  sane &= obstacleSizesArePositive(s, out);
+  sane &= herdingScalarsArePositive(s.herding, out);
+  sane &= trapEpsIsBelowRightAngle(s.herding, out);
+  sane &= finiteTimeExponentIsBelowOne(s.herding, out);
+  sane &= psiRateBoundIsNotNegative(s.herding, out);
+  sane &= herdingTripletsAreOrdered(s.herding, out);
+  sane &= everyAttackerHasATeam(s, out);
+  return sane;
+}
+
 }  // namespace
 
 std::vector<Violation> validateScenario(const Scenario& s) {
@@ -68,142 +294,18 @@ std::vector<Violation> validateScenario(const Scenario& s) {
   const auto fail = [&out](const std::string& key, const std::string& message) {
     out.push_back({key, message});
   };
-  const auto positive = [&](const std::string& key, double value) {
-    if (!(value > 0.0)) fail(key, key + " (" + num(value) + ") must be positive");
-    return value > 0.0;
-  };
-
-  // Plain sanity first: later rules divide by these.
-  bool sane = true;
-  if (s.name.empty()) fail("name", "name must not be empty");
-  sane &= positive("dt", s.dt);
-  sane &= positive("duration", s.duration);
-  if (sane && s.duration < s.dt) {
-    fail("duration", "duration (" + num(s.duration) + ") must be at least dt (" + num(s.dt) + ")");
-  }
-  sane &= positive("protected_area.radius", s.protected_area.radius);
-  sane &= positive("safe_area.radius", s.safe_area.radius);
-  // `attacker.KEY` for a file with `attacker:`, `attackers[i].KEY` for a list.
-  const bool listed = s.listsAttackers();
-  const auto attackerKey = [&](std::size_t i, const std::string& field) {
-    return (listed ? "attackers[" + std::to_string(i) + "]" : std::string("attacker")) +
-           (field.empty() ? "" : "." + field);
-  };
-  if (s.attackers.empty()) {
-    fail("attackers", "attackers must list at least one attacker");
-    return out;
-  }
+  if (!sanityRulesHold(s, out)) return out;
   const AttackerSpec& a0 = s.attackerModel();
-  sane &= positive(attackerKey(0, "radius"), a0.radius);
-  sane &= positive(attackerKey(0, "max_speed"), a0.max_speed);
-  sane &= positive(attackerKey(0, "sensing_radius"), a0.sensing_radius);
-  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
-    const AttackerSpec& a = s.attackers[i];
-    // Ids travel as DDS keys and partition names and head trajectory rows.
-    const bool plain = !a.id.empty() && a.id.size() <= 32 &&
-                       std::all_of(a.id.begin(), a.id.end(), [](char c) {
-                         return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-                       });
-    if (!plain) {
-      fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id +
-                                     "') must be 1 to 32 letters, digits, '_' or '-'");
-      sane = false;
-    }
-    if (looksLikeDefenderId(a.id)) {
-      fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id + "') is a defender's id (d1..dN)");
-      sane = false;
-    }
-    for (std::size_t k = 0; k < i; ++k) {
-      if (s.attackers[k].id == a.id) {
-        fail(attackerKey(i, "id"), attackerKey(i, "id") + " ('" + a.id + "') is also the id of " + attackerKey(k, ""));
-        sane = false;
-      }
-    }
-    if (i == 0) continue;
-    const auto same = [&](const char* field, double value, double first) {
-      if (value == first) return;
-      fail(attackerKey(i, field), attackerKey(i, field) + " (" + num(value) + ") must equal " +
-                                      attackerKey(0, field) + " (" + num(first) +
-                                      "): every attacker shares one model");
-      sane = false;
-    };
-    same("radius", a.radius, a0.radius);
-    same("max_speed", a.max_speed, a0.max_speed);
-    same("sensing_radius", a.sensing_radius, a0.sensing_radius);
-  }
-  sane &= positive("defenders.radius", s.defenders.radius);
-  sane &= positive("defenders.max_speed", s.defenders.max_speed);
-  sane &= positive("defenders.sensing_radius", s.defenders.sensing_radius);
-  for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
-    const Rectangle& r = s.obstacles[k];
-    if (!(r.width > 0.0) || !(r.height > 0.0)) {
-      fail(obstacleKey(k) + ".size", obstacleKey(k) + ".size ([" + num(r.width) + ", " +
-                                         num(r.height) + "]) must be positive");
-      sane = false;
-    }
-  }
   const HerdingParams& h = s.herding;
-  sane &= positive("herding.spread_deg", h.spread_deg);
-  sane &= positive("herding.formation_radius", h.formation_radius);
-  sane &= positive("herding.safe_margin", h.safe_margin);
-  sane &= positive("herding.transition_time", h.transition_time);
-  sane &= positive("herding.deadlock_eps", h.deadlock_eps);
-  if (!(h.trap_eps > 0.0 && h.trap_eps < 0.5 * kPi)) {
-    fail("herding.trap_eps", "herding.trap_eps (" + num(h.trap_eps) + ") must lie in (0, pi/2)");
-    sane = false;
-  }
-  if (!(h.k_d2 > 0.0 && h.k_d2 < 1.0)) {
-    fail("herding.k_d2", "herding.k_d2 (" + num(h.k_d2) + ") must lie in (0, 1)");
-    sane = false;
-  }
-  if (!(h.psi_prime_rate_max >= 0.0)) {
-    fail("herding.psi_prime_rate_max",
-         "herding.psi_prime_rate_max (" + num(h.psi_prime_rate_max) + ") must not be negative");
-    sane = false;
-  }
-  const auto triplet = [&](const std::string& key, const Triplet& t) {
-    if (!isValidTriplet(t) || !(t.lower > 0.0)) {
-      fail(key, key + " ([" + num(t.lower) + ", " + num(t.bar) + ", " + num(t.upper) +
-                    "]) must satisfy 0 < lower <= bar < upper");
-      return false;
-    }
-    return true;
-  };
-  sane &= triplet("herding.attacker_defender_triplet", h.attacker_defender);
-  sane &= triplet("herding.defender_defender_triplet", h.defender_defender);
-  sane &= triplet("herding.defender_obstacle_margins", h.defender_obstacle);
-  const auto extras = [&](const std::string& key, double bar, double upper) {
-    if (!(bar >= 0.0 && bar < upper)) {
-      fail(key, key + " ([" + num(bar) + ", " + num(upper) + "]) must satisfy 0 <= bar < upper");
-      return false;
-    }
-    return true;
-  };
-  sane &= extras("herding.formation_obstacle_margins", h.formation_obstacle_bar_extra,
-                 h.formation_obstacle_upper_extra);
-  sane &= extras("herding.attacker_obstacle_margins", h.attacker_obstacle_bar_extra,
-                 h.attacker_obstacle_upper_extra);
   const int n = s.defenderCount();
   const int m = s.attackerCount();
-  if (m == 1 && n < kMinimumTeamSize) {
-    fail("defenders.positions", "defenders.positions has " + std::to_string(n) +
-                                    " defender(s); the arc formation needs at least 2");
-    sane = false;
-  } else if (n < kMinimumTeamSize * m) {
-    fail("defenders.positions", "defenders.positions has " + std::to_string(n) + " defender(s) for " +
-                                    std::to_string(m) + " attackers; each attacker's arc needs a team of at least " +
-                                    std::to_string(kMinimumTeamSize) + " (N >= " +
-                                    std::to_string(kMinimumTeamSize * m) + ")");
-    sane = false;
-  }
-  if (!sane) return out;
 
   // The paper's conditions.
   const double v_a = a0.max_speed;
   const double v_d = s.defenders.max_speed;
   if (!(v_d > v_a)) {
     fail("defenders.max_speed", "defenders.max_speed (" + num(v_d) +
-                                    ") must exceed " + attackerKey(0, "max_speed") + " (" + num(v_a) + ")");
+                                    ") must exceed " + attackerKey(s, 0, "max_speed") + " (" + num(v_a) + ")");
     return out;
   }
   const double r_ad = h.formation_radius;
@@ -222,7 +324,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
              "(docs/paper.md E3)");
   }
   if (a0.sensing_radius < ad.upper) {
-    fail(attackerKey(0, "sensing_radius"), attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
+    fail(attackerKey(s, 0, "sensing_radius"), attackerKey(s, 0, "sensing_radius") + " (" + num(a0.sensing_radius) +
                                                ") must reach R_d^{a,u} (" + num(ad.upper) + ")");
   }
   const Triplet& dd = h.defender_defender;
@@ -296,7 +398,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
   }
   for (std::size_t i = 0; i < s.attackers.size(); ++i) {
     if ((s.attackers[i].position - s.protected_area.center).norm() <= s.protected_area.radius) {
-      fail(attackerKey(i, "position"), attackerKey(i, "position") + " starts inside the protected area");
+      fail(attackerKey(s, i, "position"), attackerKey(s, i, "position") + " starts inside the protected area");
     }
   }
 
@@ -322,8 +424,8 @@ std::vector<Violation> validateScenario(const Scenario& s) {
     }
     const Triplet& ra = o.attacker_distances;
     if (!(ra.upper > ra.bar)) {
-      fail(attackerKey(0, "sensing_radius"),
-           attackerKey(0, "sensing_radius") + " (" + num(a0.sensing_radius) +
+      fail(attackerKey(s, 0, "sensing_radius"),
+           attackerKey(s, 0, "sensing_radius") + " (" + num(a0.sensing_radius) +
                ") must exceed R_bar^a (" + num(ra.bar) + ") of " + key + " (docs/paper.md G4)");
     }
     // The largest push the attacker can feel inside this obstacle's zone: its own plus every
@@ -337,7 +439,7 @@ std::vector<Violation> validateScenario(const Scenario& s) {
     largest_push = std::max(largest_push, push);
     for (std::size_t i = 0; i < s.attackers.size(); ++i) {
       if (superEllipticDistance(o.shape, s.attackers[i].position) <= 0.0) {
-        fail(attackerKey(i, "position"), attackerKey(i, "position") + " lies inside " + key);
+        fail(attackerKey(s, i, "position"), attackerKey(s, i, "position") + " lies inside " + key);
       }
     }
     for (int j = 0; j < n; ++j) {
