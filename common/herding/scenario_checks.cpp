@@ -287,6 +287,124 @@ bool sanityRulesHold(const Scenario& s, std::vector<Violation>& out) {
   return sane;
 }
 
+// The paper's conditions on a sane scenario, each a rule as above.
+
+// Every later bound divides by v_d - v_a.
+bool defendersOutrunTheAttacker(const Scenario& s, std::vector<Violation>& out) {
+  const double v_a = s.attackerModel().max_speed;
+  const double v_d = s.defenders.max_speed;
+  if (v_d > v_a) return true;
+  out.push_back({"defenders.max_speed", "defenders.max_speed (" + num(v_d) + ") must exceed " +
+                                            attackerKey(s, 0, "max_speed") + " (" + num(v_a) + ")"});
+  return false;
+}
+
+// Sec. VI: the gain k_d0 of the finite-time law.
+void finiteTimeGainIsPositive(const Scenario& s, std::vector<Violation>& out) {
+  const HerdingParams& h = s.herding;
+  const double k_d0 = s.defenders.max_speed - s.attackerModel().max_speed - h.formation_radius * h.psi_prime_rate_max;
+  if (!(k_d0 > 0.0)) {
+    out.push_back({"herding.psi_prime_rate_max",
+                   "k_d0 = defenders.max_speed - attacker.max_speed - herding.formation_radius * "
+                   "herding.psi_prime_rate_max = " +
+                       num(k_d0) + " must be positive (Sec. VI)"});
+  }
+}
+
+// docs/paper.md E3: R_ad in [R_d^{a,m}, R_bar_d^a].
+void formationRadiusIsInsideAttackerTriplet(const HerdingParams& h, std::vector<Violation>& out) {
+  const double r_ad = h.formation_radius;
+  const Triplet& ad = h.attacker_defender;
+  if (r_ad < ad.lower || r_ad > ad.bar) {
+    out.push_back({"herding.formation_radius",
+                   "herding.formation_radius (" + num(r_ad) + ") must lie in [R_d^{a,m}, R_bar_d^a] = [" +
+                       num(ad.lower) + ", " + num(ad.bar) +
+                       "] of herding.attacker_defender_triplet so that sigma_dj^a = 1 in formation "
+                       "(docs/paper.md E3)"});
+  }
+}
+
+void attackerSensesDefenderRepulsion(const Scenario& s, std::vector<Violation>& out) {
+  const double sensing = s.attackerModel().sensing_radius;
+  const double upper = s.herding.attacker_defender.upper;
+  if (sensing < upper) {
+    const std::string key = attackerKey(s, 0, "sensing_radius");
+    out.push_back({key, key + " (" + num(sensing) + ") must reach R_d^{a,u} (" + num(upper) + ")"});
+  }
+}
+
+// docs/paper.md E8: two discs of radius rho_d need R_d^{d,m} >= 2 rho_d.
+void defenderMinimumClearsTwoRadii(const Scenario& s, std::vector<Violation>& out) {
+  const Triplet& dd = s.herding.defender_defender;
+  if (dd.lower < 2.0 * s.defenders.radius) {
+    out.push_back({"herding.defender_defender_triplet", "herding.defender_defender_triplet lower (" + num(dd.lower) +
+                                                            ") must be at least 2 * defenders.radius (" +
+                                                            num(2.0 * s.defenders.radius) + ") (docs/paper.md E8)"});
+  }
+}
+
+// Assumption R_safe: R_safe >= 2 rho_d.
+void safeMarginClearsTwoRadii(const Scenario& s, std::vector<Violation>& out) {
+  const double safe_margin = s.herding.safe_margin;
+  if (safe_margin < 2.0 * s.defenders.radius) {
+    out.push_back({"herding.safe_margin", "herding.safe_margin (" + num(safe_margin) +
+                                              ") must be at least 2 * defenders.radius (" +
+                                              num(2.0 * s.defenders.radius) + ") (Assumption R_safe)"});
+  }
+}
+
+void arcGoalsClearDefenderObstacleZones(const Scenario& s, std::vector<Violation>& out) {
+  const HerdingParams& h = s.herding;
+  if (h.defender_obstacle.upper >= h.safe_margin + s.defenders.radius) {
+    out.push_back({"herding.defender_obstacle_margins",
+                   "herding.defender_obstacle_margins upper (" + num(h.defender_obstacle.upper) +
+                       ") must be below herding.safe_margin + defenders.radius (" +
+                       num(h.safe_margin + s.defenders.radius) +
+                       ") so that the goals on the arc lie outside the defenders' obstacle zones"});
+  }
+}
+
+// docs/paper.md E7: Delta T_t >= (pi/2 - eps_s) R_ad / (v_d - v_a), the formation's largest turn.
+void transitionTimeCoversTheTurn(const Scenario& s, std::vector<Violation>& out) {
+  const HerdingParams& h = s.herding;
+  const double v_a = s.attackerModel().max_speed;
+  const double margin_time = (0.5 * kPi - h.trap_eps) * h.formation_radius / (s.defenders.max_speed - v_a);
+  if (h.transition_time < margin_time) {
+    out.push_back({"herding.transition_time", "herding.transition_time (" + num(h.transition_time) +
+                                                  ") must be at least (pi/2 - eps_s) R_ad / (v_d - v_a) = " +
+                                                  num(margin_time) + " (docs/paper.md E7)"});
+  }
+}
+
+// Sec. V-D (docs/paper.md E7): rho_s >= v_a Delta T_t + v_a R_ad / (v_d - v_a).
+void safeAreaHoldsTheTrappedAttacker(const Scenario& s, std::vector<Violation>& out) {
+  const HerdingParams& h = s.herding;
+  const double v_a = s.attackerModel().max_speed;
+  const double rho_s_min = v_a * h.transition_time + v_a * h.formation_radius / (s.defenders.max_speed - v_a);
+  if (s.safe_area.radius < rho_s_min) {
+    out.push_back({"safe_area.radius", "safe_area.radius (" + num(s.safe_area.radius) +
+                                           ") must be at least v_a Delta T_t + v_a R_ad / (v_d - v_a) = " +
+                                           num(rho_s_min) + " (Sec. V-D)"});
+  }
+}
+
+void safeAreaIsSeparatedFromProtectedArea(const Scenario& s, std::vector<Violation>& out) {
+  const double gap = (s.safe_area.center - s.protected_area.center).norm();
+  if (gap <= s.safe_area.radius + s.protected_area.radius) {
+    out.push_back({"safe_area.center", "safe_area and protected_area overlap (centres " + num(gap) + " apart, radii " +
+                                           num(s.safe_area.radius) + " and " + num(s.protected_area.radius) + ")"});
+  }
+}
+
+void attackersStartOutsideProtectedArea(const Scenario& s, std::vector<Violation>& out) {
+  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+    if ((s.attackers[i].position - s.protected_area.center).norm() <= s.protected_area.radius) {
+      const std::string key = attackerKey(s, i, "position");
+      out.push_back({key, key + " starts inside the protected area"});
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Violation> validateScenario(const Scenario& s) {
@@ -301,54 +419,19 @@ std::vector<Violation> validateScenario(const Scenario& s) {
   const int m = s.attackerCount();
 
   // The paper's conditions.
-  const double v_a = a0.max_speed;
-  const double v_d = s.defenders.max_speed;
-  if (!(v_d > v_a)) {
-    fail("defenders.max_speed", "defenders.max_speed (" + num(v_d) +
-                                    ") must exceed " + attackerKey(s, 0, "max_speed") + " (" + num(v_a) + ")");
-    return out;
-  }
-  const double r_ad = h.formation_radius;
-  const double k_d0 = v_d - v_a - r_ad * h.psi_prime_rate_max;
-  if (!(k_d0 > 0.0)) {
-    fail("herding.psi_prime_rate_max",
-         "k_d0 = defenders.max_speed - attacker.max_speed - herding.formation_radius * "
-         "herding.psi_prime_rate_max = " + num(k_d0) + " must be positive (Sec. VI)");
-  }
-  const Triplet& ad = h.attacker_defender;
-  if (r_ad < ad.lower || r_ad > ad.bar) {
-    fail("herding.formation_radius",
-         "herding.formation_radius (" + num(r_ad) + ") must lie in [R_d^{a,m}, R_bar_d^a] = [" +
-             num(ad.lower) + ", " + num(ad.bar) +
-             "] of herding.attacker_defender_triplet so that sigma_dj^a = 1 in formation "
-             "(docs/paper.md E3)");
-  }
-  if (a0.sensing_radius < ad.upper) {
-    fail(attackerKey(s, 0, "sensing_radius"), attackerKey(s, 0, "sensing_radius") + " (" + num(a0.sensing_radius) +
-                                               ") must reach R_d^{a,u} (" + num(ad.upper) + ")");
-  }
-  const Triplet& dd = h.defender_defender;
-  if (dd.lower < 2.0 * s.defenders.radius) {
-    fail("herding.defender_defender_triplet",
-         "herding.defender_defender_triplet lower (" + num(dd.lower) +
-             ") must be at least 2 * defenders.radius (" + num(2.0 * s.defenders.radius) +
-             ") (docs/paper.md E8)");
-  }
-  if (h.safe_margin < 2.0 * s.defenders.radius) {
-    fail("herding.safe_margin", "herding.safe_margin (" + num(h.safe_margin) +
-                                    ") must be at least 2 * defenders.radius (" +
-                                    num(2.0 * s.defenders.radius) + ") (Assumption R_safe)");
-  }
-  if (h.defender_obstacle.upper >= h.safe_margin + s.defenders.radius) {
-    fail("herding.defender_obstacle_margins",
-         "herding.defender_obstacle_margins upper (" + num(h.defender_obstacle.upper) +
-             ") must be below herding.safe_margin + defenders.radius (" +
-             num(h.safe_margin + s.defenders.radius) +
-             ") so that the goals on the arc lie outside the defenders' obstacle zones");
-  }
+  if (!defendersOutrunTheAttacker(s, out)) return out;
+  finiteTimeGainIsPositive(s, out);
+  formationRadiusIsInsideAttackerTriplet(h, out);
+  attackerSensesDefenderRepulsion(s, out);
+  defenderMinimumClearsTwoRadii(s, out);
+  safeMarginClearsTwoRadii(s, out);
+  arcGoalsClearDefenderObstacleZones(s, out);
 
   // The arc conditions hold for every team size the split of N defenders into M teams gives
   // (one team of N for one attacker, with today's messages).
+  const Triplet& ad = h.attacker_defender;
+  const Triplet& dd = h.defender_defender;
+  const double r_ad = h.formation_radius;
   const double spread = h.spread_deg * kPi / 180.0;
   const std::vector<int> team_sizes = balancedTeamSizes(n, m);
   for (const int size : team_sizes) {
@@ -377,30 +460,10 @@ std::vector<Violation> validateScenario(const Scenario& s) {
                "): defenders in formation would repel each other (docs/paper.md G1)" + team);
     }
   }
-  const double margin_time = (0.5 * kPi - h.trap_eps) * r_ad / (v_d - v_a);
-  if (h.transition_time < margin_time) {
-    fail("herding.transition_time",
-         "herding.transition_time (" + num(h.transition_time) +
-             ") must be at least (pi/2 - eps_s) R_ad / (v_d - v_a) = " + num(margin_time) +
-             " (docs/paper.md E7)");
-  }
-  const double rho_s_min = v_a * h.transition_time + v_a * r_ad / (v_d - v_a);
-  if (s.safe_area.radius < rho_s_min) {
-    fail("safe_area.radius", "safe_area.radius (" + num(s.safe_area.radius) +
-                                 ") must be at least v_a Delta T_t + v_a R_ad / (v_d - v_a) = " +
-                                 num(rho_s_min) + " (Sec. V-D)");
-  }
-  const double gap = (s.safe_area.center - s.protected_area.center).norm();
-  if (gap <= s.safe_area.radius + s.protected_area.radius) {
-    fail("safe_area.center", "safe_area and protected_area overlap (centres " + num(gap) +
-                                 " apart, radii " + num(s.safe_area.radius) + " and " +
-                                 num(s.protected_area.radius) + ")");
-  }
-  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
-    if ((s.attackers[i].position - s.protected_area.center).norm() <= s.protected_area.radius) {
-      fail(attackerKey(s, i, "position"), attackerKey(s, i, "position") + " starts inside the protected area");
-    }
-  }
+  transitionTimeCoversTheTurn(s, out);
+  safeAreaHoldsTheTrappedAttacker(s, out);
+  safeAreaIsSeparatedFromProtectedArea(s, out);
+  attackersStartOutsideProtectedArea(s, out);
 
   // Obstacles: build their models and check Assumption (obstacle_field) and the attacker's model.
   const HerdingModel model = buildHerdingModel(s);
