@@ -405,6 +405,70 @@ void attackersStartOutsideProtectedArea(const Scenario& s, std::vector<Violation
   }
 }
 
+// The arc rules, for a team of `size` defenders.
+
+double spreadInRadians(const HerdingParams& h) { return h.spread_deg * kPi / 180.0; }
+
+// " (a team of S of N defenders for M attackers)"; empty for one attacker, whose messages name no team.
+std::string teamNote(const Scenario& s, int size) {
+  const int n = s.defenderCount();
+  const int m = s.attackerCount();
+  return m == 1 ? std::string()
+                : " (a team of " + std::to_string(size) + " of " + std::to_string(n) + " defenders for " +
+                      std::to_string(m) + " attackers)";
+}
+
+// Sec. IV: Delta >= Delta_min = (N-1) acos(1 - (R_d^{d,m})^2 / (2 (R_d^{a,m})^2)).
+void spreadReachesMinimum(const Scenario& s, int size, std::vector<Violation>& out) {
+  const HerdingParams& h = s.herding;
+  const double spread_min = minimumSpread(size, h.defender_defender.lower, h.attacker_defender.lower);
+  if (spreadInRadians(h) < spread_min) {
+    out.push_back({"herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) + ") must be at least Delta_min (" +
+                                             num(spread_min * 180.0 / kPi) + ") for " + std::to_string(size) +
+                                             " defenders" + teamNote(s, size)});
+  }
+}
+
+// Eq. (attackVectField3): Delta_S = sin(N Delta/(2N-2)) / sin(Delta/(2N-2)) is positive only for
+// Delta < pi (2N-2)/N (docs/paper.md E1).
+bool arcMagnitudeIsPositive(const Scenario& s, int size, std::vector<Violation>& out) {
+  const HerdingParams& h = s.herding;
+  const double spread_max = kPi * (2.0 * size - 2.0) / size;
+  if (spreadInRadians(h) >= spread_max) {
+    out.push_back({"herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) + ") must be below " +
+                                             num(spread_max * 180.0 / kPi) +
+                                             " so that the arc's repulsions add up (Delta_S > 0)" + teamNote(s, size)});
+    return false;
+  }
+  return true;
+}
+
+// docs/paper.md G1: the neighbour chord 2 R_ad sin(Delta/(2N-2)) reaches R_d^{d,u}.
+void neighbourChordClearsRepulsion(const Scenario& s, int size, std::vector<Violation>& out) {
+  const HerdingParams& h = s.herding;
+  const double chord = neighbourChord(size, spreadInRadians(h), h.formation_radius);
+  const double upper = h.defender_defender.upper;
+  if (chord < upper) {
+    out.push_back({"herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
+                                             ") gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = " + num(chord) +
+                                             " below R_d^{d,u} (" + num(upper) +
+                                             "): defenders in formation would repel each other (docs/paper.md G1)" +
+                                             teamNote(s, size)});
+  }
+}
+
+// The arc conditions hold for every team size the split of N defenders into M teams gives
+// (one team of N for one attacker, with today's messages), team by team. False when a team's arc
+// has no magnitude: the later rules then do not run.
+bool everyTeamHasAnArc(const Scenario& s, std::vector<Violation>& out) {
+  for (const int size : balancedTeamSizes(s.defenderCount(), s.attackerCount())) {
+    spreadReachesMinimum(s, size, out);
+    if (!arcMagnitudeIsPositive(s, size, out)) return false;
+    neighbourChordClearsRepulsion(s, size, out);
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<Violation> validateScenario(const Scenario& s) {
@@ -427,39 +491,10 @@ std::vector<Violation> validateScenario(const Scenario& s) {
   safeMarginClearsTwoRadii(s, out);
   arcGoalsClearDefenderObstacleZones(s, out);
 
-  // The arc conditions hold for every team size the split of N defenders into M teams gives
-  // (one team of N for one attacker, with today's messages).
-  const Triplet& ad = h.attacker_defender;
+  if (!everyTeamHasAnArc(s, out)) return out;
   const Triplet& dd = h.defender_defender;
-  const double r_ad = h.formation_radius;
-  const double spread = h.spread_deg * kPi / 180.0;
+  const double spread = spreadInRadians(h);
   const std::vector<int> team_sizes = balancedTeamSizes(n, m);
-  for (const int size : team_sizes) {
-    const std::string team = m == 1 ? std::string()
-                                    : " (a team of " + std::to_string(size) + " of " + std::to_string(n) +
-                                          " defenders for " + std::to_string(m) + " attackers)";
-    const double spread_min = minimumSpread(size, dd.lower, ad.lower);
-    if (spread < spread_min) {
-      fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
-                                     ") must be at least Delta_min (" +
-                                     num(spread_min * 180.0 / kPi) + ") for " + std::to_string(size) +
-                                     " defenders" + team);
-    }
-    const double spread_max = kPi * (2.0 * size - 2.0) / size;
-    if (spread >= spread_max) {
-      fail("herding.spread_deg", "herding.spread_deg (" + num(h.spread_deg) +
-                                     ") must be below " + num(spread_max * 180.0 / kPi) +
-                                     " so that the arc's repulsions add up (Delta_S > 0)" + team);
-      return out;
-    }
-    const double chord = neighbourChord(size, spread, r_ad);
-    if (chord < dd.upper) {
-      fail("herding.spread_deg",
-           "herding.spread_deg (" + num(h.spread_deg) + ") gives a neighbour chord 2 R_ad sin(Delta/(2N-2)) = " +
-               num(chord) + " below R_d^{d,u} (" + num(dd.upper) +
-               "): defenders in formation would repel each other (docs/paper.md G1)" + team);
-    }
-  }
   transitionTimeCoversTheTurn(s, out);
   safeAreaHoldsTheTrappedAttacker(s, out);
   safeAreaIsSeparatedFromProtectedArea(s, out);
