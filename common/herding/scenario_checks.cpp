@@ -469,32 +469,146 @@ bool everyTeamHasAnArc(const Scenario& s, std::vector<Violation>& out) {
   return true;
 }
 
+// The obstacle rules, for one obstacle of the model and its key.
+
+// Eq. (superQuadCont2): the exponent n converges (docs/paper.md G3).
+bool obstacleExponentConverges(const ObstacleModel& o, const std::string& key, std::vector<Violation>& out) {
+  if (std::isfinite(o.shape.n)) return true;
+  out.push_back({key, key + ": the exponent n of Eq. (superQuadCont2) does not converge"});
+  return false;
+}
+
+// Assumption obstacle_field: the obstacle's influence zone O^u stays clear of the safe area.
+void obstacleClearOfSafeArea(const Scenario& s, const ObstacleModel& o, const std::string& key,
+                             std::vector<Violation>& out) {
+  if (!discClearOf(s.safe_area, o)) {
+    out.push_back({key, key + " at [" + num(o.rect.center.x()) + ", " + num(o.rect.center.y()) +
+                            "]: its influence zone O^u reaches the safe area (Assumption obstacle_field)"});
+  }
+}
+
+// Assumption obstacle_field: the zone O^u of obstacle k overlaps that of no later obstacle.
+void obstacleZoneClearOfLaterOnes(const HerdingModel& model, std::size_t k, std::vector<Violation>& out) {
+  for (std::size_t l = k + 1; l < model.obstacles.size(); ++l) {
+    if (levelSetsIntersect(model.obstacles[k], model.obstacles[l])) {
+      out.push_back({obstacleKey(l), obstacleKey(l) + " and " + obstacleKey(k) +
+                                         ": their influence zones O^u overlap (Assumption obstacle_field)"});
+    }
+  }
+}
+
+// docs/paper.md G4: R^{a,u} > R_bar^a in the attacker's triplet of the obstacle (R^{a,u} is capped at
+// rho_a^s).
+void attackerSensesPastObstacleBar(const Scenario& s, const ObstacleModel& o, const std::string& key,
+                                   std::vector<Violation>& out) {
+  const Triplet& ra = o.attacker_distances;
+  if (!(ra.upper > ra.bar)) {
+    const std::string sensing = attackerKey(s, 0, "sensing_radius");
+    out.push_back({sensing, sensing + " (" + num(s.attackerModel().sensing_radius) + ") must exceed R_bar^a (" +
+                                num(ra.bar) + ") of " + key + " (docs/paper.md G4)"});
+  }
+}
+
+void attackersStartOutsideObstacle(const Scenario& s, const ObstacleModel& o, const std::string& key,
+                                   std::vector<Violation>& out) {
+  for (std::size_t i = 0; i < s.attackers.size(); ++i) {
+    if (superEllipticDistance(o.shape, s.attackers[i].position) <= 0.0) {
+      const std::string position = attackerKey(s, i, "position");
+      out.push_back({position, position + " lies inside " + key});
+    }
+  }
+}
+
+void defendersStartOutsideObstacleMinimum(const Scenario& s, const ObstacleModel& o, const std::string& key,
+                                          std::vector<Violation>& out) {
+  for (int j = 0; j < s.defenderCount(); ++j) {
+    if (superEllipticDistance(o.shape, s.defenders.positions[j]) <= o.defender_levels.lower) {
+      out.push_back({"defenders.positions", "defenders.positions[" + std::to_string(j) + "] (" + defenderId(j) +
+                                                ") lies inside " + key + "'s minimum distance"});
+    }
+  }
+}
+
+// Assumption (obstacle_field) and the attacker's model, obstacle by obstacle; an obstacle whose
+// exponent does not converge gets no other rule.
+void everyObstacleMeetsItsRules(const Scenario& s, const HerdingModel& model, std::vector<Violation>& out) {
+  for (std::size_t k = 0; k < model.obstacles.size(); ++k) {
+    const ObstacleModel& o = model.obstacles[k];
+    const std::string key = obstacleKey(k);
+    if (!obstacleExponentConverges(o, key, out)) continue;
+    obstacleClearOfSafeArea(s, o, key, out);
+    obstacleZoneClearOfLaterOnes(model, k, out);
+    attackerSensesPastObstacleBar(s, o, key, out);
+    attackersStartOutsideObstacle(s, o, key, out);
+    defendersStartOutsideObstacleMinimum(s, o, key, out);
+  }
+}
+
+// The largest push the attacker can feel inside an obstacle's zone: its own plus every obstacle
+// whose zone overlaps it (an upper bound on |sum sigma F_ok^a|). Over the obstacles whose exponent
+// converges; 0 for none.
+double largestObstaclePush(const HerdingModel& model) {
+  double largest_push = 0.0;
+  for (std::size_t k = 0; k < model.obstacles.size(); ++k) {
+    const ObstacleModel& o = model.obstacles[k];
+    if (!std::isfinite(o.shape.n)) continue;
+    double push = 1.0;
+    for (std::size_t l = 0; l < model.obstacles.size(); ++l) {
+      if (l == k) continue;
+      const double reach = o.attacker_distances.upper + model.obstacles[l].attacker_distances.upper;
+      if ((o.rect.center - model.obstacles[l].rect.center).norm() < reach) push += 1.0;
+    }
+    largest_push = std::max(largest_push, push);
+  }
+  return largest_push;
+}
+
+// docs/paper.md E1, E2: Delta_S > F_o, the largest obstacle push. Delta_S grows with the team: the
+// smallest team feels the obstacles most.
+void arcOutweighsObstaclePush(const Scenario& s, const HerdingModel& model, std::vector<Violation>& out) {
+  if (model.obstacles.empty()) return;
+  const HerdingParams& h = s.herding;
+  const int smallest_team = balancedTeamSizes(s.defenderCount(), s.attackerCount()).front();
+  const double arc = arcMagnitude(smallest_team, spreadInRadians(h));
+  const double largest_push = largestObstaclePush(model);
+  if (!(arc > largest_push)) {
+    out.push_back({"herding.spread_deg",
+                   "herding.spread_deg (" + num(h.spread_deg) + ") gives Delta_S = " + num(arc) +
+                       ", which must exceed the largest obstacle push the attacker can feel (" + num(largest_push) +
+                       ") (docs/paper.md E1, E2)" +
+                       (s.attackerCount() == 1 ? std::string() : " for a team of " + std::to_string(smallest_team))});
+  }
+}
+
+void defendersStartApart(const Scenario& s, std::vector<Violation>& out) {
+  const double minimum = s.herding.defender_defender.lower;
+  const int n = s.defenderCount();
+  for (int j = 0; j < n; ++j) {
+    for (int l = j + 1; l < n; ++l) {
+      const double d = (s.defenders.positions[j] - s.defenders.positions[l]).norm();
+      if (d <= minimum) {
+        out.push_back({"defenders.positions", defenderId(j) + " and " + defenderId(l) + " start " + num(d) +
+                                                  " apart, within R_d^{d,m} (" + num(minimum) + ")"});
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Violation> validateScenario(const Scenario& s) {
   std::vector<Violation> out;
-  const auto fail = [&out](const std::string& key, const std::string& message) {
-    out.push_back({key, message});
-  };
   if (!sanityRulesHold(s, out)) return out;
-  const AttackerSpec& a0 = s.attackerModel();
-  const HerdingParams& h = s.herding;
-  const int n = s.defenderCount();
-  const int m = s.attackerCount();
 
   // The paper's conditions.
   if (!defendersOutrunTheAttacker(s, out)) return out;
   finiteTimeGainIsPositive(s, out);
-  formationRadiusIsInsideAttackerTriplet(h, out);
+  formationRadiusIsInsideAttackerTriplet(s.herding, out);
   attackerSensesDefenderRepulsion(s, out);
   defenderMinimumClearsTwoRadii(s, out);
   safeMarginClearsTwoRadii(s, out);
   arcGoalsClearDefenderObstacleZones(s, out);
-
   if (!everyTeamHasAnArc(s, out)) return out;
-  const Triplet& dd = h.defender_defender;
-  const double spread = spreadInRadians(h);
-  const std::vector<int> team_sizes = balancedTeamSizes(n, m);
   transitionTimeCoversTheTurn(s, out);
   safeAreaHoldsTheTrappedAttacker(s, out);
   safeAreaIsSeparatedFromProtectedArea(s, out);
@@ -502,71 +616,9 @@ std::vector<Violation> validateScenario(const Scenario& s) {
 
   // Obstacles: build their models and check Assumption (obstacle_field) and the attacker's model.
   const HerdingModel model = buildHerdingModel(s);
-  double largest_push = 0.0;
-  for (std::size_t k = 0; k < model.obstacles.size(); ++k) {
-    const ObstacleModel& o = model.obstacles[k];
-    const std::string key = obstacleKey(k);
-    if (!std::isfinite(o.shape.n)) {
-      fail(key, key + ": the exponent n of Eq. (superQuadCont2) does not converge");
-      continue;
-    }
-    if (!discClearOf(s.safe_area, o)) {
-      fail(key, key + " at [" + num(o.rect.center.x()) + ", " + num(o.rect.center.y()) +
-                    "]: its influence zone O^u reaches the safe area (Assumption obstacle_field)");
-    }
-    for (std::size_t l = k + 1; l < model.obstacles.size(); ++l) {
-      if (levelSetsIntersect(o, model.obstacles[l])) {
-        fail(obstacleKey(l), obstacleKey(l) + " and " + key +
-                                 ": their influence zones O^u overlap (Assumption obstacle_field)");
-      }
-    }
-    const Triplet& ra = o.attacker_distances;
-    if (!(ra.upper > ra.bar)) {
-      fail(attackerKey(s, 0, "sensing_radius"),
-           attackerKey(s, 0, "sensing_radius") + " (" + num(a0.sensing_radius) +
-               ") must exceed R_bar^a (" + num(ra.bar) + ") of " + key + " (docs/paper.md G4)");
-    }
-    // The largest push the attacker can feel inside this obstacle's zone: its own plus every
-    // obstacle whose zone overlaps it (an upper bound on |sum sigma F_ok^a|).
-    double push = 1.0;
-    for (std::size_t l = 0; l < model.obstacles.size(); ++l) {
-      if (l == k) continue;
-      const double reach = ra.upper + model.obstacles[l].attacker_distances.upper;
-      if ((o.rect.center - model.obstacles[l].rect.center).norm() < reach) push += 1.0;
-    }
-    largest_push = std::max(largest_push, push);
-    for (std::size_t i = 0; i < s.attackers.size(); ++i) {
-      if (superEllipticDistance(o.shape, s.attackers[i].position) <= 0.0) {
-        fail(attackerKey(s, i, "position"), attackerKey(s, i, "position") + " lies inside " + key);
-      }
-    }
-    for (int j = 0; j < n; ++j) {
-      if (superEllipticDistance(o.shape, s.defenders.positions[j]) <= o.defender_levels.lower) {
-        fail("defenders.positions", "defenders.positions[" + std::to_string(j) + "] (" +
-                                        defenderId(j) + ") lies inside " + key +
-                                        "'s minimum distance");
-      }
-    }
-  }
-  // Delta_S grows with the team: the smallest team feels the obstacles most.
-  const int smallest_team = team_sizes.front();
-  const double arc = arcMagnitude(smallest_team, spread);
-  if (!(arc > largest_push) && !model.obstacles.empty()) {
-    fail("herding.spread_deg",
-         "herding.spread_deg (" + num(h.spread_deg) + ") gives Delta_S = " + num(arc) +
-             ", which must exceed the largest obstacle push the attacker can feel (" +
-             num(largest_push) + ") (docs/paper.md E1, E2)" +
-             (m == 1 ? std::string() : " for a team of " + std::to_string(smallest_team)));
-  }
-  for (int j = 0; j < n; ++j) {
-    for (int l = j + 1; l < n; ++l) {
-      const double d = (s.defenders.positions[j] - s.defenders.positions[l]).norm();
-      if (d <= dd.lower) {
-        fail("defenders.positions", defenderId(j) + " and " + defenderId(l) + " start " + num(d) +
-                                        " apart, within R_d^{d,m} (" + num(dd.lower) + ")");
-      }
-    }
-  }
+  everyObstacleMeetsItsRules(s, model, out);
+  arcOutweighsObstaclePush(s, model, out);
+  defendersStartApart(s, out);
   return out;
 }
 
