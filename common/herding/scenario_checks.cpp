@@ -84,7 +84,7 @@ bool stepAndDurationArePositive(const Scenario& s, std::vector<Violation>& out) 
   return holds;
 }
 
-// Not a sanity failure: no later rule divides by the number of steps.
+// Run only when dt and duration are positive; when it fails, the later rules still run.
 void durationCoversOneStep(const Scenario& s, std::vector<Violation>& out) {
   if (s.duration < s.dt) {
     out.push_back({"duration", "duration (" + num(s.duration) + ") must be at least dt (" + num(s.dt) + ")"});
@@ -266,8 +266,8 @@ bool everyAttackerHasATeam(const Scenario& s, std::vector<Violation>& out) {
   return true;
 }
 
-// Plain sanity first: later rules divide by these. False when one fails; with no attacker at all
-// the rules that read attacker 0 do not run.
+// Plain sanity first: later rules divide by these. False when one fails. With no attacker it stops
+// there, before the rules that read attacker 0 and every rule after them.
 bool sanityRulesHold(const Scenario& s, std::vector<Violation>& out) {
   nameIsGiven(s, out);
   bool sane = stepAndDurationArePositive(s, out);
