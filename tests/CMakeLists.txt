@@ -54,30 +54,20 @@ add_test(NAME cli_test
 # The layers of docs/architecture.md on the includes; the core includes no middleware header.
 add_test(NAME layering_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
 
-# The keystore's roster (agents/dds/roster.*): no DDS traffic.
-add_executable(roster_test roster_test.cpp)
-target_link_libraries(roster_test PRIVATE herding_dds GTest::gtest_main herding_warnings)
-set_target_properties(roster_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-gtest_discover_tests(roster_test DISCOVERY_TIMEOUT 60)
-
-# The nodes' clock and nonces (agents/nodes/node_clock.*): no DDS traffic.
-add_executable(node_clock_test node_clock_test.cpp)
-target_link_libraries(node_clock_test PRIVATE herding_nodes GTest::gtest_main herding_warnings)
-set_target_properties(node_clock_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-gtest_discover_tests(node_clock_test DISCOVERY_TIMEOUT 60)
-
-# herd_launch's process plan (agents/nodes/launch_plan.*): no process started.
-add_executable(launch_plan_test launch_plan_test.cpp)
-target_link_libraries(launch_plan_test PRIVATE herding_nodes GTest::gtest_main herding_warnings)
-target_compile_definitions(launch_plan_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-set_target_properties(launch_plan_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-gtest_discover_tests(launch_plan_test DISCOVERY_TIMEOUT 60)
-
-# Wire <-> plain message translators (agents/dds/translators.*): no DDS traffic.
-add_executable(translators_test translators_test.cpp)
-target_link_libraries(translators_test PRIVATE herding_dds GTest::gtest_main herding_warnings)
-set_target_properties(translators_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-gtest_discover_tests(translators_test DISCOVERY_TIMEOUT 60)
+# Units of the DDS layers that make no DDS traffic: the keystore's roster, the wire <-> plain
+# translators (agents/dds), the nodes' clock and nonces and herd_launch's process plan
+# (agents/nodes). herding_unit_test(NAME LIBRARY) as herding_core_test, over LIBRARY.
+function(herding_unit_test name library)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${library} GTest::gtest_main herding_warnings)
+  target_compile_definitions(${name} PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+herding_unit_test(roster_test herding_dds)
+herding_unit_test(translators_test herding_dds)
+herding_unit_test(node_clock_test herding_nodes)
+herding_unit_test(launch_plan_test herding_nodes)
 
 # Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).
 add_executable(hostile_agent hostile_agent_main.cpp)
