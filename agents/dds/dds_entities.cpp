@@ -253,6 +253,14 @@ Participant::~Participant() {
 
 fdds::Topic* Participant::topic(TopicKind kind) { return topics_.at(static_cast<std::size_t>(kind)); }
 
+void Participant::deleteReader(fdds::DataReader* reader) {
+  if (!reader) return;
+  reader->set_listener(nullptr);
+  auto* subscriber = const_cast<fdds::Subscriber*>(reader->get_subscriber());  // createReader's own
+  subscriber->delete_datareader(reader);
+  participant_->delete_subscriber(subscriber);
+}
+
 std::chrono::milliseconds heartbeatPeriodFor(int readers) {
   return std::max(kHeartbeat, std::chrono::milliseconds(std::max(0, readers)));
 }

@@ -91,6 +91,9 @@ class Participant {
   fdds::DataReader* createReader(TopicKind kind, const std::vector<std::string>& partitions = {},
                                  int capacity = 1, bool keep_all = false,
                                  Reliability reliability = Reliability::kReliable);
+  // Deletes a reader of createReader and its subscriber. Waits for a listener callback under way
+  // (Fast DDS 2.9's set_listener(nullptr) does not): after it, no callback reaches the listener.
+  void deleteReader(fdds::DataReader* reader);
 
   fdds::DomainParticipant* get() const { return participant_; }
 

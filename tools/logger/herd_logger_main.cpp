@@ -70,8 +70,10 @@ class Taps : public fdds::DataReaderListener {
       : participant_(participant), sink_(std::move(sink)) {
     for (const logger::TopicInfo& t : chosen) add(t);
   }
+  // Deleting the readers waits for a callback under way, which would otherwise run on into a
+  // destroyed Taps (a recorder crashed so at its exit while samples still arrived).
   ~Taps() override {
-    for (fdds::DataReader* r : readers_) r->set_listener(nullptr);
+    for (fdds::DataReader* r : readers_) participant_.deleteReader(r);
   }
   // One more topic, from now on.
   fdds::DataReader* add(const logger::TopicInfo& t) {
