@@ -70,8 +70,7 @@ class Taps : public fdds::DataReaderListener {
       : participant_(participant), sink_(std::move(sink)) {
     for (const logger::TopicInfo& t : chosen) add(t);
   }
-  // Deleting the readers waits for a callback under way, which would otherwise run on into a
-  // destroyed Taps (a recorder crashed so at its exit while samples still arrived).
+  // Deleting the readers waits for a callback under way: none runs on into a destroyed Taps.
   ~Taps() override {
     for (fdds::DataReader* r : readers_) participant_.deleteReader(r);
   }
