@@ -142,6 +142,7 @@ hostile_commands)
   start "$BIN/herd_defender" --id d3 --domain 50
   timeout 60 "$BIN/herd_world" "$tmp/s.yaml" --domain 50 --out "$tmp/h" > "$tmp/log" 2>&1; rc=$?
   check "the run goes to its end despite hostile commands (exit 1: 20 s is too short to herd)" '[ $rc -eq 1 ]'
+  [ $rc -eq 1 ] || tail -n 15 "$tmp/log" | sed 's/^/  world: /'
   check "2000 steps" 'grep -q "\"steps\": 2000" "$tmp/h/summary.json"'
   rejected=$(grep -o '"rejected_commands": [0-9]*' "$tmp/h/summary.json" | awk '{print $2}')
   check "NaN commands (one step in three) and the future step are rejected and counted (got $rejected)" '[ "$rejected" -ge 667 ] && [ "$rejected" -le 669 ]'

@@ -11,6 +11,18 @@
 #include "agents/dds/dds_entities.h"
 #include "herding.h"
 
+namespace {
+constexpr unsigned long long kOwner = 0x5eed;
+constexpr long long kJoinRequestStep = -1;
+
+bool holdsId(const herding::msg::WorldState& state, const std::string& id, unsigned long long owner) {
+  for (const herding::msg::AgentStatus& a : state.agents()) {
+    if (a.id() == id) return a.owner() == owner;
+  }
+  return false;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   namespace dds = herding::dds;
   namespace msg = herding::msg;
@@ -37,8 +49,8 @@ int main(int argc, char** argv) {
   msg::Command command;
   command.agent_id(id);
   command.run_id(scenario.run_id());
-  command.owner(0x5eed);
-  command.step(-1);
+  command.owner(kOwner);
+  command.step(kJoinRequestStep);
   writer->write(&command);
   msg::WorldState state;
   std::int64_t answered = -1;
@@ -50,12 +62,16 @@ int main(int argc, char** argv) {
       if (info.valid_data && state.run_id() == scenario.run_id()) have = true;
     }
     if (!have) {
-      writer->write(&command);  // keep asking to join
+      writer->write(&command);  // the last command again, as a heartbeat
       continue;
     }
     if (state.phase() == msg::PHASE_FINISHED) return 0;
-    if (mute) {
-      writer->write(&command);  // the join request, as a heartbeat
+    // The join request again until the world names us the owner of our id (the wire contract,
+    // idl/herding.idl): the world's command reader may match our writer only after our first
+    // requests, and those are lost (VOLATILE). Mute, it never stops asking.
+    if (mute || !holdsId(state, id, kOwner)) {
+      command.step(kJoinRequestStep);
+      writer->write(&command);
       continue;
     }
     if (state.phase() != msg::PHASE_RUNNING || state.step() == answered) continue;
