@@ -90,6 +90,12 @@ target_compile_definitions(scene_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOUR
 set_target_properties(scene_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(scene_test DISCOVERY_TIMEOUT 60)
 
+add_executable(run_export_test run_export_test.cpp)
+target_link_libraries(run_export_test PRIVATE herding_run_export GTest::gtest_main herding_warnings)
+target_compile_definitions(run_export_test PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(run_export_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(run_export_test DISCOVERY_TIMEOUT 60)
+
 add_executable(mcap_file_test mcap_file_test.cpp)
 target_link_libraries(mcap_file_test PRIVATE herding_mcap GTest::gtest_main herding_warnings)
 set_target_properties(mcap_file_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

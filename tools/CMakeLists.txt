@@ -32,6 +32,11 @@ add_library(herding_scene STATIC logger/scene.cpp ${CMAKE_CURRENT_BINARY_DIR}/sc
 target_include_directories(herding_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(herding_scene PUBLIC herding_core PRIVATE nlohmann_json::nlohmann_json herding_warnings)
 
+# herd_logger export: a recorded run back into herd_sim's run folder; pure, over the core.
+add_library(herding_run_export STATIC logger/run_export.cpp)
+target_include_directories(herding_run_export PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(herding_run_export PUBLIC herding_core PRIVATE herding_warnings)
+
 # herd_logger serve: the Foxglove WebSocket protocol and HTTP (Boost.Beast, header-only) and the
 # viewer page, embedded from its HTML file.
 find_package(Boost 1.74 REQUIRED)
@@ -47,7 +52,7 @@ configure_file(logger/viewer_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_page
 
 add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp
                logger/serve.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
-target_link_libraries(herd_logger PRIVATE herding_nodes herding_fastdds_race_fix herding_mcap herding_scene herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
+target_link_libraries(herd_logger PRIVATE herding_nodes herding_fastdds_race_fix herding_mcap herding_scene herding_run_export herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
 
 add_executable(make_scale_scenario make_scale_scenario_main.cpp)
 target_link_libraries(make_scale_scenario PRIVATE herding_core CLI11::CLI11 herding_warnings)

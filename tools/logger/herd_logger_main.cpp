@@ -26,6 +26,7 @@
 #include "common/io/scenario_loader.h"
 #include "common/protocol/state_read_gate.h"
 #include "tools/logger/mcap_file.h"
+#include "tools/logger/run_export.h"
 #include "tools/logger/scene.h"
 #include "tools/logger/serve.h"
 #include "tools/logger/wire_samples.h"
@@ -47,6 +48,8 @@ constexpr int kBadInput = 2;
 constexpr std::chrono::seconds kReadersWait{5};
 // How long play retries a sample its readers do not acknowledge before it drops it.
 constexpr std::chrono::seconds kUndeliverableAfter{10};
+// How long a recorder waits, after the end of the run, for the run's writers to leave.
+constexpr std::chrono::seconds kLingerAfterEnd{10};
 
 // --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none),
 // and the keystore's roster, to tell who is who (agents/dds/roster.h).
@@ -73,6 +76,16 @@ class Taps : public fdds::DataReaderListener {
   // Deleting the readers waits for a callback under way: none runs on into a destroyed Taps.
   ~Taps() override {
     for (fdds::DataReader* r : readers_) participant_.deleteReader(r);
+  }
+  // The writers the taps hear now: none once every process of the run has left.
+  int writersMatched() const {
+    int n = 0;
+    for (fdds::DataReader* r : readers_) {
+      fdds::SubscriptionMatchedStatus status;
+      r->get_subscription_matched_status(status);
+      n += status.current_count;
+    }
+    return n;
   }
   // One more topic, from now on.
   fdds::DataReader* add(const logger::TopicInfo& t) {
@@ -318,8 +331,10 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
       last_flush = Clock::now();
     }
     if (finished && !finished_at) finished_at = Clock::now();
-    // After the end of the run, wait a little for the last commands and diagnostics.
-    if (finished_at && Clock::now() - *finished_at > std::chrono::milliseconds(300)) break;
+    // After the end of the run, until every writer has left (kLingerAfterEnd at most): another
+    // writer's samples may still be on their way, as a replay's reliable writers run up to a
+    // history ahead of a recorder that falls behind and leave only once it acknowledged them.
+    if (finished_at && (taps->writersMatched() == 0 || Clock::now() - *finished_at > kLingerAfterEnd)) break;
     if (agents::stopFlag() || timeUp(start, duration)) break;
   }
   std::uint64_t total = 0;
@@ -584,30 +599,26 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
   return kOk;
 }
 
-// The same run folder as herd_sim, rebuilt from the recorded scenario, states and commands.
+// The same run folder as herd_sim, rebuilt from the recorded scenario, states and commands
+// (tools/logger/run_export.h); here only the decoding.
 int exportRun(const std::string& path, const std::string& out_dir) {
   mcap::FileContents file;
   if (!readMcap(path, file)) return kBadInput;
-  std::optional<core::Scenario> scenario;
+  std::optional<logger::RecordedRun> run;
   std::uint64_t run_id = 0;
-  std::map<std::int64_t, core::WorldState> states;
-  std::map<std::int64_t, std::map<std::string, core::Vec2>> commands;
   for (const mcap::Message& m : file.messages) {
-    const auto kind = channelKind(file.channels[m.channel_id]);
-    if (!kind) continue;
-    if (*kind == dds::TopicKind::kScenario && !scenario) {
-      msg::ScenarioDescription d;
-      if (!logger::decode(m.data, d)) continue;
-      try {
-        scenario = dds::scenarioFromWire(d);
-        run_id = d.run_id();
-      } catch (const core::ScenarioError& e) {
-        std::cerr << "herd_logger: " << path << ": the recorded scenario is invalid: " << e.what() << "\n";
-        return kBadInput;
-      }
+    msg::ScenarioDescription d;
+    if (channelKind(file.channels[m.channel_id]) != dds::TopicKind::kScenario || !logger::decode(m.data, d)) continue;
+    try {
+      run = logger::RecordedRun{dds::scenarioFromWire(d), {}, {}};
+      run_id = d.run_id();
+      break;
+    } catch (const core::ScenarioError& e) {
+      std::cerr << "herd_logger: " << path << ": the recorded scenario is invalid: " << e.what() << "\n";
+      return kBadInput;
     }
   }
-  if (!scenario) {
+  if (!run) {
     std::cerr << "herd_logger: " << path << ": no scenario recorded (record the scenario topic too)\n";
     return kBadInput;
   }
@@ -621,71 +632,27 @@ int exportRun(const std::string& path, const std::string& out_dir) {
       if (!logger::decode(m.data, s)) continue;
       dds::fromWire(s, plain);
       if (plain.run_id == run_id && plain.phase != core::RunPhase::kJoining &&
-          core::readWorldState(plain, *scenario, state, why)) {
-        states.emplace(state.step, state);  // resent states are the same: keep the first
+          core::readWorldState(plain, run->scenario, state, why)) {
+        run->states.emplace(state.step, state);  // resent states are the same: keep the first
       }
     } else if (kind == dds::TopicKind::kCommand) {
       msg::Command c;
       if (logger::decode(m.data, c) && c.run_id() == run_id && c.step() >= 0) {
-        commands[c.step()][c.agent_id()] = {c.velocity().x(), c.velocity().y()};
+        run->commands[c.step()][c.agent_id()] = {c.velocity().x(), c.velocity().y()};
       }
     }
   }
-  if (states.empty() || states.begin()->first != 0) {
-    std::cerr << "herd_logger: " << path << ": the recording has no world state from step 0\n";
-    return kBadInput;
-  }
-  const core::HerdingModel model = core::buildHerdingModel(*scenario);
-  core::RunMonitor monitor(*scenario, model);
-  core::StepCommands applied;
   try {
-    core::makeDirectories(out_dir);
-    core::TrajectoryWriter trajectory(out_dir + "/trajectory.csv", core::agentIds(*scenario));
-    std::int64_t expected = 0;
-    std::map<std::string, std::int64_t> unanswered;  // steps an agent was alive with no command recorded
-    std::set<std::string> answering;
-    for (const auto& [step, state] : states) {
-      if (step != expected) {
-        std::cerr << "herd_logger: " << path << ": world state " << expected << " is missing from the recording\n";
-        return kBadInput;
-      }
-      ++expected;
-      if (step > 0) {
-        // The commands that produced this state, those answering the previous one, observed as
-        // the world did (RunMonitor::observeCommands); an agent with none recorded held still.
-        const core::WorldState& before = states.at(step - 1);
-        const auto& recorded = commands[step - 1];
-        applied.attackers.assign(before.attackers.size(), core::Vec2::Zero());
-        applied.defenders.assign(before.defenders.size(), core::Vec2::Zero());
-        for (std::size_t slot = 0; slot < before.slotCount(); ++slot) {
-          const std::string& id = scenario->agentId(slot);
-          const auto it = recorded.find(id);
-          applied.setSlot(slot, it == recorded.end() ? core::Vec2::Zero() : it->second);
-          if (before.agent(slot).alive && it == recorded.end()) ++unanswered[id];
-          if (it != recorded.end()) answering.insert(id);
-        }
-        monitor.observeCommands(before, applied);
-      }
-      monitor.observeState(state);
-      trajectory.write(state);
-    }
-    trajectory.close();
-    core::writeSummaryFile(out_dir + "/summary.json", monitor.summary());
-    // The trajectory comes from the states alone; the commands only feed the summary's command
-    // figures. An agent with none at all was never heard by the recorder: say so, not silently.
-    for (const auto& [id, steps] : unanswered) {
-      if (answering.count(id)) continue;
-      std::cerr << "herd_logger: warning: " << path << ": no command of " << id << " is in the recording (" << steps
-                << " steps alive; the recorder never matched its writer): summary.json's max_defender_speed_ratio and "
-                   "rejected_commands leave it out"
-                << std::endl;
-    }
+    const logger::ExportReport report = logger::exportRecordedRun(*run, out_dir);
+    for (const std::string& w : report.warnings) std::cerr << "herd_logger: warning: " << path << ": " << w << std::endl;
+    std::cout << core::summaryLine(report.summary) << std::endl;
+    return kOk;
+  } catch (const logger::ExportError& e) {
+    std::cerr << "herd_logger: " << path << ": " << e.what() << "\n";
   } catch (const std::exception& e) {
     std::cerr << "herd_logger: " << e.what() << "\n";
-    return kBadInput;
   }
-  std::cout << core::summaryLine(monitor.summary()) << std::endl;
-  return kOk;
+  return kBadInput;
 }
 
 // ---- serve (tools/logger/serve.*) ----
