@@ -50,7 +50,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/logger/viewer_page.html HERDING_VIEWER_PAG
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/logger/viewer_page.html)
 configure_file(logger/viewer_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp @ONLY)
 
-add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp
+add_executable(herd_logger logger/herd_logger_main.cpp logger/wire_samples.cpp logger/taps.cpp logger/recorder.cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp
                logger/serve.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
 target_link_libraries(herd_logger PRIVATE herding_nodes herding_fastdds_race_fix herding_mcap herding_scene herding_run_export herding_foxglove CLI11::CLI11 nlohmann_json::nlohmann_json herding_warnings)
 

@@ -26,9 +26,11 @@
 #include "common/io/scenario_loader.h"
 #include "common/protocol/state_read_gate.h"
 #include "tools/logger/mcap_file.h"
+#include "tools/logger/recorder.h"
 #include "tools/logger/run_export.h"
 #include "tools/logger/scene.h"
 #include "tools/logger/serve.h"
+#include "tools/logger/taps.h"
 #include "tools/logger/wire_samples.h"
 
 namespace {
@@ -48,8 +50,6 @@ constexpr int kBadInput = 2;
 constexpr std::chrono::seconds kReadersWait{5};
 // How long play retries a sample its readers do not acknowledge before it drops it.
 constexpr std::chrono::seconds kUndeliverableAfter{10};
-// How long a recorder waits, after the end of the run, for the run's writers to leave.
-constexpr std::chrono::seconds kLingerAfterEnd{10};
 
 // --security DIR: the logger's own identity, DIR/logger/ (it may read every topic, write none),
 // and the keystore's roster, to tell who is who (agents/dds/roster.h).
@@ -64,68 +64,6 @@ dds::Participant loggerParticipant(int domain, fdds::DomainParticipantListener* 
 }
 // The partition a player writes agent `id`'s samples in: where that agent itself would.
 std::string partitionOf(const std::string& id) { return roster().holds(id) ? roster().partitionOf(id) : id; }
-
-// Readers on the chosen topics; every sample goes to `sink` on the middleware's thread.
-class Taps : public fdds::DataReaderListener {
- public:
-  using Sink = std::function<void(std::vector<logger::RawSample>&)>;
-  Taps(dds::Participant& participant, const std::vector<logger::TopicInfo>& chosen, Sink sink)
-      : participant_(participant), sink_(std::move(sink)) {
-    for (const logger::TopicInfo& t : chosen) add(t);
-  }
-  // Deleting the readers waits for a callback under way: none runs on into a destroyed Taps.
-  ~Taps() override {
-    for (fdds::DataReader* r : readers_) participant_.deleteReader(r);
-  }
-  // The writers the taps hear now: none once every process of the run has left.
-  int writersMatched() const {
-    int n = 0;
-    for (fdds::DataReader* r : readers_) {
-      fdds::SubscriptionMatchedStatus status;
-      r->get_subscription_matched_status(status);
-      n += status.current_count;
-    }
-    return n;
-  }
-  // One more topic, from now on.
-  fdds::DataReader* add(const logger::TopicInfo& t) {
-    const bool keyed = dds::perAgent(t.kind);
-    fdds::DataReader* r = participant_.createReader(
-        t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{},
-        keyed ? 256 : 1, true);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      kinds_[r] = t.kind;
-    }
-    readers_.push_back(r);
-    r->set_listener(this);
-    return r;
-  }
-  fdds::DataReader* reader(dds::TopicKind kind) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& [r, k] : kinds_) {
-      if (k == kind) return r;
-    }
-    return nullptr;
-  }
-  void on_data_available(fdds::DataReader* reader) override {
-    dds::TopicKind kind;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      kind = kinds_.at(reader);
-    }
-    std::vector<logger::RawSample> samples;
-    logger::takeRaw(reader, kind, samples);
-    if (!samples.empty()) sink_(samples);
-  }
-
- private:
-  dds::Participant& participant_;
-  Sink sink_;
-  std::vector<fdds::DataReader*> readers_;
-  mutable std::mutex mutex_;  // kinds_: a reader added later is heard from at once
-  std::map<fdds::DataReader*, dds::TopicKind> kinds_;
-};
 
 bool chooseTopics(const std::vector<std::string>& names, std::vector<logger::TopicInfo>& out) {
   if (names.empty()) {
@@ -147,211 +85,18 @@ bool timeUp(Clock::time_point start, double duration) {
   return duration > 0 && std::chrono::duration<double>(Clock::now() - start).count() >= duration;
 }
 
-// ---- record ----
-// The scene channel of a recording (foxglove.SceneUpdate, JSON): built from the recorded scenario,
-// world states and diagnostics of one run, one scene every kSceneEverySteps steps and at the end,
-// logged at the time its world state was received so it sits on the recording's own timeline.
-class SceneRecorder {
- public:
-  explicit SceneRecorder(mcap::Writer& writer) : writer_(writer) {
-    const std::uint16_t schema = writer_.addSchema(logger::kSceneSchemaName, "jsonschema", logger::sceneUpdateJsonSchema());
-    channel_ = writer_.addChannel(schema, logger::kSceneTopic, "json");
-  }
-
-  void take(const logger::RawSample& s) {
-    if (s.kind == dds::TopicKind::kScenario) {
-      msg::ScenarioDescription d;
-      if (!logger::decode(s.cdr, d) || d.run_id() == run_id_) return;
-      try {
-        scenario_ = dds::scenarioFromWire(d);
-      } catch (const core::ScenarioError&) {
-        return;  // export says why; the scene just has nothing to draw
-      }
-      builder_ = std::make_unique<logger::SceneBuilder>(*scenario_);
-      run_id_ = d.run_id();
-    } else if (s.kind == dds::TopicKind::kDiagnostics && builder_) {
-      msg::Diagnostics d;
-      if (!logger::decode(s.cdr, d) || d.run_id() != run_id_) return;
-      core::DiagnosticsMessage plain;
-      dds::fromWire(d, plain);
-      builder_->addDiagnostics(plain);
-    } else if (s.kind == dds::TopicKind::kWorldState && builder_) {
-      msg::WorldState w;
-      if (!logger::decode(s.cdr, w) || w.run_id() != run_id_) return;
-      dds::fromWire(w, plain_);
-      std::string why;
-      if (plain_.phase == core::RunPhase::kJoining || !core::readWorldState(plain_, *scenario_, state_, why)) return;
-      const bool finished = plain_.phase == core::RunPhase::kFinished;
-      builder_->setPhase(finished ? "finished" : "running");
-      if (state_.step % logger::kSceneEverySteps != 0 && !finished) {
-        builder_->observe(state_);
-        return;
-      }
-      const std::string json = builder_->update(state_);
-      writer_.write(channel_, s.receive_ns, s.publish_ns, reinterpret_cast<const std::uint8_t*>(json.data()), json.size());
-      ++written_;
-    }
-  }
-  std::uint64_t written() const { return written_; }
-
- private:
-  mcap::Writer& writer_;
-  std::uint16_t channel_ = 0;
-  std::uint64_t run_id_ = 0;
-  std::optional<core::Scenario> scenario_;
-  std::unique_ptr<logger::SceneBuilder> builder_;
-  core::WorldStateMessage plain_;
-  core::WorldState state_;
-  std::uint64_t written_ = 0;
-};
-
+// ---- record (tools/logger/recorder.h) ----
 int record(int domain, const std::string& path, const std::vector<std::string>& names, double duration) {
   std::vector<logger::TopicInfo> chosen;
   if (!chooseTopics(names, chosen)) return kBadInput;
-  std::unique_ptr<mcap::Writer> writer;
+  std::unique_ptr<logger::Recorder> recorder;
   try {
-    writer = std::make_unique<mcap::Writer>(path, mcap::Writer::Options{});
+    recorder = std::make_unique<logger::Recorder>(logger::Recorder::Options{domain, path, chosen, duration}, roster());
   } catch (const mcap::McapError& e) {
     std::cerr << "herd_logger: " << e.what() << "\n";
     return kBadInput;
   }
-  std::map<dds::TopicKind, std::uint16_t> channel;
-  for (const logger::TopicInfo& t : chosen) {
-    const std::uint16_t schema = writer->addSchema(t.type_name, "omgidl", logger::idlText());
-    channel[t.kind] = writer->addChannel(schema, t.topic, "cdr", {{"dds_type", t.type_name}});
-  }
-  // A scene needs the scenario and the states (docs/architecture.md, "Recordings").
-  std::unique_ptr<SceneRecorder> scene;
-  if (channel.count(dds::TopicKind::kScenario) && channel.count(dds::TopicKind::kWorldState)) {
-    scene = std::make_unique<SceneRecorder>(*writer);
-  }
-  std::mutex mutex;
-  std::condition_variable wake;
-  std::vector<logger::RawSample> pending;
-  std::atomic<bool> finished{false};
-  std::uint64_t received = 0;
-  std::optional<std::uint32_t> agent_count;  // of the latest scenario recorded
-  std::vector<std::uint8_t> last_scenario;    // its CDR: a renewed participant gets it again
-  // The world state is read once every agent's command writer is matched (core::StateReadGate).
-  const bool defer_states = std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }) &&
-                            std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kCommand; }) &&
-                            std::any_of(chosen.begin(), chosen.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kScenario; });
-  std::vector<logger::TopicInfo> first = chosen;
-  if (defer_states) {
-    first.erase(std::remove_if(first.begin(), first.end(), [](const logger::TopicInfo& t) { return t.kind == dds::TopicKind::kWorldState; }),
-                first.end());
-  }
-  const auto sink = [&](std::vector<logger::RawSample>& samples) {
-    std::lock_guard<std::mutex> lock(mutex);
-    for (logger::RawSample& s : samples) {
-      if (s.kind == dds::TopicKind::kWorldState && logger::isEndOfRun(s.cdr)) finished = true;
-      if (s.kind == dds::TopicKind::kScenario) {
-        if (s.cdr == last_scenario) continue;
-        last_scenario = s.cdr;
-        msg::ScenarioDescription d;
-        if (logger::decode(s.cdr, d)) {
-          // Every agent's command writer: the attackers (from the scenario's text) and d1..dN.
-          try {
-            agent_count = static_cast<std::uint32_t>(dds::scenarioFromWire(d).agentCount());
-          } catch (const core::ScenarioError&) {
-            agent_count = d.defender_count() + 1;
-          }
-        }
-      }
-      pending.push_back(std::move(s));
-      ++received;
-    }
-    wake.notify_one();
-  };
-  // Declared in this order so that the taps go before their participant, the participant before
-  // the listener it reports to. Secured, a watch on the handshakes tells a stuck one.
-  std::unique_ptr<dds::HandshakeWatch> watch;
-  std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<Taps> taps;
-  const auto join = [&] {
-    if (roster().secured()) {
-      watch = std::make_unique<dds::HandshakeWatch>([](const std::string& name) { return roster().idOfParticipant(name); });
-    }
-    participant = std::make_unique<dds::Participant>(domain, roster().participantNameOf("logger"),
-                                                     roster().securityFilesOf("logger"), watch.get());
-    taps = std::make_unique<Taps>(*participant, first, sink);
-  };
-  join();
-  core::StateReadGate gate;
-  bool states_read = !defer_states;
-  const auto readStatesWhenReady = [&] {
-    if (states_read) return;
-    core::StateReadGate::Seen seen;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (agent_count) seen.agents = static_cast<int>(*agent_count);
-    }
-    fdds::SubscriptionMatchedStatus matched;
-    taps->reader(dds::TopicKind::kCommand)->get_subscription_matched_status(matched);
-    seen.command_writers = matched.current_count;
-    if (watch) seen.stuck_peers = watch->unauthenticatedFor(gate.config().stuck_after);
-    switch (gate.next(seen, Clock::now())) {
-      case core::StateReadGate::Action::kWait: return;
-      case core::StateReadGate::Action::kRenew: {
-        std::cerr << "herd_logger: " << gate.renewalReason() << std::endl;
-        taps.reset();
-        participant.reset();
-        join();
-        return;
-      }
-      case core::StateReadGate::Action::kReadStates: break;
-    }
-    if (!gate.shortfall().empty()) {
-      std::cerr << "herd_logger: warning: " << gate.shortfall()
-                << ": reading the world state anyway; the missing agents' commands are not in the recording" << std::endl;
-    }
-    taps->add(*logger::findTopic("world_state"));
-    states_read = true;
-  };
-  std::cerr << "herd_logger: recording " << chosen.size() << " topics on domain " << domain << " to " << path << std::endl;
-  const auto start = Clock::now();
-  auto last_flush = Clock::now();
-  std::optional<Clock::time_point> finished_at;
-  std::vector<logger::RawSample> batch;
-  while (true) {
-    {
-      std::unique_lock<std::mutex> lock(mutex);
-      wake.wait_for(lock, std::chrono::milliseconds(states_read ? 100 : 10));
-      batch.swap(pending);
-    }
-    for (const logger::RawSample& s : batch) {
-      writer->write(channel.at(s.kind), s.receive_ns, s.publish_ns, s.cdr.data(), s.cdr.size());
-      if (scene) scene->take(s);
-    }
-    batch.clear();
-    readStatesWhenReady();
-    // A chunk at least every half second, flushed: a kill -9 loses at most that much.
-    if (Clock::now() - last_flush > std::chrono::milliseconds(500)) {
-      writer->flushChunk();
-      last_flush = Clock::now();
-    }
-    if (finished && !finished_at) finished_at = Clock::now();
-    // After the end of the run, until every writer has left (kLingerAfterEnd at most): another
-    // writer's samples may still be on their way, as a replay's reliable writers run up to a
-    // history ahead of a recorder that falls behind and leave only once it acknowledged them.
-    if (finished_at && (taps->writersMatched() == 0 || Clock::now() - *finished_at > kLingerAfterEnd)) break;
-    if (agents::stopFlag() || timeUp(start, duration)) break;
-  }
-  std::uint64_t total = 0;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    for (const logger::RawSample& s : pending) {
-      writer->write(channel.at(s.kind), s.receive_ns, s.publish_ns, s.cdr.data(), s.cdr.size());
-      if (scene) scene->take(s);
-    }
-    pending.clear();
-    total = received;
-  }
-  writer->close();
-  const std::uint64_t scenes = scene ? scene->written() : 0;
-  std::cout << "herd_logger: " << total << " samples received, " << writer->messagesWritten() - scenes << " written to "
-            << path << (finished ? " (end of run)" : "") << ", and " << scenes << " scene messages (" << logger::kSceneTopic
-            << ")" << std::endl;
+  std::cout << recorder->run([] { return agents::stopFlag().load(); }) << std::endl;
   return kOk;
 }
 
@@ -363,7 +108,7 @@ int echo(int domain, const std::string& topic, const std::string& id, int every,
   long seen = 0, printed = 0;
   std::atomic<bool> done{false};
   dds::Participant participant = loggerParticipant(domain);
-  Taps taps(participant, chosen, [&](std::vector<logger::RawSample>& samples) {
+  logger::Taps taps(participant, chosen, [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (const logger::RawSample& s : samples) {
       if (done) return;
@@ -384,7 +129,7 @@ int hz(int domain, double duration) {
   std::mutex mutex;
   std::map<dds::TopicKind, long> counts;
   dds::Participant participant = loggerParticipant(domain);
-  Taps taps(participant, logger::topics(), [&](std::vector<logger::RawSample>& samples) {
+  logger::Taps taps(participant, logger::topics(), [&](std::vector<logger::RawSample>& samples) {
     std::lock_guard<std::mutex> lock(mutex);
     for (const logger::RawSample& s : samples) ++counts[s.kind];
   });
@@ -467,7 +212,7 @@ int list(int domain, double duration) {
     // The listener is there from the participant's first moment: set afterwards, it missed the
     // participants discovered in between.
     dds::Participant participant = loggerParticipant(domain, &discovery);
-    Taps taps(participant, {*logger::findTopic("world_state")}, [&](std::vector<logger::RawSample>& samples) {
+    logger::Taps taps(participant, {*logger::findTopic("world_state")}, [&](std::vector<logger::RawSample>& samples) {
       msg::WorldState s;
       if (logger::decode(samples.back().cdr, s)) {
         std::lock_guard<std::mutex> lock(mutex);
