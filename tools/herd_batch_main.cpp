@@ -33,41 +33,32 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"herd_batch: run K random feasible scenarios (seeded) with the embedded simulator "
-               "and print success, breach and safety-violation rates. --out keeps one CSV line per "
-               "scenario and the failing scenarios as YAML files that herd_sim replays exactly."};
+struct BatchOptions {
   int count = 100;
   std::uint64_t seed = 1;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string out_dir;
   std::string approach = "paper";
   int attackers = 1;
-  app.add_option("--approach", approach, "paper (default) or safe: herding.approach of every scenario")
-      ->check(CLI::IsMember({"paper", "safe"}));
-  app.add_option("--count", count, "number of scenarios")->check(CLI::Range(1, 1000000));
-  app.add_option("--attackers", attackers,
-                 "attackers per scenario (default 1); M > 1 gives a1..aM and 3M, 4M or 5M defenders")
-      ->check(CLI::Range(1, 20));
-  app.add_option("--seed", seed, "seed of the batch");
-  app.add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
-  app.add_option("--out", out_dir, "folder for batch.csv and the failing scenarios");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  std::vector<Row> rows(static_cast<std::size_t>(count));
+};
+
+// Scenario `index` of the batch: the seed's random layout, with the batch's approach.
+Scenario batchScenario(const BatchOptions& o, int index) {
+  Scenario s = randomScenario(o.seed, index, o.attackers);
+  s.herding.approach = o.approach == "safe" ? Approach::kSafe : Approach::kPaper;
+  return s;
+}
+
+// Every scenario of the batch, run on o.jobs threads; a progress bar on a terminal.
+std::vector<Row> runBatch(const BatchOptions& o) {
+  std::vector<Row> rows(static_cast<std::size_t>(o.count));
   std::atomic<int> next{0}, done{0};
   const bool progress = isatty(STDERR_FILENO) != 0;
   std::vector<std::thread> workers;
-  for (int w = 0; w < jobs; ++w) {
+  for (int w = 0; w < o.jobs; ++w) {
     workers.emplace_back([&] {
-      for (int i = next++; i < count; i = next++) {
-        Scenario s = randomScenario(seed, i, attackers);
-        s.herding.approach = approach == "safe" ? Approach::kSafe : Approach::kPaper;
+      for (int i = next++; i < o.count; i = next++) {
+        const Scenario s = batchScenario(o, i);
         EmbeddedSimulator sim(s);
         sim.run(s.stepCount());
         rows[static_cast<std::size_t>(i)] = {i, s.defenderCount(), static_cast<int>(s.obstacles.size()), sim.summary()};
@@ -75,78 +66,113 @@ int main(int argc, char** argv) {
       }
     });
   }
-  while (progress && done < count) {
+  while (progress && done < o.count) {
     const int d = done;
-    std::fprintf(stderr, "\r[%-40.*s] %d/%d", 40 * d / count, "########################################", d, count);
+    std::fprintf(stderr, "\r[%-40.*s] %d/%d", 40 * d / o.count, "########################################", d, o.count);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   for (std::thread& t : workers) t.join();
   if (progress) std::fprintf(stderr, "\r%60s\r", "");
+  return rows;
+}
 
+// How many runs of the batch had each outcome.
+struct Tally {
   int success = 0, breach = 0, herded = 0, e_ao = 0, e_do = 0, r_dd = 0, r_ad = 0, speed = 0;
   int attackers_herded = 0, attackers_breached = 0;
   std::vector<double> t_safe;
+};
+
+Tally tally(const std::vector<Row>& rows) {
+  Tally t;
   for (const Row& r : rows) {
     const RunSummary& s = r.summary;
-    success += s.success;
-    breach += s.breached;
-    herded += s.herded;
-    e_ao += s.max_ratio.e_ao >= 1.0;
-    e_do += s.max_ratio.e_do >= 1.0;
-    r_dd += s.max_ratio.r_dd >= 1.0;
-    r_ad += s.max_ratio.r_ad >= 1.0;
-    speed += s.max_defender_speed_ratio > 1.0;
-    if (s.t_safe) t_safe.push_back(*s.t_safe);
+    t.success += s.success;
+    t.breach += s.breached;
+    t.herded += s.herded;
+    t.e_ao += s.max_ratio.e_ao >= 1.0;
+    t.e_do += s.max_ratio.e_do >= 1.0;
+    t.r_dd += s.max_ratio.r_dd >= 1.0;
+    t.r_ad += s.max_ratio.r_ad >= 1.0;
+    t.speed += s.max_defender_speed_ratio > 1.0;
+    if (s.t_safe) t.t_safe.push_back(*s.t_safe);
     for (const AttackerOutcome& a : s.attackers) {
-      attackers_herded += a.herded;
-      attackers_breached += a.breached;
+      t.attackers_herded += a.herded;
+      t.attackers_breached += a.breached;
     }
   }
-  const auto pct = [&](int k) { return 100.0 * k / count; };
-  std::printf("herd_batch: %d scenarios, seed %llu, approach %s%s\n", count, static_cast<unsigned long long>(seed),
-              approach.c_str(), attackers > 1 ? (", " + std::to_string(attackers) + " attackers").c_str() : "");
-  std::printf("%-34s %7s\n", "", "rate");
-  std::printf("%-34s %6.1f%%\n", "success (herded, safe, in bounds)", pct(success));
-  std::printf("%-34s %6.1f%%\n", "herded into S and kept there", pct(herded));
-  std::printf("%-34s %6.1f%%\n", "breach of P", pct(breach));
-  std::printf("%-34s %6.1f%%\n", "E_rel^ao >= 1 (attacker-obstacle)", pct(e_ao));
-  std::printf("%-34s %6.1f%%\n", "E_rel^do >= 1 (defender-obstacle)", pct(e_do));
-  std::printf("%-34s %6.1f%%\n", "R_rel^dd >= 1 (defender-defender)", pct(r_dd));
-  std::printf("%-34s %6.1f%%\n", "R_rel^ad >= 1 (attacker-defender)", pct(r_ad));
-  std::printf("%-34s %6.1f%%\n", "defender speed saturated", pct(speed));
-  if (attackers > 1) {
-    const double all = static_cast<double>(count) * attackers;
-    std::printf("%-34s %6.1f%%\n", "attackers herded (of every one)", 100.0 * attackers_herded / all);
-    std::printf("%-34s %6.1f%%\n", "attackers in P (of every one)", 100.0 * attackers_breached / all);
-  }
-  std::printf("%-34s %7.2f s\n", attackers > 1 ? "T_s median (last attacker, herded)" : "T_s median (runs that entered S)",
-              percentile(t_safe, 0.5));
-  std::printf("%-34s %7.2f s\n", "T_s p90", percentile(t_safe, 0.9));
+  return t;
+}
 
-  if (!out_dir.empty()) {
-    makeDirectories(out_dir);
-    std::ofstream csv(out_dir + "/batch.csv");
-    csv << "index,defenders,obstacles,success,herded,breached,t_safe,max_ratio_E_ao,max_ratio_E_do,"
-           "max_ratio_R_dd,max_ratio_R_ad,max_defender_speed_ratio,attackers,attackers_herded\n";
-    for (const Row& r : rows) {
-      const RunSummary& s = r.summary;
-      csv << r.index << ',' << r.defenders << ',' << r.obstacles << ',' << s.success << ',' << s.herded << ','
-          << s.breached << ',' << (s.t_safe ? formatDouble(*s.t_safe) : "") << ',' << formatDouble(s.max_ratio.e_ao)
-          << ',' << formatDouble(s.max_ratio.e_do) << ',' << formatDouble(s.max_ratio.r_dd) << ','
-          << formatDouble(s.max_ratio.r_ad) << ',' << formatDouble(s.max_defender_speed_ratio) << ','
-          << s.attackers.size() << ',' << std::count_if(s.attackers.begin(), s.attackers.end(),
-                                                        [](const AttackerOutcome& a) { return a.herded; })
-          << '\n';
-      if (!s.success) {
-        std::ofstream(out_dir + "/failed_" + std::to_string(r.index) + ".yaml")
-            << "# herd_batch --seed " << seed << ", scenario " << r.index << ": " << summaryLine(s) << "\n"
-            << [&] {
-                 Scenario failed = randomScenario(seed, r.index, attackers);
-                 failed.herding.approach = approach == "safe" ? Approach::kSafe : Approach::kPaper;
-                 return toYaml(failed);
-               }();
-      }
+void printTable(const BatchOptions& o, const Tally& t) {
+  const auto pct = [&](int k) { return 100.0 * k / o.count; };
+  std::printf("herd_batch: %d scenarios, seed %llu, approach %s%s\n", o.count, static_cast<unsigned long long>(o.seed),
+              o.approach.c_str(), o.attackers > 1 ? (", " + std::to_string(o.attackers) + " attackers").c_str() : "");
+  std::printf("%-34s %7s\n", "", "rate");
+  std::printf("%-34s %6.1f%%\n", "success (herded, safe, in bounds)", pct(t.success));
+  std::printf("%-34s %6.1f%%\n", "herded into S and kept there", pct(t.herded));
+  std::printf("%-34s %6.1f%%\n", "breach of P", pct(t.breach));
+  std::printf("%-34s %6.1f%%\n", "E_rel^ao >= 1 (attacker-obstacle)", pct(t.e_ao));
+  std::printf("%-34s %6.1f%%\n", "E_rel^do >= 1 (defender-obstacle)", pct(t.e_do));
+  std::printf("%-34s %6.1f%%\n", "R_rel^dd >= 1 (defender-defender)", pct(t.r_dd));
+  std::printf("%-34s %6.1f%%\n", "R_rel^ad >= 1 (attacker-defender)", pct(t.r_ad));
+  std::printf("%-34s %6.1f%%\n", "defender speed saturated", pct(t.speed));
+  if (o.attackers > 1) {
+    const double all = static_cast<double>(o.count) * o.attackers;
+    std::printf("%-34s %6.1f%%\n", "attackers herded (of every one)", 100.0 * t.attackers_herded / all);
+    std::printf("%-34s %6.1f%%\n", "attackers in P (of every one)", 100.0 * t.attackers_breached / all);
+  }
+  std::printf("%-34s %7.2f s\n", o.attackers > 1 ? "T_s median (last attacker, herded)" : "T_s median (runs that entered S)",
+              percentile(t.t_safe, 0.5));
+  std::printf("%-34s %7.2f s\n", "T_s p90", percentile(t.t_safe, 0.9));
+}
+
+// --out: batch.csv, one line per scenario, and failed_I.yaml for each run that did not succeed.
+void writeOutFolder(const BatchOptions& o, const std::vector<Row>& rows) {
+  makeDirectories(o.out_dir);
+  std::ofstream csv(o.out_dir + "/batch.csv");
+  csv << "index,defenders,obstacles,success,herded,breached,t_safe,max_ratio_E_ao,max_ratio_E_do,"
+         "max_ratio_R_dd,max_ratio_R_ad,max_defender_speed_ratio,attackers,attackers_herded\n";
+  for (const Row& r : rows) {
+    const RunSummary& s = r.summary;
+    csv << r.index << ',' << r.defenders << ',' << r.obstacles << ',' << s.success << ',' << s.herded << ','
+        << s.breached << ',' << (s.t_safe ? formatDouble(*s.t_safe) : "") << ',' << formatDouble(s.max_ratio.e_ao)
+        << ',' << formatDouble(s.max_ratio.e_do) << ',' << formatDouble(s.max_ratio.r_dd) << ','
+        << formatDouble(s.max_ratio.r_ad) << ',' << formatDouble(s.max_defender_speed_ratio) << ','
+        << s.attackers.size() << ','
+        << std::count_if(s.attackers.begin(), s.attackers.end(), [](const AttackerOutcome& a) { return a.herded; })
+        << '\n';
+    if (!s.success) {
+      std::ofstream(o.out_dir + "/failed_" + std::to_string(r.index) + ".yaml")
+          << "# herd_batch --seed " << o.seed << ", scenario " << r.index << ": " << summaryLine(s) << "\n"
+          << toYaml(batchScenario(o, r.index));
     }
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"herd_batch: run K random feasible scenarios (seeded) with the embedded simulator "
+               "and print success, breach and safety-violation rates. --out keeps one CSV line per "
+               "scenario and the failing scenarios as YAML files that herd_sim replays exactly."};
+  BatchOptions o;
+  app.add_option("--approach", o.approach, "paper (default) or safe: herding.approach of every scenario")
+      ->check(CLI::IsMember({"paper", "safe"}));
+  app.add_option("--count", o.count, "number of scenarios")->check(CLI::Range(1, 1000000));
+  app.add_option("--attackers", o.attackers,
+                 "attackers per scenario (default 1); M > 1 gives a1..aM and 3M, 4M or 5M defenders")
+      ->check(CLI::Range(1, 20));
+  app.add_option("--seed", o.seed, "seed of the batch");
+  app.add_option("--jobs", o.jobs, "threads")->check(CLI::Range(1, 256));
+  app.add_option("--out", o.out_dir, "folder for batch.csv and the failing scenarios");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const std::vector<Row> rows = runBatch(o);
+  printTable(o, tally(rows));
+  if (!o.out_dir.empty()) writeOutFolder(o, rows);
   return 0;
 }
