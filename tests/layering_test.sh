@@ -29,5 +29,12 @@ if grep -rnE '^#include [<"](fastdds|fastrtps|herding\.h|herdingPubSubTypes)' co
   echo "FAIL: the core includes a middleware or wire header (above)"
   failures=$((failures + 1))
 fi
+# The logger's pure parts: no DDS, no wire type, no adapter (tools/logger/CMakeLists.txt).
+pure_logger=(tools/logger/mcap tools/logger/scene tools/logger/foxglove tools/logger/recording/run_export.h
+             tools/logger/recording/run_export.cpp)
+if grep -rnE '^#include [<"](fastdds|fastrtps|herding\.h|herdingPubSubTypes|agents/|tools/logger/wire/)' "${pure_logger[@]}"; then
+  echo "FAIL: a pure part of the logger includes a middleware, wire or adapter header (above)"
+  failures=$((failures + 1))
+fi
 if (( failures > 0 )); then exit 1; fi
 echo "PASS: $(grep -rln '^#include "' common agents tools --include=*.h --include=*.cpp | wc -l) files keep the layers"

@@ -1,4 +1,4 @@
-#include "tools/logger/mcap_file.h"
+#include "tools/logger/mcap/mcap_file.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "tools/logger/run_export.h"
+#include "tools/logger/recording/run_export.h"
 
 #include <gtest/gtest.h>
 

@@ -25,13 +25,13 @@
 #include "common/sim/safety_metrics.h"
 #include "common/io/scenario_loader.h"
 #include "common/protocol/state_read_gate.h"
-#include "tools/logger/mcap_file.h"
-#include "tools/logger/recorder.h"
-#include "tools/logger/run_export.h"
-#include "tools/logger/scene.h"
+#include "tools/logger/mcap/mcap_file.h"
+#include "tools/logger/recording/recorder.h"
+#include "tools/logger/recording/run_export.h"
+#include "tools/logger/scene/scene.h"
 #include "tools/logger/serve.h"
-#include "tools/logger/taps.h"
-#include "tools/logger/wire_samples.h"
+#include "tools/logger/wire/taps.h"
+#include "tools/logger/wire/wire_samples.h"
 
 namespace {
 
@@ -85,7 +85,7 @@ bool timeUp(Clock::time_point start, double duration) {
   return duration > 0 && std::chrono::duration<double>(Clock::now() - start).count() >= duration;
 }
 
-// ---- record (tools/logger/recorder.h) ----
+// ---- record (tools/logger/recording/recorder.h) ----
 int record(int domain, const std::string& path, const std::vector<std::string>& names, double duration) {
   std::vector<logger::TopicInfo> chosen;
   if (!chooseTopics(names, chosen)) return kBadInput;
@@ -345,7 +345,7 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
 }
 
 // The same run folder as herd_sim, rebuilt from the recorded scenario, states and commands
-// (tools/logger/run_export.h); here only the decoding.
+// (tools/logger/recording/run_export.h); here only the decoding.
 int exportRun(const std::string& path, const std::string& out_dir) {
   mcap::FileContents file;
   if (!readMcap(path, file)) return kBadInput;

@@ -21,10 +21,10 @@
 #include "agents/dds/translators.h"
 #include "common/protocol/participant_renewal.h"
 #include "common/io/scenario_loader.h"
-#include "tools/logger/foxglove_server.h"
-#include "tools/logger/scene.h"
-#include "tools/logger/viewer_page.h"
-#include "tools/logger/wire_samples.h"
+#include "tools/logger/foxglove/foxglove_server.h"
+#include "tools/logger/scene/scene.h"
+#include "tools/logger/foxglove/viewer_page.h"
+#include "tools/logger/wire/wire_samples.h"
 
 namespace herding::logger {
 

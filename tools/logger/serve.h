@@ -1,6 +1,6 @@
 #pragma once
 // herd_logger serve: the run's topics and its scene, live, over the Foxglove WebSocket protocol
-// (tools/logger/foxglove_server.h), and the viewer page on the same port.
+// (tools/logger/foxglove/foxglove_server.h), and the viewer page on the same port.
 #include <cstdint>
 #include <functional>
 #include <memory>

@@ -1,4 +1,4 @@
-#include "tools/logger/taps.h"
+#include "tools/logger/wire/taps.h"
 
 namespace herding::logger {
 

@@ -1,4 +1,4 @@
-#include "tools/logger/foxglove_server.h"
+#include "tools/logger/foxglove/foxglove_server.h"
 
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>

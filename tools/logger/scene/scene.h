@@ -23,7 +23,7 @@ inline constexpr const char* kSceneSchemaName = "foxglove.SceneUpdate";
 inline constexpr std::int64_t kSceneEverySteps = 10;
 
 // The JSON schema of foxglove.SceneUpdate exactly as Foxglove publishes it (@foxglove/schemas,
-// MIT; tools/logger/foxglove_scene_update.schema.json, checked against the npm package by
+// MIT; tools/logger/scene/foxglove_scene_update.schema.json, checked against the npm package by
 // tests/logger_test.sh).
 const std::string& sceneUpdateJsonSchema();
 

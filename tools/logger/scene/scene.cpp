@@ -1,4 +1,4 @@
-#include "tools/logger/scene.h"
+#include "tools/logger/scene/scene.h"
 
 #include <nlohmann/json.hpp>
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "agents/dds/dds_entities.h"
-#include "tools/logger/wire_samples.h"
+#include "tools/logger/wire/wire_samples.h"
 
 namespace herding::logger {
 

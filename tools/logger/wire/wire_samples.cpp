@@ -1,4 +1,4 @@
-#include "tools/logger/wire_samples.h"
+#include "tools/logger/wire/wire_samples.h"
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <nlohmann/json.hpp>

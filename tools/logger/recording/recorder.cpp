@@ -1,4 +1,4 @@
-#include "tools/logger/recorder.h"
+#include "tools/logger/recording/recorder.h"
 
 #include <algorithm>
 #include <iostream>
@@ -7,7 +7,7 @@
 #include "agents/dds/translators.h"
 #include "common/io/scenario_loader.h"
 #include "common/protocol/protocol_messages.h"
-#include "tools/logger/scene.h"
+#include "tools/logger/scene/scene.h"
 
 namespace herding::logger {
 namespace {

@@ -17,9 +17,9 @@
 #include "agents/dds/handshake_watch.h"
 #include "agents/dds/roster.h"
 #include "common/protocol/state_read_gate.h"
-#include "tools/logger/mcap_file.h"
-#include "tools/logger/taps.h"
-#include "tools/logger/wire_samples.h"
+#include "tools/logger/mcap/mcap_file.h"
+#include "tools/logger/wire/taps.h"
+#include "tools/logger/wire/wire_samples.h"
 
 namespace herding::logger {
 
