@@ -248,6 +248,8 @@ int main(int argc, char** argv) {
   app.add_option("--world-timeout", o.world_timeout,
                  "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")->check(CLI::PositiveNumber);
   app.add_option("--record", o.record_path, "also record every topic to this MCAP file (herd_logger record)");
+  app.add_option("--log-json", o.log_json,
+                 "every world and agent appends its run events to FILE, one JSON object a line (herd_world --log-json)");
   app.add_option("--security", o.security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
       ->check(CLI::ExistingDirectory);

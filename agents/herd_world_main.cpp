@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   app.add_option("--security", options.security_dir,
                  "DDS Security keystore from tools/security/make-keys.sh; loads DIR/world/")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--log-json", options.log_json, "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -34,6 +34,7 @@ herding_core_test(state_read_gate_test)
 herding_core_test(outbox_test)
 herding_core_test(takeover_rule_test)
 herding_core_test(participant_renewal_test)
+herding_core_test(run_events_test)
 
 # The run protocol over a simulated network: 2,048 seeds in 8 shards (and again on a well-behaved
 # middleware), 512 with two attackers, 20 whole runs; protocol_sim_replay replays one seed.
@@ -68,6 +69,7 @@ herding_unit_test(roster_test herding_dds)
 herding_unit_test(translators_test herding_dds)
 herding_unit_test(node_clock_test herding_nodes)
 herding_unit_test(launch_plan_test herding_nodes)
+herding_unit_test(event_log_test herding_nodes)
 
 # Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).
 add_executable(hostile_agent hostile_agent_main.cpp)

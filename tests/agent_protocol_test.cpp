@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "common/io/scenario_loader.h"
 #include "test_support.h"
 
@@ -62,7 +64,10 @@ class AgentProtocolTest : public ::testing::Test {
     for (AgentAction& a : agent_->takeActions()) {
       if (auto* c = std::get_if<agent_action::SendCommand>(&a)) sent_.push_back(c->message);
       if (auto* d = std::get_if<agent_action::SendDiagnostics>(&a)) diagnostics_.push_back(d->message);
-      if (auto* l = std::get_if<agent_action::Log>(&a)) logs_.push_back(l->text);
+      if (auto* l = std::get_if<agent_action::Log>(&a)) {
+        logs_.push_back(l->text);
+        if (l->event) events_.push_back(l->event->kind);
+      }
       if (std::get_if<agent_action::Reconnect>(&a)) {
         ++reconnects_;
         link_ = {};  // a fresh participant, with a fresh watch of its handshakes
@@ -76,6 +81,9 @@ class AgentProtocolTest : public ::testing::Test {
     }
     return false;
   }
+  // How many times the protocol told event `kind`.
+  long happened(const char* kind) const { return std::count(events_.begin(), events_.end(), kind); }
+  std::vector<std::string> events_;
 
   double t_ = 64.0;
   AgentLinkStatus link_;
@@ -94,7 +102,7 @@ TEST_F(AgentProtocolTest, JoinsWithItsNonceAndAsksAgainUntilItHoldsItsId) {
   EXPECT_EQ(sent_[0].step, kJoinRequestStep);
   EXPECT_EQ(sent_[0].owner, kMe);
   EXPECT_EQ(sent_[0].run_id, kRun);
-  EXPECT_TRUE(logged("joining scenario 'paper-acc2019'"));
+  EXPECT_EQ(happened(event::kJoining), 1);
   receive(state(0, RunPhase::kJoining, 0));
   wait(0.15625);
   EXPECT_EQ(sent_.size(), 2u) << "the join request again after a heartbeat period";
@@ -152,6 +160,7 @@ TEST_F(AgentProtocolTest, AnIdHeldByAnotherLiveProcessIsRefusedAfterTheGrace) {
   EXPECT_FALSE(exit_) << "its predecessor may not be declared lost yet";
   receive(state(0, RunPhase::kRunning, 99));
   EXPECT_EQ(exit_, kAgentExitBadInput);
+  EXPECT_EQ(happened(event::kIdRefused), 1);
   EXPECT_TRUE(logged("agent id 'd1' is already held by another process; refused"));
 }
 
@@ -191,6 +200,7 @@ TEST_F(AgentProtocolTest, EndsWith0AtTheEndOfTheRun) {
   end.agents[0].owner = kMe;
   receive(end);
   EXPECT_EQ(exit_, kAgentExitDone);
+  EXPECT_EQ(happened(event::kRunEnded), 1);
   EXPECT_TRUE(logged("the run ended (world exit code 0)"));
 }
 
@@ -216,6 +226,7 @@ TEST_F(AgentProtocolTest, AVanishedWorldIsNoticedAfterTheSilenceLimitAndTheWorld
   EXPECT_FALSE(exit_);
   wait(kStep);
   EXPECT_EQ(exit_, kAgentExitNoWorld);
+  EXPECT_GE(happened(event::kWorldGone), 1);
   EXPECT_TRUE(logged("the world vanished at step 0 and did not come back within 0.5 s"));
 }
 
@@ -260,6 +271,7 @@ TEST_F(AgentProtocolTest, RenewsItsParticipantWhenTheWorldItHearsDoesNotHearItsJ
   EXPECT_EQ(reconnects_, 0) << "not before renew_after";
   joining(0.5, 0);
   EXPECT_EQ(reconnects_, 1);
+  EXPECT_EQ(happened(event::kParticipantRenewed), 1);
   EXPECT_TRUE(logged("the world has not heard our join after 10 s; renewing our participant"));
   joining(30.0, 0);
   EXPECT_EQ(reconnects_, 2) << "twice at most";

@@ -95,6 +95,20 @@ TEST(LaunchPlan, EveryProcessLoadsTheKeystore) {
   }
 }
 
+TEST(LaunchPlan, EveryWorldAndAgentAppendsItsEventsToTheOneFile) {
+  LaunchOptions o;
+  o.scenario_path = "paper.yaml";
+  o.standby = true;
+  o.record_path = "run.mcap";
+  o.log_json = "events.jsonl";
+  const std::vector<PlannedProcess> plan = planLaunch(o, shipped("paper.yaml"), "/bin");
+  for (const PlannedProcess& p : plan) {
+    EXPECT_EQ(valueOf(p, "--log-json"), p.name == "recorder" ? "" : "events.jsonl") << p.name;
+  }
+  o.log_json.clear();
+  for (const PlannedProcess& p : planLaunch(o, shipped("paper.yaml"), "/bin")) EXPECT_FALSE(has(p, "--log-json"));
+}
+
 TEST(LaunchPlan, ACommandLineQuotesWhatTheShellWouldSplit) {
   PlannedProcess p{"world", {"/bin/herd_world", "my scenario.yaml", "--out", "it's", "plain-word_1.0"}, true, false};
   EXPECT_EQ(commandLine(p), "/bin/herd_world 'my scenario.yaml' --out 'it'\\''s' plain-word_1.0");

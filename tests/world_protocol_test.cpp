@@ -69,7 +69,10 @@ class WorldProtocolTest : public ::testing::Test {
   void take() {
     for (WorldAction& a : world_->takeActions()) {
       if (auto* s = std::get_if<world_action::PublishState>(&a)) published_.push_back(s->message);
-      if (auto* l = std::get_if<world_action::Log>(&a)) logs_.push_back(l->text);
+      if (auto* l = std::get_if<world_action::Log>(&a)) {
+        logs_.push_back(l->text);
+        if (l->event) events_.push_back(*l->event);
+      }
       if (auto* j = std::get_if<world_action::JoinTimedOut>(&a)) logs_.push_back(j->text);
       if (auto* c = std::get_if<world_action::CommandsTimedOut>(&a)) logs_.push_back(c->text);
       if (auto* r = std::get_if<world_action::RunEnded>(&a)) ended_ = *r;
@@ -83,6 +86,12 @@ class WorldProtocolTest : public ::testing::Test {
     }
     return false;
   }
+  // The protocol told event `kind` (of `agent`, at `step`; "" and -1: any).
+  bool happened(const char* kind, const std::string& agent = "", std::int64_t step = -1) const {
+    return std::any_of(events_.begin(), events_.end(), [&](const RunEvent& e) {
+      return e.kind == kind && (agent.empty() || e.agent == agent) && (step < 0 || e.step == step);
+    });
+  }
   const WorldStateMessage& last() const { return published_.back(); }
 
   double t_ = 64.0;
@@ -91,6 +100,7 @@ class WorldProtocolTest : public ::testing::Test {
   std::vector<WorldState> states_;
   std::vector<WorldStateMessage> published_;
   std::vector<std::string> logs_;
+  std::vector<RunEvent> events_;
   std::optional<world_action::RunEnded> ended_;
   std::optional<int> exit_;
   int scenarios_ = 0;
@@ -103,7 +113,8 @@ TEST_F(WorldProtocolTest, PublishesTheScenarioAndTheStartPositionsThenTakesJoins
   EXPECT_EQ(last().agents[2].owner, 0u);
   send(command("d2", kJoinRequestStep));
   EXPECT_EQ(last().agents[2].owner, 13u) << "the owner is published at once";
-  EXPECT_TRUE(logged("d2 joined"));
+  EXPECT_TRUE(happened(event::kAgentJoined, "d2"));
+  EXPECT_FALSE(happened(event::kAgentJoined, "d3"));
   EXPECT_EQ(world_->phase(), WorldPhase::kJoining);
 }
 
@@ -112,7 +123,7 @@ TEST_F(WorldProtocolTest, StartsOnceEveryAgentJoinedAndTheReadersAreThere) {
   config.wait_readers = 5;
   make(config);
   joinAll();
-  EXPECT_TRUE(logged("all 4 agents joined"));
+  EXPECT_TRUE(happened(event::kAllJoined, "", 0));
   EXPECT_EQ(world_->phase(), WorldPhase::kJoining);
   WorldLinkStatus link;
   link.state_readers = 4;
@@ -173,6 +184,7 @@ TEST_F(WorldProtocolTest, ASilentAgentIsLostAfterTheTimeoutAndTheRunGoesOn) {
   EXPECT_EQ(world_->state().step, 1);
   EXPECT_TRUE(world_->state().defenders[1].alive) << "silent for 0.71875 s";
   waitHearing(kStep, others, 1);  // d2 silent for 0.75 s
+  EXPECT_TRUE(happened(event::kAgentLost, "d2", 1));
   EXPECT_TRUE(logged("d2 lost (silent for 750 ms) at step 1"));
   EXPECT_FALSE(world_->state().defenders[1].alive);
   EXPECT_EQ(world_->state().step, 2) << "lockstep goes on without it";
@@ -200,7 +212,7 @@ TEST_F(WorldProtocolTest, ARestartedProcessTakesADeadSlotButASecondClaimantOfALi
   CommandMessage restart = command("d2", kJoinRequestStep);
   restart.owner = 77;
   send(restart);
-  EXPECT_TRUE(logged("d2 rejoined at step"));
+  EXPECT_TRUE(happened(event::kAgentRejoined, "d2"));
   EXPECT_TRUE(world_->state().defenders[1].alive);
   EXPECT_EQ(last().agents[2].owner, 77u) << "the state goes out at once with its new owner";
   ASSERT_EQ(world_->summary().rejoined_agents.size(), 1u);
@@ -379,7 +391,10 @@ class StandbyTest : public ::testing::Test {
         if (!cut) standby_->onWorldState(s->message, false, t_);
       }
       if (auto* s = std::get_if<world_action::PublishScenario>(&a); s && !cut) standby_->onScenario(s->message, t_);
-      if (auto* l = std::get_if<world_action::Log>(&a)) logs_.push_back("primary: " + l->text);
+      if (auto* l = std::get_if<world_action::Log>(&a)) {
+        logs_.push_back("primary: " + l->text);
+        if (l->event) primary_events_.push_back(l->event->kind);
+      }
     }
     for (WorldAction& a : standby_->takeActions()) {
       if (auto* s = std::get_if<world_action::PublishState>(&a)) {
@@ -387,7 +402,10 @@ class StandbyTest : public ::testing::Test {
         standby_outbox_.post(s->message, s->delivery);  // a writer that stalls: nothing taken
       }
       if (std::get_if<world_action::PublishScenario>(&a)) ++standby_scenarios_;
-      if (auto* l = std::get_if<world_action::Log>(&a)) logs_.push_back("standby: " + l->text);
+      if (auto* l = std::get_if<world_action::Log>(&a)) {
+        logs_.push_back("standby: " + l->text);
+        if (l->event) standby_events_.push_back(l->event->kind);
+      }
       if (auto* x = std::get_if<world_action::Exit>(&a)) standby_exit_ = x->code;
       if (std::get_if<world_action::FollowedToTheEnd>(&a)) followed_to_end_ = true;
     }
@@ -421,6 +439,10 @@ class StandbyTest : public ::testing::Test {
   bool logged(const std::string& text) const {
     return std::any_of(logs_.begin(), logs_.end(), [&](const std::string& l) { return l.find(text) != std::string::npos; });
   }
+  static bool told(const std::vector<std::string>& kinds, const char* kind) {
+    return std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
+  }
+  std::vector<std::string> primary_events_, standby_events_;
   // Steps 0..5 answered; the answers to 5 reach both worlds, the primary's state 6 reaches nobody:
   // it dies at once.
   void runToStep5ThenThePrimaryDies() {
@@ -481,7 +503,7 @@ TEST_F(StandbyTest, TakesTheRunOverWhenThePrimaryFallsSilent) {
   EXPECT_EQ(standby_->state().attackers[0].position, primary_->state().attackers[0].position);
   ASSERT_EQ(standby_->summary().world_takeovers.size(), 1u);
   EXPECT_EQ(standby_->summary().world_takeovers[0].step, 6) << "every agent had answered 5: the primary had gone to 6";
-  EXPECT_TRUE(logged("this standby takes the run over"));
+  EXPECT_TRUE(told(standby_events_, event::kPrimarySilent));
 }
 
 // A takeover re-publishes the history a recorder may lack (the primary died before it got it):
@@ -569,6 +591,7 @@ TEST_F(StandbyTest, APrimaryStepsDownForAWorldAheadOfIt) {
   primary_->onWorldState(ahead, false, t_);
   relay();
   EXPECT_EQ(primary_->role(), WorldRole::kStandby);
+  EXPECT_TRUE(told(primary_events_, event::kSteppingDown));
   EXPECT_TRUE(logged("primary: stepping down: another world writes this run, at step 4"));
   const std::size_t published = primary_published_.size();
   tick(0.5);
@@ -663,7 +686,7 @@ TEST_F(StandbyTest, APrimaryIsNotSilentWhileItsStandbyDoesNotReadItsStatesYet) {
   };
   wait(2.0 * kFastDds29Allowances.joining_takeover_after);
   EXPECT_EQ(standby_->role(), WorldRole::kStandby) << "no reader yet: no silence";
-  EXPECT_FALSE(logged("takes the run over"));
+  EXPECT_FALSE(told(standby_events_, event::kPrimarySilent));
   // It reads from now on; the states still do not come: now that is silence.
   standby_link.reading_states = true;
   wait(kFastDds29Allowances.joining_takeover_after - 0.25);
@@ -698,6 +721,7 @@ TEST_F(StandbyTest, APrimaryStepsDownForAgentsAnsweringAnotherWorldAhead) {
   primary_->onCommand(command("d2", 4), CommandOrigin::kOwnPartition, t_);
   relay(true);
   EXPECT_EQ(primary_->role(), WorldRole::kStandby);
+  EXPECT_TRUE(told(primary_events_, event::kSteppingDown));
   EXPECT_TRUE(logged("primary: stepping down: the agents answer step 4 of another world"));
   EXPECT_EQ(primary_->summary().rejected_commands, 0) << "answers to another world's steps are not malformed";
 }

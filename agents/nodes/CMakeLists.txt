@@ -6,6 +6,7 @@ add_library(herding_nodes STATIC
   agent_node.cpp
   herd_agent_main.cpp
   launch_plan.cpp
+  event_log.cpp
   process_signals.cpp
   cli_options.cpp
 )

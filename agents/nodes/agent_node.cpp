@@ -14,6 +14,7 @@
 #include "agents/dds/outbox_writer.h"
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
+#include "agents/nodes/event_log.h"
 #include "agents/nodes/node_clock.h"
 #include "common/protocol/agent_protocol.h"
 #include "herding.h"
@@ -46,7 +47,11 @@ core::AgentProtocolConfig protocolConfig(const AgentOptions& options) {
 class AgentNode : public fdds::DataReaderListener {
  public:
   AgentNode(const AgentOptions& options, const std::atomic<bool>& stop)
-      : options_(options), stop_(stop), roster_(options.security_dir), protocol_(protocolConfig(options)) {
+      : options_(options),
+        stop_(stop),
+        roster_(options.security_dir),
+        events_(options.log_json, options.id),
+        protocol_(protocolConfig(options)) {
     connect();
   }
 
@@ -187,6 +192,7 @@ class AgentNode : public fdds::DataReaderListener {
         diagnostics_writer_->write(&diagnostics_);
       } else if (const auto* l = std::get_if<core::agent_action::Log>(&action)) {
         std::cerr << "herd_" << options_.id << ": " << l->text << std::endl;
+        if (l->event) events_.write(*l->event, l->text);
       } else if (std::get_if<core::agent_action::Reconnect>(&action)) {
         // Only the main loop makes participants; the listener leaves it the request. In order,
         // so what is said after ("waiting for a new world") is true when it is said.
@@ -224,6 +230,7 @@ class AgentNode : public fdds::DataReaderListener {
   AgentOptions options_;
   const std::atomic<bool>& stop_;
   dds::Roster roster_;  // this agent's names on the wire
+  EventLog events_;     // --log-json
   std::mutex mutex_;  // guards protocol_: the listener and the main loop both feed it
   core::AgentProtocol protocol_;
   std::unique_ptr<dds::HandshakeWatch> watch_;  // secured: the participant's listener

@@ -38,6 +38,7 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
   addReliabilityOption(app, options.reliability, "this agent's world-state reader", "reliable");
   app.add_flag("--wait-for-world", options.wait_for_world,
                "when the world vanishes, wait for a new world and join it instead of exiting");
+  app.add_option("--log-json", options.log_json, "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

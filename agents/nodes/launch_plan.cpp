@@ -76,6 +76,11 @@ std::vector<PlannedProcess> planLaunch(const LaunchOptions& o, const core::Scena
   if (!o.security_dir.empty()) {
     for (PlannedProcess& p : plan) append(p.argv, {"--security", o.security_dir});
   }
+  if (!o.log_json.empty()) {
+    for (PlannedProcess& p : plan) {
+      if (p.world || p.agent) append(p.argv, {"--log-json", o.log_json});
+    }
+  }
   double world_timeout = o.world_timeout;
   if (o.standby && world_timeout <= 0.0) world_timeout = core::kFastDds29Allowances.standby_world_timeout;
   if (world_timeout > 0.0) {

@@ -23,6 +23,7 @@ struct LaunchOptions {
   double world_timeout = 0.0;   // 0: the agents' default; with a standby the allowance for it
   std::string record_path;      // empty: no recorder
   std::string security_dir;     // empty: unsecured
+  std::string log_json;         // every world's and agent's --log-json; empty: none
   bool standby = false;
   bool print_only = false;      // commands for other machines: reliable unless reliability_given
   dds::Reliability reliability = dds::Reliability::kBestEffort;

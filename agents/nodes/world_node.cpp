@@ -21,6 +21,7 @@
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
 #include "agents/dds/writer_partitions.h"
+#include "agents/nodes/event_log.h"
 #include "agents/nodes/node_clock.h"
 #include "common/io/run_output.h"
 #include "common/io/scenario_loader.h"
@@ -59,6 +60,7 @@ class WorldNode : public fdds::DataReaderListener {
         stop_(stop),
         standby_(options.protocol.standby),
         roster_(options.security_dir),
+        events_(options.log_json, standby_ ? "standby" : "world"),
         partition_of_(partitionsOf(roster_, scenario)),  // a roster that lacks an agent stops us before we join
         ids_(core::agentIds(scenario)),
         // A standby waits for every agent's command writer as long as the join timeout, and renews
@@ -235,6 +237,7 @@ class WorldNode : public fdds::DataReaderListener {
         case core::StateReadGate::Action::kWait: return;
         case core::StateReadGate::Action::kRenew: {
           log(read_gate_.renewalReason());
+          events_.write({core::event::kParticipantRenewed, "", -1}, read_gate_.renewalReason());
           renew();
           return;
         }
@@ -351,6 +354,7 @@ class WorldNode : public fdds::DataReaderListener {
     for (core::WorldAction& action : actions) {
       if (const auto* l = std::get_if<core::world_action::Log>(&action)) {
         log(l->text);
+        if (l->event) events_.write(*l->event, l->text);
       } else if (const auto* j = std::get_if<core::world_action::JoinTimedOut>(&action)) {
         log(commandReaderStatus());
         log(j->text);
@@ -418,6 +422,7 @@ class WorldNode : public fdds::DataReaderListener {
   std::unique_ptr<core::WorldProtocol> protocol_;
   std::optional<int> exit_code_;
   dds::Roster roster_;  // who is who: the names this world and its agents have on the wire
+  EventLog events_;     // --log-json
   std::map<std::string, std::string> partition_of_;  // agent id -> its command partition
   std::vector<std::string> ids_;
   core::StateReadGate read_gate_;  // a standby's: when to read the primary's states, when to renew

@@ -10,5 +10,6 @@ add_library(herding_protocol STATIC
   agent_protocol.cpp
   state_read_gate.cpp
   participant_renewal.cpp
+  run_events.cpp
 )
 target_link_libraries(herding_protocol PUBLIC herding_io PRIVATE herding_warnings)

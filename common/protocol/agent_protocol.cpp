@@ -19,7 +19,11 @@ std::vector<AgentAction> AgentProtocol::takeActions() {
   return out;
 }
 
-void AgentProtocol::log(std::string text) { actions_.push_back(agent_action::Log{std::move(text)}); }
+void AgentProtocol::log(std::string text) { actions_.push_back(agent_action::Log{std::move(text), std::nullopt}); }
+
+void AgentProtocol::log(RunEvent event, std::string text) {
+  actions_.push_back(agent_action::Log{std::move(text), std::move(event)});
+}
 
 void AgentProtocol::exitWith(int code) {
   if (phase_ == AgentPhase::kDone) return;
@@ -88,7 +92,7 @@ void AgentProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
   last_step_ = -1;
   last_command_ = Vec2::Zero();
   rejected_states_ = 0;
-  log("joining scenario '" + scenario_->name + "'");
+  log({event::kJoining, config_.id, -1}, "joining scenario '" + scenario_->name + "'");
   send(kJoinRequestStep, now);
 }
 
@@ -105,7 +109,7 @@ void AgentProtocol::onWorldState(const WorldStateMessage& message, double now) {
       // lost. Keep asking for a while; the world frees a lost agent's slot after its timeout.
       if (!held_since_) held_since_ = now;
       if (now - *held_since_ >= config_.claim_grace) {
-        log("agent id '" + config_.id + "' is already held by another process; refused");
+        log({event::kIdRefused, config_.id, -1}, "agent id '" + config_.id + "' is already held by another process; refused");
         exitWith(kAgentExitBadInput);
         return;
       }
@@ -118,7 +122,7 @@ void AgentProtocol::onWorldState(const WorldStateMessage& message, double now) {
   if (message.phase == RunPhase::kFinished) {
     // Still waiting for our id (held by another process for less than claim_grace): the run is over
     // all the same, and nobody was refused for certain.
-    log("the run ended (world exit code " + std::to_string(message.outcome) + ")" +
+    log({event::kRunEnded, config_.id, message.step}, "the run ended (world exit code " + std::to_string(message.outcome) + ")" +
         (!joined_ && held_since_ ? ", before our id was free" : ""));
     exitWith(kAgentExitDone);
     return;
@@ -192,13 +196,13 @@ void AgentProtocol::onTick(double now, const AgentLinkStatus& link) {
     const bool stuck = config_.renew_after && link.world_unauthenticated_for >= config_.allowances.world_handshake_stuck_after;
     if (const std::optional<std::string> why =
             world_handshake_renewal_.check(stuck ? std::vector<std::string>{"the world"} : std::vector<std::string>{})) {
-      log(*why);
+      log({event::kParticipantRenewed, config_.id, -1}, *why);
       participant_since_ = now;
       actions_.push_back(agent_action::Reconnect{});
       return;
     }
     if (config_.renew_after && now - participant_since_ >= *config_.renew_after) {
-      log("no world after " + formatDouble(*config_.renew_after) + " s; renewing our participant");
+      log({event::kParticipantRenewed, config_.id, -1}, "no world after " + formatDouble(*config_.renew_after) + " s; renewing our participant");
       participant_since_ = now;
       actions_.push_back(agent_action::Reconnect{});
     }
@@ -223,20 +227,20 @@ void AgentProtocol::onTick(double now, const AgentLinkStatus& link) {
     // rather than stuck (100 unsecured agents on 2 cores) must not become a renewal storm.
     const bool unheard = config_.renew_after && slot_unclaimed_ && now - participant_since_ >= *config_.renew_after;
     if (join_renewal_.check(unheard ? std::vector<std::string>{"the world"} : std::vector<std::string>{})) {
-      log("the world has not heard our join after " + formatDouble(*config_.renew_after) +
+      log({event::kParticipantRenewed, config_.id, -1}, "the world has not heard our join after " + formatDouble(*config_.renew_after) +
           " s; renewing our participant");
       participant_since_ = now;
       actions_.push_back(agent_action::Reconnect{});
     }
   } else if (silent >= kSilenceLimit + config_.world_timeout) {
-    log("the world vanished at step " + std::to_string(last_step_) + " and did not come back within " +
+    log({event::kWorldGone, config_.id, last_step_}, "the world vanished at step " + std::to_string(last_step_) + " and did not come back within " +
         formatDouble(config_.world_timeout) + " s");
     worldLost(now);
     return;
   } else if (silent >= kSilenceLimit) {
     if (!world_gone_logged_) {
       world_gone_logged_ = true;
-      log("the world is gone (silent for " + formatDouble(std::round(silent * 1000.0) / 1000.0) + " s); waiting " +
+      log({event::kWorldGone, config_.id, last_step_}, "the world is gone (silent for " + formatDouble(std::round(silent * 1000.0) / 1000.0) + " s); waiting " +
           formatDouble(config_.world_timeout) + " s for it");
     }
   } else {

@@ -16,6 +16,7 @@
 #include "common/protocol/middleware_allowances.h"
 #include "common/protocol/participant_renewal.h"
 #include "common/protocol/protocol_messages.h"
+#include "common/protocol/run_events.h"
 #include "common/protocol/run_protocol.h"
 #include "common/scenario/scenario.h"
 #include "common/sim/world.h"
@@ -51,8 +52,10 @@ struct SendCommand {
 struct SendDiagnostics {
   DiagnosticsMessage message;
 };
+// Something to tell the user, and what it means for machines if it is an event.
 struct Log {
   std::string text;
+  std::optional<RunEvent> event;
 };
 // Make a fresh participant: the old one would keep sending to a dead world's locators (its
 // shared-memory port among them) and might not reach a new world that reuses them.
@@ -97,6 +100,7 @@ class AgentProtocol {
 
  private:
   void log(std::string text);
+  void log(RunEvent event, std::string text);
   void send(std::int64_t step, double now);
   void exitWith(int code);
   void worldLost(double now);

@@ -30,7 +30,7 @@ void PrimaryRole::publish(RunCopy& run, RunPhase phase, double now, std::int32_t
 
 void PrimaryRole::start(RunCopy& run, double now) {
   run.actions.push_back(world_action::PublishScenario{announce(run)});
-  run.log("scenario '" + run.scenario.name + "' published" + (run.config.where.empty() ? "" : " " + run.config.where) +
+  run.log({event::kScenarioPublished, "", -1}, "scenario '" + run.scenario.name + "' published" + (run.config.where.empty() ? "" : " " + run.config.where) +
           ", waiting for " + std::to_string(run.slots.size()) + " agents");
   publish(run, RunPhase::kJoining, now);
 }
@@ -47,7 +47,7 @@ PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, con
   bool publish_now = false;
   if (agent.owner == 0) {
     agent.owner = command.owner;
-    run.log(agent.id + " joined");
+    run.log({event::kAgentJoined, agent.id, -1}, agent.id + " joined");
     publish_now = true;  // owners are part of the state: the agent learns it holds its id
   } else if (agent.owner != command.owner) {
     if (run.alive(slot) || command.step != kJoinRequestStep) {
@@ -60,14 +60,14 @@ PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, con
     agent.answered.reset();
     run.setAlive(slot, true);
     run.monitor.rejoinAgent(agent.id, run.state.time);
-    run.log(agent.id + " rejoined at step " + std::to_string(run.state.step));
+    run.log({event::kAgentRejoined, agent.id, run.state.step}, agent.id + " rejoined at step " + std::to_string(run.state.step));
     publish_now = true;
   } else if (!run.alive(slot)) {
     // Declared lost but still there (it was only silent): it takes its place again.
     agent.answered.reset();
     run.setAlive(slot, true);
     run.monitor.rejoinAgent(agent.id, run.state.time);
-    run.log(agent.id + " is back (heard again) at step " + std::to_string(run.state.step));
+    run.log({event::kAgentHeardAgain, agent.id, run.state.step}, agent.id + " is back (heard again) at step " + std::to_string(run.state.step));
     publish_now = true;
   }
   run.heardFrom(slot, now);
@@ -104,7 +104,7 @@ PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, con
 void PrimaryRole::joined(RunCopy& run, double now) {
   all_joined_ = true;
   for (RunCopy::Slot& s : run.slots) s.last_heard = now;
-  run.log("all " + std::to_string(run.slots.size()) + " agents joined in " +
+  run.log({event::kAllJoined, "", run.state.step}, "all " + std::to_string(run.slots.size()) + " agents joined in " +
           formatDouble(std::round((now - run.started) * 1000.0) / 1000.0) + " s");
   if (run.config.wait_readers <= 0) startRun(run, now);
 }
@@ -233,7 +233,7 @@ void PrimaryRole::declareSilentAgentsLost(RunCopy& run, double now) {
     run.setAlive(slot, false);
     s.answered.reset();
     run.monitor.loseAgent(s.id, run.state.time);
-    run.log(s.id + " lost (silent for " + milliseconds(now - s.last_heard) + " ms) at step " +
+    run.log({event::kAgentLost, s.id, run.state.step}, s.id + " lost (silent for " + milliseconds(now - s.last_heard) + " ms) at step " +
             std::to_string(run.state.step) + ", t = " + formatDouble(run.state.time) + " s; going on without it");
   }
 }
@@ -302,7 +302,7 @@ void PrimaryRole::takeOver(RunCopy& run, double now) {
   took_over_ = std::make_pair(run.state.step, now);
   const double silent = now - hearing.primary_heard;
   run.monitor.takeOver({run.state.time, run.state.step, silent});
-  run.log("the primary world went silent " + milliseconds(silent) + " ms ago at step " +
+  run.log({event::kPrimarySilent, "", run.state.step}, "the primary world went silent " + milliseconds(silent) + " ms ago at step " +
           std::to_string(run.state.step) + "; this standby takes the run over");
   run.actions.push_back(world_action::PublishScenario{announce(run)});
   for (std::size_t slot = 0; slot < run.slots.size(); ++slot) {

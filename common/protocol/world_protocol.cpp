@@ -109,7 +109,7 @@ void WorldProtocol::takeOver(double now) {
 
 StandbyRole& WorldProtocol::stepDown(const std::string& why, double now) {
   StandbyRole& standby = role_.emplace<StandbyRole>(StandbyRole::following(run_, now));
-  run_.log("stepping down: " + why + "; following the run as a standby");
+  run_.log({event::kSteppingDown, "", run_.state.step}, "stepping down: " + why + "; following the run as a standby");
   return standby;
 }
 

@@ -3,6 +3,7 @@
 // configuration, the events' arguments and the actions it gives its node. common/protocol/world_protocol.h
 // is the state machine over them.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "common/protocol/middleware_allowances.h"
 #include "common/protocol/outbox.h"
 #include "common/protocol/protocol_messages.h"
+#include "common/protocol/run_events.h"
 #include "common/protocol/run_protocol.h"
 #include "common/sim/safety_metrics.h"
 
@@ -57,8 +59,10 @@ struct PublishState {
   WorldStateMessage message;
   Delivery delivery = Delivery::kNewestOnly;
 };
+// Something to tell the user, and what it means for machines if it is an event.
 struct Log {
   std::string text;
+  std::optional<RunEvent> event;
 };
 // The join timeout: `missing` never joined. The adapter adds what the middleware knows of them.
 struct JoinTimedOut {

@@ -31,7 +31,11 @@ RunCopy::RunCopy(const Scenario& scenario_in, const WorldProtocolConfig& config_
   step_seconds.reserve(static_cast<std::size_t>(std::min<std::int64_t>(scenario.stepCount(), 1 << 20)));
 }
 
-void RunCopy::log(std::string text) { actions.push_back(world_action::Log{std::move(text)}); }
+void RunCopy::log(std::string text) { actions.push_back(world_action::Log{std::move(text), std::nullopt}); }
+
+void RunCopy::log(RunEvent event, std::string text) {
+  actions.push_back(world_action::Log{std::move(text), std::move(event)});
+}
 
 void RunCopy::logOnce(const std::string& key, std::string text) {
   if (logged_once.insert(key).second) log(std::move(text));

@@ -48,6 +48,7 @@ struct RunCopy {
 
   // What the node is to do, in order.
   void log(std::string text);
+  void log(RunEvent event, std::string text);
   void logOnce(const std::string& key, std::string text);
   void exitWith(int code);
 

@@ -77,7 +77,7 @@ void StandbyRole::startFollowing(RunCopy& run, const WorldStateMessage& first, d
   if (first.step > 0) {
     std::string why;
     if (!readWorldState(first, run.scenario, run.state, why)) return;
-    run.log("following from step " + std::to_string(first.step) + ": this standby's copy of the run begins there");
+    run.log({event::kFollowing, "", first.step}, "following from step " + std::to_string(first.step) + ": this standby's copy of the run begins there");
   }
   run.observeStart();
 }
@@ -96,7 +96,7 @@ void StandbyRole::onWorldState(RunCopy& run, const WorldStateMessage& message, d
       f.primary_states[message.step] = message;
       followTo(run, message.step, now);
     }
-    run.log("the primary world ended the run (exit code " + std::to_string(message.outcome) + "); the standby leaves");
+    run.log({event::kStandbyLeaves, "", run.state.step}, "the primary world ended the run (exit code " + std::to_string(message.outcome) + "); the standby leaves");
     run.actions.emplace_back(std::in_place_type<world_action::FollowedToTheEnd>, world_action::FollowedToTheEnd{message.outcome});
     run.exitWith(message.outcome);
     return;
@@ -234,13 +234,13 @@ bool StandbyRole::followFromAnswers(RunCopy& run, double now, bool force) {
         s.owner = answer->owner;
         run.setAlive(slot, true);
         run.monitor.rejoinAgent(s.id, run.state.time);
-        run.log(s.id + " rejoined at step " + std::to_string(run.state.step) + " (followed)");
+        run.log({event::kAgentRejoined, s.id, run.state.step}, s.id + " rejoined at step " + std::to_string(run.state.step) + " (followed)");
       }
       v = answer->velocity;
     } else if (run.alive(slot)) {
       run.setAlive(slot, false);
       run.monitor.loseAgent(s.id, run.state.time);
-      run.log(s.id + " lost at step " + std::to_string(run.state.step) + " (followed)");
+      run.log({event::kAgentLost, s.id, run.state.step}, s.id + " lost at step " + std::to_string(run.state.step) + " (followed)");
     }
     run.commands.setSlot(slot, v);
   }
@@ -331,7 +331,7 @@ StandbyRole::Tick StandbyRole::onTick(RunCopy& run, double now, const WorldLinkS
 void StandbyRole::leave(RunCopy& run) {
   const bool at_end = run.state.step >= run.scenario.stepCount();
   const int outcome = !at_end ? kExitSuccess : run.monitor.summary().success ? kExitSuccess : kExitNotSuccess;
-  run.log(std::string(at_end ? "the run reached its end" : "the primary fell silent") +
+  run.log({event::kStandbyLeaves, "", run.state.step}, std::string(at_end ? "the run reached its end" : "the primary fell silent") +
           " and every agent left; the standby leaves (exit code " + std::to_string(outcome) + ")");
   run.actions.emplace_back(std::in_place_type<world_action::FollowedToTheEnd>, world_action::FollowedToTheEnd{outcome});
   run.exitWith(outcome);
