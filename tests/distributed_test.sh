@@ -38,13 +38,13 @@ by_hand_matches_sim)
   check "every agent exits 0 at the end of the run" '[ $ok -eq 1 ]'
   ;;
 ids)
-  setsid "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 43 --join-timeout 20 > "$tmp/world.log" 2>&1 &
+  setsid "$BIN/herd_world" "$SRC/scenarios/paper.yaml" --domain 43 --join-timeout 20 --log-json "$tmp/events" > "$tmp/world.log" 2>&1 &
   pids+=($!)
   timeout 30 "$BIN/herd_defender" --id d9 --domain 43 > "$tmp/unknown" 2>&1; rc=$?
   check "unknown id exits 2" '[ $rc -eq 2 ]'
   check "unknown id message" 'grep -q "unknown agent id .d9.: scenario .paper-acc2019. has the attacker and d1..d3" "$tmp/unknown"'
   start "$BIN/herd_defender" --id d1 --domain 43
-  require "d1 did not join" wait_for_line "$tmp/world.log" "d1 joined" 20
+  require "d1 did not join" wait_for_event "$tmp/events" agent_joined d1 20
   # The second process asks for its id as long as a restarted one would (2 s), then gives up.
   timeout 30 "$BIN/herd_defender" --id d1 --domain 43 > "$tmp/duplicate" 2>&1; rc=$?
   check "duplicate id exits 2" '[ $rc -eq 2 ]'
@@ -119,9 +119,9 @@ realtime)
   check "the world keeps the wall-clock rate (3 s for 300 steps at 100 Hz, got $secs)" 'awk -v s="$secs" "BEGIN{exit !(s>2.9 && s<3.6)}"'
   ;;
 interrupt)
-  setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime --out "$tmp/int" > "$tmp/log" 2>&1 &
+  setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime --out "$tmp/int" --log-json "$tmp/events" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  require "the run did not start" wait_for_line "$tmp/log" "all 4 agents joined" 60
+  require "the run did not start" wait_for_event "$tmp/events" all_joined "" 60
   kill -INT "$launcher"
   t0=$(date +%s%N)
   wait "$launcher"; rc=$?

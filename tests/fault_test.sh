@@ -60,11 +60,11 @@ agent_loss)
   ;;
 detection)
   agents $((52 + off))
-  setsid "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((52 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
+  setsid "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((52 + off)) --out "$tmp/run" --log-json "$tmp/events" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
   require "the run did not start" wait_for_steps "$tmp/run" 60
   kill -9 "$pid_d2"
-  ms=$(wait_for_line "$tmp/world.log" "d2 lost" 5)
+  ms=$(wait_for_event "$tmp/events" agent_lost d2 5)
   check "the world notices the loss within 1 s (took ${ms} ms)" '[ "$ms" -ge 0 ] && [ "$ms" -le 1000 ]'
   echo "  detection: ${ms} ms from kill -9 to the world's 'lost'"
   wait "$world"
@@ -76,13 +76,13 @@ rejoin)
   # A longer run (40,000 lockstep steps, about 10 s) so the restarted process finds it going.
   sed "s/^duration: .*/duration: 400/" "$SRC/scenarios/paper.yaml" > "$tmp/long.yaml"
   agents $((53 + off))
-  setsid "$BIN/herd_world" "${rel[@]}" "$tmp/long.yaml" --domain $((53 + off)) --out "$tmp/run" > "$tmp/world.log" 2>&1 &
+  setsid "$BIN/herd_world" "${rel[@]}" "$tmp/long.yaml" --domain $((53 + off)) --out "$tmp/run" --log-json "$tmp/events" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
   require "the run did not start" wait_for_steps "$tmp/run" 60
   kill -9 "$pid_d2"
-  require "the world did not notice d2's loss" wait_for_line "$tmp/world.log" "d2 lost" 5
+  require "the world did not notice d2's loss" wait_for_event "$tmp/events" agent_lost d2 5
   start "$BIN/herd_defender" "${rel[@]}" --id d2 --domain $((53 + off))
-  ms=$(wait_for_line "$tmp/world.log" "d2 rejoined" 5)
+  ms=$(wait_for_event "$tmp/events" agent_rejoined d2 5)
   # Measured 0.4-0.9 s (docs/reliability.md); 3 s leaves room for a loaded machine.
   check "a defender restarted with the same id rejoins within 3 s (took ${ms} ms)" '[ "$ms" -ge 0 ] && [ "$ms" -le 3000 ]'
   echo "  rejoin: ${ms} ms from the restart to the world's 'rejoined'"
@@ -141,9 +141,9 @@ wait_for_world)
   check "agents with --wait-for-world join a new world, which runs to success" '[ $rc -eq 0 ] && grep -q "\"success\": true" "$tmp/second/summary.json"'
   ;;
 shutdown)
-  setsid "$BIN/herd_launch" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((56 + off)) --mode realtime > "$tmp/log" 2>&1 &
+  setsid "$BIN/herd_launch" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((56 + off)) --mode realtime --log-json "$tmp/events" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  require "the run did not start" wait_for_line "$tmp/log" "all 4 agents joined" 60
+  require "the run did not start" wait_for_event "$tmp/events" all_joined "" 60
   # The shared memory of this launch: what its processes have mapped (other tests' processes on
   # this host make and leave their own files meanwhile).
   mapped=$(for p in $(pgrep -f "herd_.*--domain $((56 + off))( |$)"); do
@@ -171,7 +171,7 @@ launch_agent_loss|launch_respawn)
   domain=$((57 + off)); [ "$case_name" = launch_respawn ] && domain=$((58 + off))
   flags=(); [ "$case_name" = launch_respawn ] && flags=(--respawn)
   sed "s/^duration: .*/duration: 300/" "$SRC/scenarios/paper.yaml" > "$tmp/long.yaml"
-  setsid "$BIN/herd_launch" "${rel[@]}" "$tmp/long.yaml" --domain $domain --out "$tmp/run" "${flags[@]}" > "$tmp/log" 2>&1 &
+  setsid "$BIN/herd_launch" "${rel[@]}" "$tmp/long.yaml" --domain $domain --out "$tmp/run" --log-json "$tmp/events" "${flags[@]}" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
   require "the run did not start" wait_for_steps "$tmp/run" 60
   victim=$(pgrep -f "herd_defender --id d1 --domain $domain ")
@@ -187,7 +187,7 @@ launch_agent_loss|launch_respawn)
   if [ "$case_name" = launch_respawn ]; then
     check "d1 was started again" 'grep -q "herd_launch: started d1 again" "$tmp/log"'
     check "and rejoined (rejoined: ${rejoined})" '[[ " $rejoined " == *" d1 "* ]]'
-    check "the restarted d1 saw the end of the run" '[ "$(grep -c "^\[d1\] herd_d1: the run ended" "$tmp/log")" -eq 1 ]'
+    check "the restarted d1 saw the end of the run" '[ "$(count_events "$tmp/events" run_ended d1 d1)" -eq 1 ]'
   else
     check "nothing rejoined (rejoined: ${rejoined:-none})" '[ -z "$rejoined" ]'
   fi

@@ -3,6 +3,7 @@
 tmp=$(mktemp -d)
 pids=()
 source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/events.sh"
 cleanup() {
   # Each started process leads its own process group: stop the whole group, children included.
   for p in "${pids[@]}"; do kill -TERM -- "-$p" 2>/dev/null; kill -TERM "$p" 2>/dev/null; done
@@ -26,6 +27,9 @@ wait_for_line() {  # FILE PATTERN TIMEOUT_S: prints the ms waited, or -1 (and fa
     sleep 0.02
   done
   echo $(( $(now_ms) - t0 ))
+}
+wait_for_event() {  # FILE EVENT AGENT TIMEOUT_S [PROCESS]: prints the ms waited, or -1 (and fails)
+  wait_for_line "$1" "$(event_pattern "$2" "$3" "${5:-}")" "$4"
 }
 wait_for_lines() {  # FILE PATTERN COUNT TIMEOUT_S: until COUNT lines match
   local t0; t0=$(now_ms)

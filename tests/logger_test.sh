@@ -149,9 +149,9 @@ bad_input)
 live_tools)
   # 120 s: the run outlasts every wait below (each has its deadline), whatever discovery takes.
   sed "s/^duration: .*/duration: 120/" "$SRC/scenarios/paper.yaml" > "$tmp/s.yaml"
-  setsid "$BIN/herd_launch" "$tmp/s.yaml" --domain 67 --mode realtime --rate 100 > "$tmp/launch.log" 2>&1 &
+  setsid "$BIN/herd_launch" "$tmp/s.yaml" --domain 67 --mode realtime --rate 100 --log-json "$tmp/events" > "$tmp/launch.log" 2>&1 &
   pids+=($!)
-  require "the run did not start" wait_for_line "$tmp/launch.log" "all 4 agents joined" 60
+  require "the run did not start" wait_for_event "$tmp/events" all_joined "" 60
   timeout 20 "$BIN/herd_logger" echo world_state --domain 67 --count 3 > "$tmp/echo"
   check "echo prints one line per sample" '[ "$(grep -c "^step [0-9]* t " "$tmp/echo")" = 3 ]'
   timeout 20 "$BIN/herd_logger" echo command --domain 67 --id d2 --count 5 --json > "$tmp/echo.json"

@@ -34,6 +34,7 @@ cleanup() {
 }
 trap cleanup EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/events.sh"
 die() { echo "FAIL: $1"; exit 1; }
 
 ip netns add "${tag}_hub" || die "cannot create a network namespace"
@@ -104,7 +105,7 @@ run_once() {  # starts every agent in its host, then the world; leaves its logs 
   done
   start=$(date +%s%N)
   run_in world timeout 600 "$BIN/herd_world" "$scenario" --domain 3 --out "$tmp/dist" --join-timeout 60 \
-    --command-timeout 60 "${world_flags[@]}" > "$tmp/world.log" 2>&1; rc=$?
+    --command-timeout 60 --log-json "$tmp/events" "${world_flags[@]}" > "$tmp/world.log" 2>&1; rc=$?
   secs=$(awk -v a="$start" -v b="$(date +%s%N)" 'BEGIN{printf "%.1f", (b-a)/1e9}')
   for _ in $(seq 100); do  # the agents see FINISHED and leave
     local running=0; for p in "${agents[@]}"; do kill -0 "$p" 2>/dev/null && running=1; done
@@ -117,9 +118,9 @@ run_once() {  # starts every agent in its host, then the world; leaves its logs 
 }
 standby_once() {  # run K of REPEATS: standby, agents and primary in hosts of their own
   local k="$1"
-  rm -rf "$tmp/dist" "$tmp/standby"
+  rm -rf "$tmp/dist" "$tmp/standby" "$tmp/standby_events"
   run_in standby "$BIN/herd_world" "$scenario" --standby --domain 3 --out "$tmp/standby" --join-timeout 60 \
-    > "$tmp/standby.log" 2>&1 &
+    --log-json "$tmp/standby_events" > "$tmp/standby.log" 2>&1 &
   standby=$!
   agents=()
   # As `herd_launch --standby --print` has it: agents give a world 1.5 s more (a standby needs
@@ -145,13 +146,13 @@ standby_once() {  # run K of REPEATS: standby, agents and primary in hosts of th
     wait "$standby"; src=$?
     check "the primary ends the run (rc $rc)" '[ $rc -eq 0 ]'
     check "no takeover: summary.json says world_takeovers [] and the standby never wrote" \
-      'grep -q "\"world_takeovers\": \[\]" "$tmp/dist/summary.json" && ! grep -q "takes the run over" "$tmp/standby.log"'
-    check "the standby followed to the end with the run's code (rc $src)" '[ $src -eq 0 ] && grep -q "the standby leaves" "$tmp/standby.log"'
+      'grep -q "\"world_takeovers\": \[\]" "$tmp/dist/summary.json" && ! has_event "$tmp/standby_events" primary_silent'
+    check "the standby followed to the end with the run's code (rc $src)" '[ $src -eq 0 ] && has_event "$tmp/standby_events" standby_leaves'
     check "trajectory.csv across hosts equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   else
     for p in $(ip netns pids "${tag}_world" 2>/dev/null); do kill -9 "$p"; done
     wait "$standby"; rc=$?
-    check "the standby in its own host ends the run (rc $rc)" '[ $rc -eq 0 ] && grep -q "takes the run over" "$tmp/standby.log"'
+    check "the standby in its own host ends the run (rc $rc)" '[ $rc -eq 0 ] && has_event "$tmp/standby_events" primary_silent'
     check "its trajectory.csv equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/standby/trajectory.csv"'
     check "one takeover in its summary.json" 'grep -q "\"wall_s\"" "$tmp/standby/summary.json"'
     echo "  run $k: $(tr -d '\n ' < "$tmp/standby/summary.json" 2>/dev/null | grep -o '"world_takeovers":\[[^]]*\]')"
@@ -176,7 +177,7 @@ fi
 run_once
 check "the world in its own host exits like herd_sim (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
 check "trajectory.csv across hosts equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
-check "no agent was lost" '! grep -q " lost " "$tmp/world.log"'
+check "no agent was lost" '! has_event "$tmp/events" agent_lost'
 echo "  $case_name: $(grep -o '[0-9]* steps in [0-9.]* s ([0-9.]* steps/s)' "$tmp/world.log"); wall ${secs} s with discovery"
 [ $fails -eq 0 ] || for h in world attacker d1 d2 d3; do echo "--- $h.log (last lines)"; tail -6 "$tmp/$h.log"; done
 finish

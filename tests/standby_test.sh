@@ -49,18 +49,18 @@ kill_early|kill_approach|kill_after_ts)
   grep "standby\] herd_world:" "$tmp/log" | grep -v "joining" | sed 's/^/  /' | head -5
   ;;
 sigstop)
-  setsid "$BIN/herd_launch" "$paper" --standby --domain 94 --out "$tmp/run" > "$tmp/log" 2>&1 &
+  setsid "$BIN/herd_launch" "$paper" --standby --domain 94 --out "$tmp/run" --log-json "$tmp/events" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
   require --show "$tmp/log" "the run did not start" wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step 2000)" 120
   victim=$(primary_pid 94)
   require "the primary world's process was not found" [ -n "$victim" ]
   kill -STOP "$victim"
   stopped=$(now_ms)
-  ms=$(wait_for_line "$tmp/log" "this standby takes the run over" 5)
+  ms=$(wait_for_event "$tmp/events" primary_silent "" 5 standby)
   check "the standby took over while the primary was stopped (${ms} ms)" '[ "$ms" -ge 0 ]'
   while [ $(( $(now_ms) - stopped )) -lt 2000 ]; do sleep 0.05; done
   kill -CONT "$victim"
-  down=$(wait_for_line "$tmp/log" "\[world\] herd_world: stepping down" 10)
+  down=$(wait_for_event "$tmp/events" stepping_down "" 10 world)
   check "the old primary steps down once continued (${down} ms) and says so" '[ "$down" -ge 0 ]'
   wait "$launcher"; rc=$?
   check "the run ends normally (rc $rc)" '[ $rc -eq 0 ]'
@@ -110,13 +110,14 @@ secured_kills)
   "$SRC/tools/security/make-keys.sh" "$tmp/keys" --defenders 3 --standby > /dev/null || exit 1
   for i in $(seq "$n"); do
     rm -rf "$tmp/run"
-    setsid "$BIN/herd_launch" "$paper" --standby --security "$tmp/keys" --domain 98 --out "$tmp/run" > "$tmp/log" 2>&1 &
+    rm -f "$tmp/events"
+    setsid "$BIN/herd_launch" "$paper" --standby --security "$tmp/keys" --domain 98 --out "$tmp/run" --log-json "$tmp/events" > "$tmp/log" 2>&1 &
     launcher=$!
     wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step 4000)" 120 > /dev/null
     kill -9 "$(primary_pid 98)"
     wait "$launcher"; rc=$?
     same_as_sim "$tmp/run" && same=identical || same=DIFFERENT
-    echo "kill $i: rc $rc, run $same, standby renewals $(grep -c "standby\].*renewing" "$tmp/log"), agent renewals $(grep -c "\] herd_[ad].*renewing" "$tmp/log")"
+    echo "kill $i: rc $rc, run $same, standby renewals $(count_events "$tmp/events" participant_renewed "" standby), agent renewals $(grep -v '"process":"\(world\|standby\)"' "$tmp/events" | count_events /dev/stdin participant_renewed)"
     if [ $same = DIFFERENT ]; then
       keep="${TMPDIR:-/tmp}/secured_standby_different_$i"; rm -rf "$keep"; cp -r "$tmp/run" "$keep"; cp "$tmp/log" "$keep/launch.log"
       echo "  kept in $keep"
