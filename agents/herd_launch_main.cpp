@@ -227,63 +227,58 @@ int supervise(std::vector<Child>& children, bool respawn, Clock::duration restar
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// What the command line asks of the launch.
+struct LaunchCommand {
+  herding::agents::LaunchOptions o;
+  bool resources = false;
+  bool respawn = false;
+  double respawn_delay = -1.0;  // < 0: the world's agent timeout + 0.25 s
+};
+
+// The options of `cli` on `app`; returns --reliability's (whether it was given matters).
+CLI::Option* addLaunchOptions(CLI::App& app, LaunchCommand& cli) {
   using namespace herding;
-  CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
-               "one herd_attacker per attacker and one herd_defender per defender, over DDS. Forwards their output "
-               "with a [name] prefix and returns the world's exit code. An agent that dies is the "
-               "world's to handle (it goes on without it); only the world's end ends the launch."};
-  agents::LaunchOptions o;
-  bool resources = false, respawn = false;
-  double respawn_delay = -1.0;
-  app.add_option("SCENARIO", o.scenario_path, "scenario YAML file")->required();
-  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--mode", o.mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate", o.rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
-  app.add_option("--out", o.out_dir, "folder for summary.json and trajectory.csv");
-  app.add_option("--join-timeout", o.join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
-  app.add_option("--agent-timeout", o.agent_timeout,
+  app.add_option("SCENARIO", cli.o.scenario_path, "scenario YAML file")->required();
+  app.add_option("--domain", cli.o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--mode", cli.o.mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate", cli.o.rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
+  app.add_option("--out", cli.o.out_dir, "folder for summary.json and trajectory.csv");
+  app.add_option("--join-timeout", cli.o.join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
+  app.add_option("--agent-timeout", cli.o.agent_timeout,
                  "passed to herd_world: s of silence before an agent is lost (raise it for large teams "
                  "on few cores)")->check(CLI::PositiveNumber);
-  app.add_option("--world-timeout", o.world_timeout,
+  app.add_option("--world-timeout", cli.o.world_timeout,
                  "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")->check(CLI::PositiveNumber);
-  app.add_option("--record", o.record_path, "also record every topic to this MCAP file (herd_logger record)");
-  app.add_option("--log-json", o.log_json,
+  app.add_option("--record", cli.o.record_path, "also record every topic to this MCAP file (herd_logger record)");
+  app.add_option("--log-json", cli.o.log_json,
                  "every world and agent appends its run events to FILE, one JSON object a line (herd_world --log-json)");
-  app.add_option("--security", o.security_dir,
+  app.add_option("--security", cli.o.security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
       ->check(CLI::ExistingDirectory);
-  CLI::Option* reliability_option =
-      agents::addReliabilityOption(app, o.reliability, "the world's command reader and the agents' world-state readers",
+  CLI::Option* reliability =
+      agents::addReliabilityOption(app, cli.o.reliability, "the world's command reader and the agents' world-state readers",
                                    "best-effort; reliable with --print");
-  app.add_flag("--standby", o.standby,
+  app.add_flag("--standby", cli.o.standby,
                "start a standby world beside the primary (herd_world --standby): it takes the run over "
                "if the primary dies; the launch ends with whichever world ends the run");
-  app.add_flag("--respawn", respawn,
+  app.add_flag("--respawn", cli.respawn,
                "start an agent that dies (killed, crashed; not one that ended or was refused) again with "
                "the same id; it rejoins the run");
-  app.add_option("--respawn-delay", respawn_delay,
+  app.add_option("--respawn-delay", cli.respawn_delay,
                  "s before a dead agent is started again (default: the world's --agent-timeout + 0.25 s, "
                  "by when the world has declared it lost)")
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--resources", resources,
+  app.add_flag("--resources", cli.resources,
                "at the end, print each process's peak resident memory and CPU time "
                "(\"herd_launch: resources NAME RSS MB CPU s\")");
-  app.add_flag("--print", o.print_only, "print the command of each process (to start them on other machines) and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : core::kExitBadInput;
-  }
-  core::Scenario scenario;
-  if (!core::loadScenarioOrReport(o.scenario_path, scenario, std::cerr)) return core::kExitBadInput;
-  o.reliability_given = reliability_option->count() > 0;
-  const std::vector<agents::PlannedProcess> plan = agents::planLaunch(o, scenario, binDir());
-  if (o.print_only) {
-    std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";
-    for (const agents::PlannedProcess& p : plan) std::cout << agents::commandLine(p) << "\n";
-    return 0;
-  }
+  app.add_flag("--print", cli.o.print_only, "print the command of each process (to start them on other machines) and exit");
+  return reliability;
+}
+
+// Starts the plan's processes and supervises them until the run ends; returns the world's code.
+int runLaunch(const std::vector<herding::agents::PlannedProcess>& plan, const LaunchCommand& cli) {
+  using namespace herding;
+  const agents::LaunchOptions& o = cli.o;
   std::vector<Child> children;
   for (const agents::PlannedProcess& p : plan) {
     children.push_back(makeChild(p.name, p.argv));
@@ -305,19 +300,44 @@ int main(int argc, char** argv) {
   // declared it lost and gives its slot to the new process.
   const double agent_limit = o.agent_timeout > 0.0 ? o.agent_timeout : core::kSilenceLimit;
   const auto restart_after = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(respawn_delay >= 0.0 ? respawn_delay : agent_limit + 0.25));
-  const int code = supervise(children, respawn, restart_after);
+      std::chrono::duration<double>(cli.respawn_delay >= 0.0 ? cli.respawn_delay : agent_limit + 0.25));
+  const int code = supervise(children, cli.respawn, restart_after);
   if (code == core::kExitInterrupted && agents::stopFlag()) return code;
   // The world is done; the agents saw the end of the run and are leaving.
   const auto until = Clock::now() + std::chrono::seconds(3);
   while (anyRunning(children) && Clock::now() < until) pump(children, 20);
   if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
   for (Child& c : children) forward(c, true);
-  if (resources) {
+  if (cli.resources) {
     for (const Child& c : children) {
       std::printf("herd_launch: resources %s %.1f MB %.2f s\n", c.name.c_str(), c.max_rss_mb, c.cpu_s);
     }
     std::fflush(stdout);
   }
   return code;
+}
+
+int main(int argc, char** argv) {
+  using namespace herding;
+  CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
+               "one herd_attacker per attacker and one herd_defender per defender, over DDS. Forwards their output "
+               "with a [name] prefix and returns the world's exit code. An agent that dies is the "
+               "world's to handle (it goes on without it); only the world's end ends the launch."};
+  LaunchCommand cli;
+  CLI::Option* reliability_option = addLaunchOptions(app, cli);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : core::kExitBadInput;
+  }
+  core::Scenario scenario;
+  if (!core::loadScenarioOrReport(cli.o.scenario_path, scenario, std::cerr)) return core::kExitBadInput;
+  cli.o.reliability_given = reliability_option->count() > 0;
+  const std::vector<agents::PlannedProcess> plan = agents::planLaunch(cli.o, scenario, binDir());
+  if (cli.o.print_only) {
+    std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";
+    for (const agents::PlannedProcess& p : plan) std::cout << agents::commandLine(p) << "\n";
+    return 0;
+  }
+  return runLaunch(plan, cli);
 }
