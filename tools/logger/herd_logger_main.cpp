@@ -416,73 +416,102 @@ int serveLive(int domain, logger::ServeOptions options) {
       options);
 }
 
+
+// What the command line asks: the subcommand given and every option's value.
+struct LoggerCommand {
+  int domain = 0;
+  double duration = 0;
+  double list_duration = 2.0;
+  std::string topic, id, output, input, out_dir;
+  int every = 1;
+  bool json = false;
+  long count = 0;
+  std::vector<std::string> names;
+  double rate = 1.0;
+  logger::ServeOptions serve_options;
+  CLI::App *list = nullptr, *echo = nullptr, *hz = nullptr, *record = nullptr, *play = nullptr, *export_run = nullptr,
+           *info = nullptr, *serve = nullptr;
+};
+
+void addDomainOptions(CLI::App* sub, LoggerCommand& c) {
+  sub->add_option("--domain", c.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  sub->add_option("--security", security_dir,
+                  "DDS Security keystore (tools/security/make-keys.sh); uses the identity DIR/logger/")
+      ->check(CLI::ExistingDirectory);
+}
+
+// list, echo, hz: watching the live topics.
+void addWatchCommands(CLI::App& app, LoggerCommand& c) {
+  c.list = app.add_subcommand("list", "the participants, topics and agents (id, role, alive) on the domain");
+  addDomainOptions(c.list, c);
+  c.list->add_option("--duration", c.list_duration, "s of discovery before printing")->check(CLI::PositiveNumber);
+
+  c.echo = app.add_subcommand("echo", "one line per sample of a topic");
+  addDomainOptions(c.echo, c);
+  c.echo->add_option("TOPIC", c.topic, "topic to print")->required();
+  c.echo->add_option("--id", c.id, "only this agent (attacker, d1..)");
+  c.echo->add_option("--every", c.every, "print every K-th sample")->check(CLI::Range(1, 1000000000));
+  c.echo->add_flag("--json", c.json, "JSON lines");
+  c.echo->add_option("--count", c.count, "stop after this many lines")->check(CLI::NonNegativeNumber);
+  c.echo->add_option("--duration", c.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+
+  c.hz = app.add_subcommand("hz", "the rate of every topic, refreshed each second");
+  addDomainOptions(c.hz, c);
+  c.hz->add_option("--duration", c.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+}
+
+// record, play, export, info: recordings.
+void addRecordingCommands(CLI::App& app, LoggerCommand& c) {
+  c.record = app.add_subcommand("record", "record topics to an MCAP file until the end of the run or SIGINT");
+  addDomainOptions(c.record, c);
+  c.record->add_option("-o,--output", c.output, "the MCAP file")->required();
+  c.record->add_option("--topics", c.names, "topics to record (default: all)");
+  c.record->add_option("--duration", c.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+
+  c.play = app.add_subcommand("play", "republish a recording with its original timing");
+  addDomainOptions(c.play, c);
+  c.play->add_option("FILE", c.input, "the MCAP file")->required();
+  c.play->add_option("--rate", c.rate, "speed factor (2 = twice as fast; 0 = as fast as possible)")->check(CLI::NonNegativeNumber);
+  c.play->add_option("--topics", c.names, "topics to play (default: all)");
+
+  c.export_run = app.add_subcommand("export", "write trajectory.csv and summary.json of a recorded run (as herd_sim does)");
+  c.export_run->add_option("FILE", c.input, "the MCAP file")->required();
+  c.export_run->add_option("--out", c.out_dir, "the run folder")->required();
+
+  c.info = app.add_subcommand("info", "the channels and message counts of an MCAP file");
+  c.info->add_option("FILE", c.input, "the MCAP file")->required();
+}
+
+void addServeCommand(CLI::App& app, LoggerCommand& c) {
+  c.serve = app.add_subcommand("serve", "the run live over the Foxglove WebSocket protocol, and a viewer page (http://HOST:PORT/)");
+  addDomainOptions(c.serve, c);
+  c.serve->add_option("--port", c.serve_options.port, "TCP port of the WebSocket and the page (0: any free one)");
+  c.serve->add_option("--address", c.serve_options.address, "address to listen on");
+  c.serve->add_option("--duration", c.serve_options.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+}
+
+int runCommand(const LoggerCommand& c) {
+  if (*c.list) return list(c.domain, c.list_duration);
+  if (*c.echo) return echo(c.domain, c.topic, c.id, c.every, c.json, c.duration, c.count);
+  if (*c.hz) return hz(c.domain, c.duration);
+  if (*c.record) return record(c.domain, c.output, c.names, c.duration);
+  if (*c.play) return play(c.domain, c.input, c.rate, c.names);
+  if (*c.export_run) return exportRun(c.input, c.out_dir);
+  if (*c.info) return info(c.input);
+  if (*c.serve) return serveLive(c.domain, c.serve_options);
+  return kBadInput;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"herd_logger: watch, record, replay and export herding runs from the DDS wire.\n"
                "Topics: scenario, world_state, command, diagnostics (or their full names herding/...)."};
   app.require_subcommand(1);
-  int domain = 0;
-  double duration = 0;
-  const auto domainOption = [&](CLI::App* sub) {
-    sub->add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
-    sub->add_option("--security", security_dir,
-                    "DDS Security keystore (tools/security/make-keys.sh); uses the identity DIR/logger/")
-        ->check(CLI::ExistingDirectory);
-  };
-  CLI::App* list_cmd = app.add_subcommand("list", "the participants, topics and agents (id, role, alive) on the domain");
-  domainOption(list_cmd);
-  double list_duration = 2.0;
-  list_cmd->add_option("--duration", list_duration, "s of discovery before printing")->check(CLI::PositiveNumber);
-
-  CLI::App* echo_cmd = app.add_subcommand("echo", "one line per sample of a topic");
-  domainOption(echo_cmd);
-  std::string topic, id;
-  int every = 1;
-  bool json = false;
-  long count = 0;
-  echo_cmd->add_option("TOPIC", topic, "topic to print")->required();
-  echo_cmd->add_option("--id", id, "only this agent (attacker, d1..)");
-  echo_cmd->add_option("--every", every, "print every K-th sample")->check(CLI::Range(1, 1000000000));
-  echo_cmd->add_flag("--json", json, "JSON lines");
-  echo_cmd->add_option("--count", count, "stop after this many lines")->check(CLI::NonNegativeNumber);
-  echo_cmd->add_option("--duration", duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
-
-  CLI::App* hz_cmd = app.add_subcommand("hz", "the rate of every topic, refreshed each second");
-  domainOption(hz_cmd);
-  hz_cmd->add_option("--duration", duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
-
-  CLI::App* record_cmd = app.add_subcommand("record", "record topics to an MCAP file until the end of the run or SIGINT");
-  domainOption(record_cmd);
-  std::string output;
-  std::vector<std::string> names;
-  record_cmd->add_option("-o,--output", output, "the MCAP file")->required();
-  record_cmd->add_option("--topics", names, "topics to record (default: all)");
-  record_cmd->add_option("--duration", duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
-
-  CLI::App* play_cmd = app.add_subcommand("play", "republish a recording with its original timing");
-  domainOption(play_cmd);
-  std::string input;
-  double rate = 1.0;
-  play_cmd->add_option("FILE", input, "the MCAP file")->required();
-  play_cmd->add_option("--rate", rate, "speed factor (2 = twice as fast; 0 = as fast as possible)")->check(CLI::NonNegativeNumber);
-  play_cmd->add_option("--topics", names, "topics to play (default: all)");
-
-  CLI::App* export_cmd = app.add_subcommand("export", "write trajectory.csv and summary.json of a recorded run (as herd_sim does)");
-  std::string out_dir;
-  export_cmd->add_option("FILE", input, "the MCAP file")->required();
-  export_cmd->add_option("--out", out_dir, "the run folder")->required();
-
-  CLI::App* info_cmd = app.add_subcommand("info", "the channels and message counts of an MCAP file");
-  info_cmd->add_option("FILE", input, "the MCAP file")->required();
-
-  CLI::App* serve_cmd = app.add_subcommand("serve", "the run live over the Foxglove WebSocket protocol, and a viewer page (http://HOST:PORT/)");
-  domainOption(serve_cmd);
-  logger::ServeOptions serve_options;
-  serve_cmd->add_option("--port", serve_options.port, "TCP port of the WebSocket and the page (0: any free one)");
-  serve_cmd->add_option("--address", serve_options.address, "address to listen on");
-  serve_cmd->add_option("--duration", serve_options.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
-
+  LoggerCommand command;
+  addWatchCommands(app, command);
+  addRecordingCommands(app, command);
+  addServeCommand(app, command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -490,17 +519,9 @@ int main(int argc, char** argv) {
   }
   agents::installStopHandlers();
   try {
-    if (*list_cmd) return list(domain, list_duration);
-    if (*echo_cmd) return echo(domain, topic, id, every, json, duration, count);
-    if (*hz_cmd) return hz(domain, duration);
-    if (*record_cmd) return record(domain, output, names, duration);
-    if (*play_cmd) return play(domain, input, rate, names);
-    if (*export_cmd) return exportRun(input, out_dir);
-    if (*info_cmd) return info(input);
-    if (*serve_cmd) return serveLive(domain, serve_options);
+    return runCommand(command);
   } catch (const std::exception& e) {
     std::cerr << "herd_logger: " << e.what() << "\n";
     return kBadInput;
   }
-  return kBadInput;
 }
