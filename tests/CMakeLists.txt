@@ -37,7 +37,8 @@ herding_core_test(participant_renewal_test)
 
 # The run protocol over a simulated network: 2,048 seeds in 8 shards (and again on a well-behaved
 # middleware), 512 with two attackers, 20 whole runs; protocol_sim_replay replays one seed.
-add_library(protocol_sim STATIC protocol_simulator.cpp protocol_properties.cpp protocol_sim_runner.cpp)
+add_library(protocol_sim STATIC
+  protocol_simulator.cpp protocol_plans.cpp protocol_properties.cpp protocol_sim_runner.cpp)
 target_link_libraries(protocol_sim PUBLIC herding_core PRIVATE herding_warnings)
 target_compile_definitions(protocol_sim PRIVATE HERDING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(protocol_sim_test protocol_sim_test.cpp)
