@@ -391,63 +391,95 @@ class Simulation {
       if (world.running) afterEvent(e.node);
       return;
     }
+    handleAtNode(e);
+  }
+
+  // A tick or a delivery at its node: it waits while the node is deaf (deliveries) or paused; then the node
+  // acts on what it took.
+  void handleAtNode(const Event& e) {
     Node& n = nodes_[static_cast<std::size_t>(e.node)];
     if (!n.running) return;
     if (e.type == EventType::kDeliver && n.deaf_until > now_) {
-      // What waited comes in one after another (1 ms apart, in order), not all at one instant:
-      // the node's timers may fire in the middle of it.
-      Event later = e;
-      n.held = n.held_until == n.deaf_until ? n.held + 1 : 0;
-      n.held_until = n.deaf_until;
-      later.time = n.deaf_until + 0.001 * n.held;
-      later.seq = next_seq_++;
-      events_.push(later);
+      holdUntilHearing(e, n);
       return;
     }
     if (n.paused_until > now_) {
-      // What arrived meanwhile waits; the timer goes first when the process runs again (the
-      // harsher order: everyone's samples look late).
-      Event later = e;
-      later.time = n.paused_until + (e.type == EventType::kTick ? 0.0 : 1e-6);
-      later.seq = next_seq_++;
-      events_.push(later);
+      postponeUntilRunning(e, n);
       return;
     }
-    if (e.type == EventType::kTick) {
-      if (e.tag != n.tick_generation) return;
-      n.scheduled_tick = kInfinity;
-      if (n.is_world) n.world->onTick(now_, linkStatus(e.node));
-      else n.agent->onTick(now_, agentLinkStatus(e.node));
-    } else {
-      if (e.tag != n.epoch) return;  // sent to a participant this process has since replaced
-      const Payload& p = *e.payload;
-      if (handshakeStuck(p.from_world >= 0 ? p.from_world : p.from_node, e.node)) return;
-      if (n.is_world) {
-        if (p.state && n.reads_states_from > now_) return;  // its state reader has not matched yet
-        if (p.state) {
-          if (n.world_index == 2 && p.from_world == firstWorld()) n.last_primary_state = e.payload;
-          // herd_world's rule: the writer with the greater GUID wins a tie.
-          const bool outranks = nodes_[static_cast<std::size_t>(p.from_world)].writer_guid > n.writer_guid;
-          n.world->onWorldState(*p.state, outranks, now_);
-        }
-        if (p.scenario) n.world->onScenario(*p.scenario, now_);
-        if (p.command) {
-          n.world->onCommand(*p.command, CommandOrigin::kOwnPartition, now_);
-          const auto slot = agentSlot(p.command->agent_id, plan_.scenario);
-          if (n.world_index != 1 && slot && p.command->run_id == n.world->runId() &&
-              p.command->owner == n.world->ownerOf(*slot)) {
-            last_heard_[e.node][p.command->agent_id] = now_;
-          }
-        }
-      } else {
-        if (p.scenario) n.agent->onScenario(*p.scenario, now_);
-        if (p.state) {
-          if (p.state->phase == RunPhase::kFinished && p.from_world >= 0) n.saw_finished_from.insert(p.from_world);
-          n.agent->onWorldState(*p.state, now_);
-        }
+    const bool taken = e.type == EventType::kTick ? fireTick(e, n) : deliver(e, n);
+    if (taken) afterEvent(e.node);
+  }
+
+  // A delivery to a deaf node comes once it hears again, after those held before it.
+  void holdUntilHearing(const Event& e, Node& n) {
+    // What waited comes in one after another (1 ms apart, in order), not all at one instant:
+    // the node's timers may fire in the middle of it.
+    Event later = e;
+    n.held = n.held_until == n.deaf_until ? n.held + 1 : 0;
+    n.held_until = n.deaf_until;
+    later.time = n.deaf_until + 0.001 * n.held;
+    later.seq = next_seq_++;
+    events_.push(later);
+  }
+
+  // What reaches a paused node waits until it runs again; its timer goes first (the harsher order:
+  // everyone's samples look late).
+  void postponeUntilRunning(const Event& e, const Node& n) {
+    Event later = e;
+    later.time = n.paused_until + (e.type == EventType::kTick ? 0.0 : 1e-6);
+    later.seq = next_seq_++;
+    events_.push(later);
+  }
+
+  // The node's timer fires; false for a tick a later schedule replaced.
+  bool fireTick(const Event& e, Node& n) {
+    if (e.tag != n.tick_generation) return false;
+    n.scheduled_tick = kInfinity;
+    if (n.is_world) n.world->onTick(now_, linkStatus(e.node));
+    else n.agent->onTick(now_, agentLinkStatus(e.node));
+    return true;
+  }
+
+  // A sample reaches the node's process; false if the process never takes it.
+  bool deliver(const Event& e, Node& n) {
+    if (e.tag != n.epoch) return false;  // sent to a participant this process has since replaced
+    const Payload& p = *e.payload;
+    if (handshakeStuck(p.from_world >= 0 ? p.from_world : p.from_node, e.node)) return false;
+    if (n.is_world) return deliverToWorld(e, n);
+    deliverToAgent(n, p);
+    return true;
+  }
+
+  // A sample reaches a world; false for a state that comes before its state reader matched.
+  bool deliverToWorld(const Event& e, Node& n) {
+    const Payload& p = *e.payload;
+    if (p.state && n.reads_states_from > now_) return false;  // its state reader has not matched yet
+    if (p.state) {
+      if (n.world_index == 2 && p.from_world == firstWorld()) n.last_primary_state = e.payload;
+      // herd_world's rule: the writer with the greater GUID wins a tie.
+      const bool outranks = nodes_[static_cast<std::size_t>(p.from_world)].writer_guid > n.writer_guid;
+      n.world->onWorldState(*p.state, outranks, now_);
+    }
+    if (p.scenario) n.world->onScenario(*p.scenario, now_);
+    if (p.command) {
+      n.world->onCommand(*p.command, CommandOrigin::kOwnPartition, now_);
+      const auto slot = agentSlot(p.command->agent_id, plan_.scenario);
+      if (n.world_index != 1 && slot && p.command->run_id == n.world->runId() &&
+          p.command->owner == n.world->ownerOf(*slot)) {
+        last_heard_[e.node][p.command->agent_id] = now_;
       }
     }
-    afterEvent(e.node);
+    return true;
+  }
+
+  // A sample reaches an agent.
+  void deliverToAgent(Node& n, const Payload& p) {
+    if (p.scenario) n.agent->onScenario(*p.scenario, now_);
+    if (p.state) {
+      if (p.state->phase == RunPhase::kFinished && p.from_world >= 0) n.saw_finished_from.insert(p.from_world);
+      n.agent->onWorldState(*p.state, now_);
+    }
   }
 
   void afterEvent(int node) {
@@ -707,6 +739,24 @@ class Simulation {
       ghost_started_ = true;
       push(now_, EventType::kGhost, -1);
     }
+    killAgentsDue(step);
+    startClaimantsDue(step);
+    pauseProcessesDue(step);
+    if (plan_.kill_all_at && !kill_all_fired_ && step >= *plan_.kill_all_at) killEveryAgent();
+    if (plan_.world_partition && !partition_fired_ && step >= plan_.world_partition->at_step) partitionWorlds();
+    if (plan_.world_end && !world_end_fired_ && step >= plan_.world_end->at_step) endFirstWorld();
+  }
+
+  // kill -9 of an agent's process.
+  void killAgent(Node& n) {
+    n.killed = now_;
+    result_.processes[static_cast<std::size_t>(n.record)].killed = now_;
+    if (!result_.killed_at.count(n.id)) result_.killed_at[n.id] = now_;
+    stop(n);
+  }
+
+  // The plan's kills due by `step`, once each: the holder's process of the id (no claimant), maybe restarted.
+  void killAgentsDue(std::int64_t step) {
     for (std::size_t k = 0; k < plan_.kills.size(); ++k) {
       const AgentKill& kill = plan_.kills[k];
       if (fired_kills_.count(k) || step < kill.at_step) continue;
@@ -714,10 +764,7 @@ class Simulation {
       for (Node& n : nodes_) {
         if (!isAgent(n) || !n.running || n.id != kill.id) continue;
         if (result_.processes[static_cast<std::size_t>(n.record)].claimant) continue;
-        n.killed = now_;
-        result_.processes[static_cast<std::size_t>(n.record)].killed = now_;
-        if (!result_.killed_at.count(n.id)) result_.killed_at[n.id] = now_;
-        stop(n);
+        killAgent(n);
       }
       if (kill.restart_after) {
         Event e = make(now_ + *kill.restart_after, EventType::kStartAgent, -1);
@@ -725,6 +772,10 @@ class Simulation {
         events_.push(e);
       }
     }
+  }
+
+  // The plan's claimants due by `step` start, once each.
+  void startClaimantsDue(std::int64_t step) {
     for (std::size_t k = 0; k < plan_.claimants.size(); ++k) {
       if (fired_claimants_.count(k) || step < plan_.claimants[k].at_step) continue;
       fired_claimants_.insert(k);
@@ -733,6 +784,10 @@ class Simulation {
       e.claimant = true;
       events_.push(e);
     }
+  }
+
+  // The plan's pauses due by `step`, once each: the process stops (or only its intake) for the pause's length.
+  void pauseProcessesDue(std::int64_t step) {
     for (std::size_t k = 0; k < plan_.pauses.size(); ++k) {
       const Pause& p = plan_.pauses[k];
       if (fired_pauses_.count(k) || step < p.at_step) continue;
@@ -743,40 +798,46 @@ class Simulation {
         if (n.is_world) noteWorldsApartUntil(now_ + p.length);  // deaf or stopped, it cannot hear the other
       }
     }
-    if (plan_.kill_all_at && !kill_all_fired_ && step >= *plan_.kill_all_at) {
-      kill_all_fired_ = true;
+  }
+
+  // kill -9 of every running agent process at once.
+  void killEveryAgent() {
+    kill_all_fired_ = true;
+    for (Node& n : nodes_) {
+      if (!isAgent(n) || !n.running) continue;
+      killAgent(n);
+    }
+  }
+
+  // The primary and its standby cannot reach each other for the partition's length.
+  void partitionWorlds() {
+    partition_fired_ = true;
+    partition_until_ = now_ + plan_.world_partition->length;
+    noteWorldsApartUntil(partition_until_);
+  }
+
+  // The first world's end: kill -9 (a standby maybe deaf or its writes blocked from then on) or SIGINT; maybe a
+  // second world later.
+  void endFirstWorld() {
+    world_end_fired_ = true;
+    Node& world = nodes_[static_cast<std::size_t>(firstWorld())];
+    if (plan_.world_end->kill) {
+      world.killed = now_;
+      result_.killed_at["world"] = now_;
+      stop(world);
       for (Node& n : nodes_) {
-        if (!isAgent(n) || !n.running) continue;
-        n.killed = now_;
-        result_.processes[static_cast<std::size_t>(n.record)].killed = now_;
-        if (!result_.killed_at.count(n.id)) result_.killed_at[n.id] = now_;
-        stop(n);
-      }
-    }
-    if (plan_.world_partition && !partition_fired_ && step >= plan_.world_partition->at_step) {
-      partition_fired_ = true;
-      partition_until_ = now_ + plan_.world_partition->length;
-      noteWorldsApartUntil(partition_until_);
-    }
-    if (plan_.world_end && !world_end_fired_ && step >= plan_.world_end->at_step) {
-      world_end_fired_ = true;
-      Node& world = nodes_[static_cast<std::size_t>(firstWorld())];
-      if (plan_.world_end->kill) {
-        world.killed = now_;
-        result_.killed_at["world"] = now_;
-        stop(world);
-        for (Node& n : nodes_) {
-          if (n.running && n.is_world && n.world_index == 2 && plan_.world_end->standby_deaf > 0.0) {
-            n.deaf_until = now_ + plan_.world_end->standby_deaf;
-          }
-          if (n.running && n.is_world && n.world_index == 2 && plan_.world_end->standby_write_stall > 0.0) {
-            n.write_blocked_until = now_ + plan_.world_end->standby_write_stall;
-          }
+        if (n.running && n.is_world && n.world_index == 2 && plan_.world_end->standby_deaf > 0.0) {
+          n.deaf_until = now_ + plan_.world_end->standby_deaf;
         }
-      } else {
-        world.world->onStop(now_);  // SIGINT: its actions are taken with this batch's
+        if (n.running && n.is_world && n.world_index == 2 && plan_.world_end->standby_write_stall > 0.0) {
+          n.write_blocked_until = now_ + plan_.world_end->standby_write_stall;
+        }
       }
-      if (plan_.world_end->second_world_after) push(now_ + *plan_.world_end->second_world_after, EventType::kStartWorld, -1);
+    } else {
+      world.world->onStop(now_);  // SIGINT: its actions are taken with this batch's
+    }
+    if (plan_.world_end->second_world_after) {
+      push(now_ + *plan_.world_end->second_world_after, EventType::kStartWorld, -1);
     }
   }
 
