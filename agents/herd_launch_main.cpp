@@ -2,7 +2,6 @@
 // with a prefix, and returns the world's exit code. An agent that dies is the world's to handle
 // (it goes on without it); --respawn starts it again with the same id, and it rejoins. Only the
 // world's end ends the launch. --print shows the commands for other machines.
-#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -10,6 +9,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -21,13 +21,13 @@
 #include <thread>
 #include <vector>
 
+#include "agents/dds/shared_memory.h"
 #include "agents/nodes/cli_options.h"
 #include "agents/nodes/launch_plan.h"
 #include "agents/nodes/process_signals.h"
-#include "agents/dds/shared_memory.h"
 #include "agents/nodes/world_node.h"
-#include "common/scenario/scenario.h"
 #include "common/io/scenario_loader.h"
+#include "common/scenario/scenario.h"
 
 namespace {
 
@@ -36,11 +36,11 @@ using Clock = std::chrono::steady_clock;
 struct Child {
   std::string name;
   std::vector<std::string> argv;
-  bool agent = false;     // the attacker or a defender (what --respawn restarts)
-  bool world = false;     // the world or its standby: the launch lasts until every world ended
+  bool agent = false;  // the attacker or a defender (what --respawn restarts)
+  bool world = false;  // the world or its standby: the launch lasts until every world ended
   pid_t pid = -1;
-  int output = -1;        // read end of the child's stdout+stderr
-  std::string pending;    // a partial line
+  int output = -1;      // read end of the child's stdout+stderr
+  std::string pending;  // a partial line
   bool running = false;
   int exit_code = -1;
   double max_rss_mb = 0;  // from wait4: the child's peak resident memory
@@ -137,20 +137,24 @@ void pump(std::vector<Child>& children, int timeout_ms) {
   for (Child& c : children) {
     if (c.output >= 0) fds.push_back({c.output, POLLIN, 0});
   }
-  if (!fds.empty()) poll(fds.data(), fds.size(), timeout_ms);
-  else std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+  if (!fds.empty())
+    poll(fds.data(), fds.size(), timeout_ms);
+  else
+    std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
   for (Child& c : children) forward(c, false);
   reap(children);
 }
 
 bool anyRunning(const std::vector<Child>& children) {
-  for (const Child& c : children) if (c.running) return true;
+  for (const Child& c : children)
+    if (c.running) return true;
   return false;
 }
 
 // SIGTERM to everyone still running, SIGKILL after `grace`.
 bool stopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
-  for (Child& c : children) if (c.running) kill(c.pid, SIGTERM);
+  for (Child& c : children)
+    if (c.running) kill(c.pid, SIGTERM);
   const auto until = Clock::now() + grace;
   while (anyRunning(children) && Clock::now() < until) pump(children, 20);
   bool killed = false;
@@ -190,8 +194,8 @@ int supervise(std::vector<Child>& children, bool respawn, Clock::duration restar
         // world's is 128 + the signal).
         if (c.exit_code < 128 || code < 0) code = c.exit_code;
         if (c.exit_code >= 128 && worlds_running) {
-          std::cerr << "herd_launch: " << c.name << " exited with code " << c.exit_code << "; the other world carries on"
-                    << std::endl;
+          std::cerr << "herd_launch: " << c.name << " exited with code " << c.exit_code
+                    << "; the other world carries on" << std::endl;
         }
         continue;
       }
@@ -199,7 +203,8 @@ int supervise(std::vector<Child>& children, bool respawn, Clock::duration restar
       // Ended runs (0) and refusals (2: a duplicate id, a bad scenario) would only repeat.
       const bool again = respawn && c.agent && c.exit_code != core::kAgentExitBadInput;
       std::cerr << "herd_launch: " << c.name << " exited with code " << c.exit_code << "; the world goes on without it"
-                << (again ? "; starting it again in " + core::formatDouble(std::chrono::duration<double>(restart_after).count()) +
+                << (again ? "; starting it again in " +
+                                core::formatDouble(std::chrono::duration<double>(restart_after).count()) +
                                 " s (--respawn)"
                           : "")
                 << std::endl;
@@ -240,24 +245,28 @@ CLI::Option* addLaunchOptions(CLI::App& app, LaunchCommand& cli) {
   using namespace herding;
   app.add_option("SCENARIO", cli.o.scenario_path, "scenario YAML file")->required();
   app.add_option("--domain", cli.o.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--mode", cli.o.mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--mode", cli.o.mode, "lockstep (default) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate", cli.o.rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
   app.add_option("--out", cli.o.out_dir, "folder for summary.json and trajectory.csv");
   app.add_option("--join-timeout", cli.o.join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
   app.add_option("--agent-timeout", cli.o.agent_timeout,
                  "passed to herd_world: s of silence before an agent is lost (raise it for large teams "
-                 "on few cores)")->check(CLI::PositiveNumber);
+                 "on few cores)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--world-timeout", cli.o.world_timeout,
-                 "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")->check(CLI::PositiveNumber);
+                 "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--record", cli.o.record_path, "also record every topic to this MCAP file (herd_logger record)");
-  app.add_option("--log-json", cli.o.log_json,
-                 "every world and agent appends its run events to FILE, one JSON object a line (herd_world --log-json)");
+  app.add_option(
+      "--log-json", cli.o.log_json,
+      "every world and agent appends its run events to FILE, one JSON object a line (herd_world --log-json)");
   app.add_option("--security", cli.o.security_dir,
                  "DDS Security keystore (tools/security/make-keys.sh): every process loads its own identity")
       ->check(CLI::ExistingDirectory);
-  CLI::Option* reliability =
-      agents::addReliabilityOption(app, cli.o.reliability, "the world's command reader and the agents' world-state readers",
-                                   "best-effort; reliable with --print");
+  CLI::Option* reliability = agents::addReliabilityOption(
+      app, cli.o.reliability, "the world's command reader and the agents' world-state readers",
+      "best-effort; reliable with --print");
   app.add_flag("--standby", cli.o.standby,
                "start a standby world beside the primary (herd_world --standby): it takes the run over "
                "if the primary dies; the launch ends with whichever world ends the run");
@@ -271,7 +280,8 @@ CLI::Option* addLaunchOptions(CLI::App& app, LaunchCommand& cli) {
   app.add_flag("--resources", cli.resources,
                "at the end, print each process's peak resident memory and CPU time "
                "(\"herd_launch: resources NAME RSS MB CPU s\")");
-  app.add_flag("--print", cli.o.print_only, "print the command of each process (to start them on other machines) and exit");
+  app.add_flag("--print", cli.o.print_only,
+               "print the command of each process (to start them on other machines) and exit");
   return reliability;
 }
 
@@ -319,10 +329,11 @@ int runLaunch(const std::vector<herding::agents::PlannedProcess>& plan, const La
 
 int main(int argc, char** argv) {
   using namespace herding;
-  CLI::App app{"herd_launch: run a scenario as separate processes on this machine: herd_world, "
-               "one herd_attacker per attacker and one herd_defender per defender, over DDS. Forwards their output "
-               "with a [name] prefix and returns the world's exit code. An agent that dies is the "
-               "world's to handle (it goes on without it); only the world's end ends the launch."};
+  CLI::App app{
+      "herd_launch: run a scenario as separate processes on this machine: herd_world, "
+      "one herd_attacker per attacker and one herd_defender per defender, over DDS. Forwards their output "
+      "with a [name] prefix and returns the world's exit code. An agent that dies is the "
+      "world's to handle (it goes on without it); only the world's end ends the launch."};
   LaunchCommand cli;
   CLI::Option* reliability_option = addLaunchOptions(app, cli);
   try {

@@ -3,19 +3,20 @@
 
 #include <iostream>
 
-#include "agents/nodes/cli_options.h"
 #include "agents/dds/dds_entities.h"
+#include "agents/nodes/cli_options.h"
 #include "agents/nodes/process_signals.h"
 #include "agents/nodes/world_node.h"
 #include "common/io/scenario_loader.h"
 
 int main(int argc, char** argv) {
   using namespace herding;
-  CLI::App app{"herd_world: owns time in a distributed run. Publishes the scenario and the world "
-               "state over DDS, applies each agent's command clamped to its max speed, and writes "
-               "DIR/summary.json and DIR/trajectory.csv like herd_sim.\nExit codes: 0 success, 1 "
-               "not a success, 2 bad input or agents that never joined, 3 agents stopped "
-               "answering, 130 interrupted."};
+  CLI::App app{
+      "herd_world: owns time in a distributed run. Publishes the scenario and the world "
+      "state over DDS, applies each agent's command clamped to its max speed, and writes "
+      "DIR/summary.json and DIR/trajectory.csv like herd_sim.\nExit codes: 0 success, 1 "
+      "not a success, 2 bad input or agents that never joined, 3 agents stopped "
+      "answering, 130 interrupted."};
   std::string scenario_path;
   agents::WorldOptions options;
   core::WorldProtocolConfig& protocol = options.protocol;
@@ -24,8 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep (default; timing-independent) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate", protocol.rate_hz, "realtime: steps per second (default 1/dt)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--rate", protocol.rate_hz, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
   app.add_option("--out", options.out_dir, "folder for summary.json and trajectory.csv");
   app.add_option("--join-timeout", protocol.join_timeout, "s to wait for every agent to join")
       ->check(CLI::PositiveNumber);
@@ -36,9 +36,10 @@ int main(int argc, char** argv) {
                  "s of silence after which an agent is lost and the run goes on without it (raise it "
                  "on lossy networks)")
       ->check(CLI::PositiveNumber);
-  CLI::Option* standby = app.add_flag("--standby", protocol.standby,
-               "follow the primary world of this scenario (same file) and take the run over if it goes "
-               "silent; writes nothing meanwhile (loads DIR/standby/ with --security)");
+  CLI::Option* standby =
+      app.add_flag("--standby", protocol.standby,
+                   "follow the primary world of this scenario (same file) and take the run over if it goes "
+                   "silent; writes nothing meanwhile (loads DIR/standby/ with --security)");
   app.add_option("--takeover-after", protocol.takeover_after,
                  "standby: s without the primary's states or any sign the run goes on before taking over")
       ->check(CLI::PositiveNumber)
@@ -57,7 +58,8 @@ int main(int argc, char** argv) {
   app.add_option("--security", options.security_dir,
                  "DDS Security keystore from tools/security/make-keys.sh; loads DIR/world/")
       ->check(CLI::ExistingDirectory);
-  app.add_option("--log-json", options.log_json, "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
+  app.add_option("--log-json", options.log_json,
+                 "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -42,7 +42,8 @@ class AgentProtocolTest : public ::testing::Test {
     w.step = step;
     w.time = stepTime(step, 0.01);
     WorldStateMessage m;
-    describeWorldState(testing::paperScenario(), w, run, phase, phase == RunPhase::kFinished ? 0 : -1, {5, d1_owner, 6, 8}, m);
+    describeWorldState(testing::paperScenario(), w, run, phase, phase == RunPhase::kFinished ? 0 : -1,
+                       {5, d1_owner, 6, 8}, m);
     return m;
   }
   void scenario(const ScenarioAnnouncement& a) {

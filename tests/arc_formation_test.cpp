@@ -60,9 +60,7 @@ TEST(ArcFormation, GoalVelocityIsTheDerivativeOfTheGoal) {
   const double rate = -0.7;
   const double offset = 0.4;
   const double h = 1e-6;
-  const auto goal = [&](double t) {
-    return goalPosition(r0 + v_a * t, 0.55, arcAngle(psi0 + rate * t, offset));
-  };
+  const auto goal = [&](double t) { return goalPosition(r0 + v_a * t, 0.55, arcAngle(psi0 + rate * t, offset)); };
   const Vec2 numeric = (goal(h) - goal(-h)) / (2.0 * h);
   const Vec2 analytic = goalVelocity(v_a, 0.55, arcAngle(psi0, offset), rate);
   EXPECT_NEAR((numeric - analytic).norm(), 0.0, 1e-8);

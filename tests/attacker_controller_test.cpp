@@ -42,12 +42,12 @@ TEST(AttackerController, ArcAtPsiPrimeSteersTheAttackerAlongPsi) {
       const double magnitude = push.sum.norm();
       if (magnitude == 0.0) continue;
       for (double psi : {-2.5, -1.0, 0.0, 0.7, 2.0, 3.0}) {
-        const double psi_prime = solvePsiPrime(psi, magnitude, std::atan2(push.sum.y(), push.sum.x()),
-                                               arcMagnitude(count, spread));
+        const double psi_prime =
+            solvePsiPrime(psi, magnitude, std::atan2(push.sum.y(), push.sum.x()), arcMagnitude(count, spread));
         std::vector<Vec2> arc;
         for (int j = 1; j <= count; ++j) {
-          arc.push_back(goalPosition(r_a, m.defender.formation_radius,
-                                     arcAngle(psi_prime, arcOffset(j, count, spread))));
+          arc.push_back(
+              goalPosition(r_a, m.defender.formation_radius, arcAngle(psi_prime, arcOffset(j, count, spread))));
         }
         const Vec2 f = attackerField(m.attacker, m.obstacles, r_a, arc);
         EXPECT_NEAR(f.normalized().dot(unitFromAngle(psi)), 1.0, 1e-9) << psi;

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <optional>
 
-#include "common/math/angles.h"
 #include "common/herding/arc_formation.h"
+#include "common/math/angles.h"
 #include "common/sim/team_assignment.h"
 #include "common/sim/world.h"
 #include "test_support.h"
@@ -14,8 +14,7 @@
 namespace herding::core {
 namespace {
 
-DefenderObservation observe(const Vec2& r_a, const Vec2& v_a, std::vector<Vec2> defenders,
-                            double time = 0.0) {
+DefenderObservation observe(const Vec2& r_a, const Vec2& v_a, std::vector<Vec2> defenders, double time = 0.0) {
   DefenderObservation o;
   o.time = time;
   o.attacker_positions = {r_a};
@@ -99,9 +98,10 @@ TEST(DefenderController, PsiPrimeRateMatchesTheMotionOfTheAttacker) {
   const DefenderCommand c = d.command(observe(r_a, v_a, team));
   const double h = 1e-4;
   const double numeric = wrapPi(formationPsiPrime(m, r_a + h * v_a, 0.0, std::nullopt, 3) -
-                                formationPsiPrime(m, r_a - h * v_a, 0.0, std::nullopt, 3)) / (2 * h);
+                                formationPsiPrime(m, r_a - h * v_a, 0.0, std::nullopt, 3)) /
+                         (2 * h);
   EXPECT_NEAR(c.psi_prime_rate, numeric, 0.01 * std::abs(numeric));  // O(h^2) of h = 1e-3 s
-  EXPECT_GT(std::abs(c.psi_prime_rate), 1e-3);  // the obstacle really turns the formation here
+  EXPECT_GT(std::abs(c.psi_prime_rate), 1e-3);                       // the obstacle really turns the formation here
 }
 
 // Eq. (defendCont1): far from conflicts the command is r_g_dot + v^0; in a conflict v^0 alone.
@@ -114,8 +114,7 @@ TEST(DefenderController, FeedForwardOnlyWithoutConflicts) {
   const DefenderCommand c = free_defender.command(observe(r_a, v_a, spread_team));
   EXPECT_EQ(c.mode, DefenderMode::kTrack);
   const Vec2 goal_velocity = goalVelocity(v_a, m.defender.formation_radius,
-                                          arcAngle(c.psi_prime, arcOffset(1, 3, m.defender.spread)),
-                                          c.psi_prime_rate);
+                                          arcAngle(c.psi_prime, arcOffset(1, 3, m.defender.spread)), c.psi_prime_rate);
   const Vec2 v0 = finiteTimeVelocity(spread_team[0] - c.goal, c.goal - spread_team[0], m.defender.gains);
   EXPECT_NEAR((c.velocity - (goal_velocity + v0)).norm(), 0.0, 1e-12);
 

@@ -3,9 +3,9 @@
 // answer the current step, a perfect impersonation), and floods commands for AS_ID with a huge
 // velocity for SECONDS from the moment its writer first matched a reader. It waits for that match
 // 20 s at most with an identity (secured handshakes take seconds on a loaded machine), SECONDS
-// without one (it never matches a secured run) or without a writer (access control refused it). With KEYSTORE IDENTITY it holds that identity; PARTITION
-// is where it writes: the partition of that agent id (its roster token in a secured run; default
-// AS_ID's). It prints one summary line; refusals by access control are reported, not fatal.
+// without one (it never matches a secured run) or without a writer (access control refused it). With KEYSTORE IDENTITY
+// it holds that identity; PARTITION is where it writes: the partition of that agent id (its roster token in a secured
+// run; default AS_ID's). It prints one summary line; refusals by access control are reported, not fatal.
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include <atomic>
@@ -35,10 +35,14 @@ class EndpointCounter : public fdds::DomainParticipantListener {
     self_ = self;
   }
   void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status == rtps::WriterDiscoveryInfo::DISCOVERED_WRITER && theirs(info.info.guid(), info.info.topicName().to_string())) ++writers;
+    if (info.status == rtps::WriterDiscoveryInfo::DISCOVERED_WRITER &&
+        theirs(info.info.guid(), info.info.topicName().to_string()))
+      ++writers;
   }
   void on_subscriber_discovery(fdds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
-    if (info.status == rtps::ReaderDiscoveryInfo::DISCOVERED_READER && theirs(info.info.guid(), info.info.topicName().to_string())) ++readers;
+    if (info.status == rtps::ReaderDiscoveryInfo::DISCOVERED_READER &&
+        theirs(info.info.guid(), info.info.topicName().to_string()))
+      ++readers;
   }
 
  private:
@@ -95,7 +99,8 @@ int main(int argc, char** argv) {
     fdds::SampleInfo info;
     std::unique_ptr<dds::DataWaiter> waiter;
     if (state_reader) waiter = std::make_unique<dds::DataWaiter>(state_reader);
-    const auto span = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+    const auto span =
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
     auto until = std::chrono::steady_clock::now() + (keystore.empty() || !writer ? span : std::chrono::seconds(20));
     bool matched = false;
     long written_matched = 0;
@@ -112,8 +117,10 @@ int main(int argc, char** argv) {
       // keeps the last answer it gets before the step's last agent answers. One answer per state
       // (5 ms pacing) lost every race in a CI run; a flood wins a good share of them.
       const auto pace = matched ? std::chrono::microseconds(100) : std::chrono::microseconds(5000);
-      if (waiter) waiter->wait(pace);
-      else std::this_thread::sleep_for(pace);
+      if (waiter)
+        waiter->wait(pace);
+      else
+        std::this_thread::sleep_for(pace);
       while (state_reader && state_reader->take_next_sample(&state, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         ++states;
@@ -140,9 +147,8 @@ int main(int argc, char** argv) {
     }
     participant.get()->set_listener(nullptr);
     std::cout << "intruder: discovered " << counter.writers << " writers and " << counter.readers
-              << " readers of herding topics; read " << states << " world states; wrote " << written
-              << " commands as " << as_id << " in partition '" << partition << "' (" << written_matched
-              << " once matched)\n";
+              << " readers of herding topics; read " << states << " world states; wrote " << written << " commands as "
+              << as_id << " in partition '" << partition << "' (" << written_matched << " once matched)\n";
   } catch (const std::exception& e) {
     std::cerr << "intruder: " << e.what() << "\n";
     return 2;

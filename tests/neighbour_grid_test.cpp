@@ -8,8 +8,8 @@
 #include <random>
 
 #include "common/herding/defender_controller.h"
-#include "common/sim/embedded_simulator.h"
 #include "common/io/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
 
 namespace herding::core {
 namespace {

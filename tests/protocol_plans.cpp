@@ -58,7 +58,7 @@ struct Draws {
   std::mt19937_64 rng;
   std::uniform_real_distribution<double> unit_interval{0.0, 1.0};
 
-  double unit() { return unit_interval(rng); }  // uniform in [0, 1)
+  double unit() { return unit_interval(rng); }           // uniform in [0, 1)
   std::int64_t pick(std::int64_t lo, std::int64_t hi) {  // uniform in [lo, hi]
     return std::uniform_int_distribution<std::int64_t>(lo, hi)(rng);
   }
@@ -197,8 +197,7 @@ void drawWorldKill(PlanDraft& d) {
   d.label << "; kill -9 the world at step " << end.at_step;
   if (d.plan.standby && d.draw.unit() < 0.4) {
     end.standby_deaf = 0.8 + 0.2 * d.draw.unit();
-    d.label << ", holding the lock of the standby's port (it hears nothing for " << format(end.standby_deaf)
-            << " s)";
+    d.label << ", holding the lock of the standby's port (it hears nothing for " << format(end.standby_deaf) << " s)";
   }
   if (end.second_world_after) {
     d.label << ", agents wait for a new one (" << format(*end.second_world_after) << " s later)";
@@ -264,8 +263,7 @@ void drawGhost(PlanDraft& d) {
 void drawStandbyWriteStall(PlanDraft& d) {
   if (!d.plan.world_end || !d.plan.world_end->kill || !d.plan.standby || d.draw.unit() >= 0.5) return;
   d.plan.world_end->standby_write_stall = 0.1 + 1.4 * d.draw.unit();
-  d.label << "; the standby's writes block for " << format(d.plan.world_end->standby_write_stall)
-          << " s from the kill";
+  d.label << "; the standby's writes block for " << format(d.plan.world_end->standby_write_stall) << " s from the kill";
 }
 
 // Beside a standby the primary waits for every agent's and the standby's state reader, as herd_launch --standby
@@ -284,8 +282,8 @@ void drawPrimaryStopInsidePartition(PlanDraft& d) {
   // time only the rule "step down for a world ahead" makes the two one again. Alone with the
   // partition: the properties of agents' losses and rejected commands read one world's account.
   const SimPlan& p = d.plan;
-  const bool partition_alone = p.kills.empty() && p.claimants.empty() && p.pauses.empty() && !p.hostile &&
-                               !p.kill_all_at && !p.world_end;
+  const bool partition_alone =
+      p.kills.empty() && p.claimants.empty() && p.pauses.empty() && !p.hostile && !p.kill_all_at && !p.world_end;
   if (!p.standby || !p.world_partition || !partition_alone || d.draw.unit() >= 0.5) return;
   Pause pause;
   pause.who = "world";

@@ -138,9 +138,8 @@ void checkOneTakeoverPerPrimaryDeath(const SimPlan& plan, const PlanFacts& facts
   if (facts.primary_killed && r.ended_by != "standby") {
     failures.push_back("the run was ended by " + r.ended_by + ", not the standby");
   }
-  const bool world_paused = std::any_of(plan.pauses.begin(), plan.pauses.end(), [](const Pause& p) {
-    return p.who == "world" && !p.intake_only;
-  });
+  const bool world_paused = std::any_of(plan.pauses.begin(), plan.pauses.end(),
+                                        [](const Pause& p) { return p.who == "world" && !p.intake_only; });
   if (!facts.primary_killed && !world_paused && !cut_off && takeovers != 0) {
     failures.push_back(std::to_string(takeovers) + " takeovers with a primary that never stopped");
   }
@@ -501,8 +500,8 @@ void checkNoLossWithoutAFault(const SimPlan& plan, const PlanFacts& facts, const
     return p.who != "world" && p.length >= plan.world.agent_timeout - kHeartbeatPeriod - facts.max_delay;
   });
   if (plan.kills.empty() && !plan.kill_all_at && !long_pause && plan.faults.loss == 0.0 && !r.lost_at.empty()) {
-    failures.push_back("loss without a fault: " + r.lost_at.begin()->first + " declared lost at t = " +
-                       format(r.lost_at.begin()->second) + " s");
+    failures.push_back("loss without a fault: " + r.lost_at.begin()->first +
+                       " declared lost at t = " + format(r.lost_at.begin()->second) + " s");
   }
 }
 
@@ -539,8 +538,7 @@ void checkSummaryMatchesReference(const SimPlan& plan, const PlanFacts& facts, c
   // The first line that differs says what.
   std::istringstream a(ours), b(theirs);
   std::string la, lb;
-  while (std::getline(a, la) && std::getline(b, lb) && la == lb) {
-  }
+  while (std::getline(a, la) && std::getline(b, lb) && la == lb) {}
   failures.push_back("summary.json differs from herd_sim's: " + la + " / " + lb);
 }
 

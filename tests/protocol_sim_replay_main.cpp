@@ -12,9 +12,12 @@ int main(int argc, char** argv) {
   bool whole = false, well_behaved = false;
   const char* seed = nullptr;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--whole") == 0) whole = true;
-    else if (std::strcmp(argv[i], "--well-behaved") == 0) well_behaved = true;
-    else if (!seed && argv[i][0] != '-') seed = argv[i];
+    if (std::strcmp(argv[i], "--whole") == 0)
+      whole = true;
+    else if (std::strcmp(argv[i], "--well-behaved") == 0)
+      well_behaved = true;
+    else if (!seed && argv[i][0] != '-')
+      seed = argv[i];
     else {
       std::cerr << "usage: protocol_sim_replay SEED [--whole] [--well-behaved]\n";
       return 2;

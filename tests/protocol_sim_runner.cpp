@@ -43,8 +43,8 @@ std::string describeFailure(std::uint64_t seed, bool whole, bool seeded, const S
   const char* scenario = std::getenv("HERDING_SIM_SCENARIO");
   const bool well_behaved = plan.label.find(kWellBehavedLabel) != std::string::npos;
   out << "  replay: " << (scenario ? std::string("HERDING_SIM_SCENARIO=") + scenario + " " : std::string())
-      << "build/tests/protocol_sim_replay " << seed << (whole ? " --whole" : "") << (well_behaved ? " --well-behaved" : "")
-      << "\n";
+      << "build/tests/protocol_sim_replay " << seed << (whole ? " --whole" : "")
+      << (well_behaved ? " --well-behaved" : "") << "\n";
   return out.str();
 }
 

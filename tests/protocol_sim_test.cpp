@@ -23,15 +23,18 @@ class SeedShard : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(SeedShard, EveryPropertyHolds) {
   // Shards from kShards on: seeds of two attackers (planForSeed).
-  const std::uint64_t first = GetParam() < kShards ? GetParam() * kSeedsPerShard + 1
-                                                   : kSeveralAttackersSeeds + (GetParam() - kShards) * kSeedsPerShard + 1;
+  const std::uint64_t first = GetParam() < kShards
+                                  ? GetParam() * kSeedsPerShard + 1
+                                  : kSeveralAttackersSeeds + (GetParam() - kShards) * kSeedsPerShard + 1;
   int failed = 0;
   for (std::uint64_t seed = first; seed < first + kSeedsPerShard; ++seed) {
     const std::string failure = runSeed(seed, false);
     if (failure.empty()) continue;
     // The first few in full; then one line each, so a pattern shows.
-    if (++failed <= 5) ADD_FAILURE() << failure;
-    else ADD_FAILURE() << failure.substr(0, failure.find('\n', failure.find('\n') + 1));
+    if (++failed <= 5)
+      ADD_FAILURE() << failure;
+    else
+      ADD_FAILURE() << failure.substr(0, failure.find('\n', failure.find('\n') + 1));
   }
   EXPECT_EQ(failed, 0) << failed << " of " << kSeedsPerShard << " seeds failed";
 }
@@ -51,8 +54,10 @@ TEST_P(WellBehavedShard, EveryPropertyHoldsWithoutAllowances) {
   for (std::uint64_t seed = first; seed < first + kSeedsPerShard; ++seed) {
     const std::string failure = runSeed(seed, false, false, true);
     if (failure.empty()) continue;
-    if (++failed <= 5) ADD_FAILURE() << failure;
-    else ADD_FAILURE() << failure.substr(0, failure.find('\n', failure.find('\n') + 1));
+    if (++failed <= 5)
+      ADD_FAILURE() << failure;
+    else
+      ADD_FAILURE() << failure.substr(0, failure.find('\n', failure.find('\n') + 1));
   }
   EXPECT_EQ(failed, 0) << failed << " of " << kSeedsPerShard << " seeds failed";
 }
@@ -147,7 +152,8 @@ TEST(ProtocolSim, AStandbyDeafAfterThePrimarysKillLosesNobodyThePrimaryHeard) {
 // A standby whose state reader matches late (netns_standby_kill's divergence, docs/reliability.md):
 // a primary that waits for it (--wait-readers) leaves it a whole copy.
 SimPlan lateStandbyPlan(int wait_readers) {
-  SimPlan plan = plainPlan("paper.yaml", 4.0, "a standby whose state reader matches 1.2 s late; kill -9 the world at step 300");
+  SimPlan plan =
+      plainPlan("paper.yaml", 4.0, "a standby whose state reader matches 1.2 s late; kill -9 the world at step 300");
   plan.standby = true;
   plan.world_timeout = core::kFastDds29Allowances.standby_world_timeout;
   plan.standby_late_match = 1.2;
@@ -179,7 +185,8 @@ TEST(ProtocolSim, TwoPrimariesBecomeOneOnceTheyReachEachOtherAgain) {
   // world ahead of it passed every seed, as the other rules always stepped it down first. Here
   // they cannot: in real time no answer runs ahead of a world, and the paused primary comes back
   // behind the standby that took over, with no tie. Without the rule both wrote the run to its end.
-  SimPlan plan = plainPlan("paper.yaml", 6.0, "real time; the worlds apart 1.5 s from step 40, the primary paused 1 s at step 50");
+  SimPlan plan =
+      plainPlan("paper.yaml", 6.0, "real time; the worlds apart 1.5 s from step 40, the primary paused 1 s at step 50");
   plan.world.mode = core::ClockMode::kRealtime;
   plan.standby = true;
   plan.world_timeout = core::kFastDds29Allowances.standby_world_timeout;

@@ -11,11 +11,11 @@
 #include <set>
 #include <sstream>
 
-#include "common/protocol/agent_protocol.h"
 #include "common/herding/arc_formation.h"
-#include "common/protocol/outbox.h"
 #include "common/io/run_output.h"
 #include "common/io/scenario_loader.h"
+#include "common/protocol/agent_protocol.h"
+#include "common/protocol/outbox.h"
 
 namespace herding::testing {
 
@@ -28,8 +28,8 @@ core::Scenario loadShippedScenario(const std::string& name) {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-constexpr std::size_t kStateHistory = 64;  // herd_world's world-state writer keeps this many
-constexpr double kParticipantLease = 20.0;  // Fast DDS's default: a killed process stays matched this long
+constexpr std::size_t kStateHistory = 64;    // herd_world's world-state writer keeps this many
+constexpr double kParticipantLease = 20.0;   // Fast DDS's default: a killed process stays matched this long
 constexpr std::uint64_t kGhostRun = 0x6a05;  // the run id of the earlier run's samples
 
 struct Payload;
@@ -40,8 +40,8 @@ struct Node {
   std::string id;
   std::unique_ptr<WorldProtocol> world;
   std::unique_ptr<AgentProtocol> agent;
-  int world_index = 0;   // worlds: 0 the first, 1 the one started after it, 2 the first's standby
-  int record = -1;       // agents: index into SimResult::processes
+  int world_index = 0;  // worlds: 0 the first, 1 the one started after it, 2 the first's standby
+  int record = -1;      // agents: index into SimResult::processes
   bool running = false;
   std::optional<double> killed;
   double paused_until = 0.0;
@@ -50,18 +50,18 @@ struct Node {
   int held = 0;             // how many it held so far
   std::uint64_t tick_generation = 0;
   double scheduled_tick = kInfinity;
-  std::uint64_t epoch = 0;            // a fresh participant drops what was sent to the old one
+  std::uint64_t epoch = 0;  // a fresh participant drops what was sent to the old one
   double started = 0.0;
   std::int64_t computed_seen = 0;
-  std::set<int> saw_finished_from;    // worlds whose FINISHED reached this agent
+  std::set<int> saw_finished_from;  // worlds whose FINISHED reached this agent
   // Worlds: the state writer's outbox (the node's writer thread) and until when its writes block.
   Outbox<WorldStateMessage> state_out;
   double write_blocked_until = 0.0;
   bool resume_scheduled = false;
-  double reads_states_from = 0.0;  // a standby's state reader matched then (plan.standby_late_match)
+  double reads_states_from = 0.0;                     // a standby's state reader matched then (plan.standby_late_match)
   std::shared_ptr<const Payload> last_primary_state;  // a standby's: the first world's newest it heard
   bool took_over = false;                             // a standby's: it became the primary
-  std::uint64_t writer_guid = 0;  // worlds: their state writer's, which breaks a tie of two writers
+  std::uint64_t writer_guid = 0;                      // worlds: their state writer's, which breaks a tie of two writers
 };
 
 struct Payload {
@@ -72,7 +72,16 @@ struct Payload {
   int from_node = -1;   // the sender (a world or an agent), for the order of reliable links
 };
 
-enum class EventType { kDeliver, kTick, kStartWorld, kStartAgent, kGhost, kWriterResumes, kRecord, kStateReaderMatches };
+enum class EventType {
+  kDeliver,
+  kTick,
+  kStartWorld,
+  kStartAgent,
+  kGhost,
+  kWriterResumes,
+  kRecord,
+  kStateReaderMatches
+};
 
 struct Event {
   double time = 0.0;
@@ -81,7 +90,7 @@ struct Event {
   int node = -1;
   std::uint64_t tag = 0;  // ticks: the generation; deliveries: the receiver's epoch
   std::shared_ptr<const Payload> payload;
-  std::string id;         // kStartAgent: which agent
+  std::string id;  // kStartAgent: which agent
   bool claimant = false;
   bool repaired = false;  // kRecord: arrives only if its writer still lives (a repair)
   bool operator>(const Event& o) const { return time != o.time ? time > o.time : seq > o.seq; }
@@ -89,7 +98,8 @@ struct Event {
 
 class Simulation {
  public:
-  Simulation(const SimPlan& plan, std::uint64_t seed) : plan_(plan), rng_(seed), recorder_rng_(seed ^ 0x7265636f7264ULL) {}
+  Simulation(const SimPlan& plan, std::uint64_t seed)
+      : plan_(plan), rng_(seed), recorder_rng_(seed ^ 0x7265636f7264ULL) {}
 
   SimResult run() {
     const double spread = plan_.start_spread;
@@ -273,8 +283,10 @@ class Simulation {
       record(node, payload);
       for (std::size_t i = 0; i < nodes_.size(); ++i) {
         if (!nodes_[i].running || static_cast<int>(i) == node) continue;
-        if (isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, false);
-        else if (worldsReach(node, static_cast<int>(i))) transmit(static_cast<int>(i), payload, true);
+        if (isAgent(nodes_[i]))
+          transmit(static_cast<int>(i), payload, false);
+        else if (worldsReach(node, static_cast<int>(i)))
+          transmit(static_cast<int>(i), payload, true);
       }
       if (nodes_[static_cast<std::size_t>(node)].world_index != 1 && payload->state->phase == RunPhase::kRunning) {
         onWorldStep(payload->state->step);
@@ -338,7 +350,8 @@ class Simulation {
     // The standby's state reader, once matched (--wait-readers counts it, as herd_launch's does).
     int standby_readers = 0;
     for (const Node& n : nodes_) {
-      if (n.is_world && n.world_index == 2 && n.running && n.reads_states_from <= now_ && &n != &nodes_[static_cast<std::size_t>(world)]) {
+      if (n.is_world && n.world_index == 2 && n.running && n.reads_states_from <= now_ &&
+          &n != &nodes_[static_cast<std::size_t>(world)]) {
         ++standby_readers;
       }
     }
@@ -436,8 +449,10 @@ class Simulation {
   bool fireTick(const Event& e, Node& n) {
     if (e.tag != n.tick_generation) return false;
     n.scheduled_tick = kInfinity;
-    if (n.is_world) n.world->onTick(now_, linkStatus(e.node));
-    else n.agent->onTick(now_, agentLinkStatus(e.node));
+    if (n.is_world)
+      n.world->onTick(now_, linkStatus(e.node));
+    else
+      n.agent->onTick(now_, agentLinkStatus(e.node));
     return true;
   }
 
@@ -484,8 +499,10 @@ class Simulation {
 
   void afterEvent(int node) {
     Node& n = nodes_[static_cast<std::size_t>(node)];
-    if (n.is_world) worldActions(node);
-    else agentActions(node);
+    if (n.is_world)
+      worldActions(node);
+    else
+      agentActions(node);
     Node& again = nodes_[static_cast<std::size_t>(node)];
     if (!again.running) return;
     double next = again.is_world ? again.world->nextTick() : again.agent->nextTick();
@@ -502,54 +519,57 @@ class Simulation {
     Node& n = nodes_[static_cast<std::size_t>(node)];
     for (std::vector<WorldAction> batch = n.world->takeActions(); !batch.empty() && n.running;
          batch = n.world->takeActions()) {
-     for (WorldAction& action : batch) {
-      if (!n.running) break;  // killed by a fault this batch triggered
-      if (auto* a = std::get_if<world_action::PublishScenario>(&action)) {
-        latest_scenario_[node] = a->message;
-        auto payload = std::make_shared<Payload>();
-        payload->scenario = a->message;
-        payload->from_world = node;
-        for (std::size_t i = 0; i < nodes_.size(); ++i) {
-          if (!nodes_[i].running || static_cast<int>(i) == node) continue;
-          if (isAgent(nodes_[i])) transmit(static_cast<int>(i), payload, true);
-          else if (worldsReach(node, static_cast<int>(i))) transmit(static_cast<int>(i), payload, true);
+      for (WorldAction& action : batch) {
+        if (!n.running) break;  // killed by a fault this batch triggered
+        if (auto* a = std::get_if<world_action::PublishScenario>(&action)) {
+          latest_scenario_[node] = a->message;
+          auto payload = std::make_shared<Payload>();
+          payload->scenario = a->message;
+          payload->from_world = node;
+          for (std::size_t i = 0; i < nodes_.size(); ++i) {
+            if (!nodes_[i].running || static_cast<int>(i) == node) continue;
+            if (isAgent(nodes_[i]))
+              transmit(static_cast<int>(i), payload, true);
+            else if (worldsReach(node, static_cast<int>(i)))
+              transmit(static_cast<int>(i), payload, true);
+          }
+        } else if (auto* s = std::get_if<world_action::PublishState>(&action)) {
+          // To the writer thread, as herd_world does; it takes its turn after the batch.
+          n.state_out.post(std::move(s->message), s->delivery);
+        } else if (auto* l = std::get_if<world_action::Log>(&action)) {
+          worldLog(n, l->text);
+          if (plan_.stuck_handshake && n.world_index == 0 && l->text == *plan_.stuck_handshake + " joined")
+            noteStuckAgentJoined(n);
+        } else if (auto* j = std::get_if<world_action::JoinTimedOut>(&action)) {
+          worldLog(n, j->text);
+        } else if (auto* c = std::get_if<world_action::CommandsTimedOut>(&action)) {
+          worldLog(n, c->text);
+        } else if (auto* r = std::get_if<world_action::RunEnded>(&action)) {
+          worldLog(n, r->line);
+          if (n.world_index != 1) {
+            result_.summary = r->summary;
+            result_.run_ended_time = now_;
+            result_.ended_by = n.id;
+            result_.trajectory = trajectories_[n.world_index];
+          } else {
+            result_.second_summary = r->summary;
+          }
+        } else if (std::get_if<world_action::FollowedToTheEnd>(&action)) {
+          worldLog(n, "(followed the run to its end)");
+        } else if (auto* x = std::get_if<world_action::Exit>(&action)) {
+          result_.world_exits[n.id] = x->code;
+          if (n.world_index == 1) {
+            result_.second_world_exit = x->code;
+            result_.second_world_exit_time = now_;
+          } else if (result_.ended_by.empty() || result_.ended_by == n.id) {
+            result_.world_exit = x->code;
+            result_.world_exit_time = now_;
+          }
+          stop(n);
         }
-      } else if (auto* s = std::get_if<world_action::PublishState>(&action)) {
-        // To the writer thread, as herd_world does; it takes its turn after the batch.
-        n.state_out.post(std::move(s->message), s->delivery);
-      } else if (auto* l = std::get_if<world_action::Log>(&action)) {
-        worldLog(n, l->text);
-        if (plan_.stuck_handshake && n.world_index == 0 && l->text == *plan_.stuck_handshake + " joined") noteStuckAgentJoined(n);
-      } else if (auto* j = std::get_if<world_action::JoinTimedOut>(&action)) {
-        worldLog(n, j->text);
-      } else if (auto* c = std::get_if<world_action::CommandsTimedOut>(&action)) {
-        worldLog(n, c->text);
-      } else if (auto* r = std::get_if<world_action::RunEnded>(&action)) {
-        worldLog(n, r->line);
-        if (n.world_index != 1) {
-          result_.summary = r->summary;
-          result_.run_ended_time = now_;
-          result_.ended_by = n.id;
-          result_.trajectory = trajectories_[n.world_index];
-        } else {
-          result_.second_summary = r->summary;
-        }
-      } else if (std::get_if<world_action::FollowedToTheEnd>(&action)) {
-        worldLog(n, "(followed the run to its end)");
-      } else if (auto* x = std::get_if<world_action::Exit>(&action)) {
-        result_.world_exits[n.id] = x->code;
-        if (n.world_index == 1) {
-          result_.second_world_exit = x->code;
-          result_.second_world_exit_time = now_;
-        } else if (result_.ended_by.empty() || result_.ended_by == n.id) {
-          result_.world_exit = x->code;
-          result_.world_exit_time = now_;
-        }
-        stop(n);
       }
-     }
-     // Its writer writes what is left before the process ends (herd_world does); a killed one not.
-     if (!nodes_[static_cast<std::size_t>(node)].killed) writeStates(node);
+      // Its writer writes what is left before the process ends (herd_world does); a killed one not.
+      if (!nodes_[static_cast<std::size_t>(node)].killed) writeStates(node);
     }
     if (n.world_index != 1 && n.world && n.world->role() == WorldRole::kPrimary) noteLosses(node);
     if (n.world_index == 2 && n.world && n.world->role() == WorldRole::kPrimary && !n.took_over) {
@@ -587,15 +607,17 @@ class Simulation {
     if (!plan_.stuck_handshake || world_nodes_.empty()) return link;
     const int world = firstWorld();
     if (world < 0 || !handshakeStuck(world, node) || !nodes_[static_cast<std::size_t>(world)].running) return link;
-    const double discovered = std::max(nodes_[static_cast<std::size_t>(node)].started,
-                                       nodes_[static_cast<std::size_t>(world)].started) + plan_.discovery_delay;
+    const double discovered =
+        std::max(nodes_[static_cast<std::size_t>(node)].started, nodes_[static_cast<std::size_t>(world)].started) +
+        plan_.discovery_delay;
     link.world_unauthenticated_for = std::max(0.0, now_ - discovered);
     return link;
   }
 
   // The primary and its standby reach each other, unless a partition keeps them apart.
   bool worldsReach(int a, int b) const {
-    if (nodes_[static_cast<std::size_t>(a)].world_index == 1 || nodes_[static_cast<std::size_t>(b)].world_index == 1) return true;
+    if (nodes_[static_cast<std::size_t>(a)].world_index == 1 || nodes_[static_cast<std::size_t>(b)].world_index == 1)
+      return true;
     return !(partition_until_ > now_);
   }
 
@@ -614,7 +636,8 @@ class Simulation {
     }
     auto [it, fresh] = published_.emplace(m.step, std::make_pair(world.id, positions));
     if (!fresh && it->second.second != positions && result_.conflicting_states.size() < 5) {
-      result_.conflicting_states.push_back("step " + std::to_string(m.step) + ": " + it->second.first + " / " + world.id);
+      result_.conflicting_states.push_back("step " + std::to_string(m.step) + ": " + it->second.first + " / " +
+                                           world.id);
     }
   }
 
@@ -661,7 +684,8 @@ class Simulation {
         if (hostile && c->message.step >= 0) corrupt(*payload->command, node);
         for (int w : world_nodes_) {
           // A standby reads commands reliably whatever the plan's choice (herd_world --standby).
-          if (nodes_[static_cast<std::size_t>(w)].running) transmit(w, payload, nodes_[static_cast<std::size_t>(w)].world_index == 2);
+          if (nodes_[static_cast<std::size_t>(w)].running)
+            transmit(w, payload, nodes_[static_cast<std::size_t>(w)].world_index == 2);
         }
       } else if (auto* d = std::get_if<agent_action::SendDiagnostics>(&action)) {
         if (!record.claimant) result_.diagnostics[n.id].push_back(d->message);
@@ -849,7 +873,7 @@ class Simulation {
   double now_ = 0.0;
   std::vector<Node> nodes_;
   std::vector<int> world_nodes_;
-  std::map<std::pair<int, int>, double> fifo_;  // reliable links: the last delivery time
+  std::map<std::pair<int, int>, double> fifo_;               // reliable links: the last delivery time
   std::map<int, std::map<std::string, double>> last_heard_;  // per world: its last sample of each holder
   std::map<int, ScenarioAnnouncement> latest_scenario_;
   std::map<int, std::shared_ptr<const Payload>> latest_state_;
@@ -862,7 +886,7 @@ class Simulation {
   double partition_until_ = 0.0;
   std::optional<double> last_running_write_[2];  // the first world's, its standby's
   bool first_world_started_ = false;
-  std::map<int, std::vector<WorldState>> trajectories_;  // by world index
+  std::map<int, std::vector<WorldState>> trajectories_;                            // by world index
   std::map<std::int64_t, std::pair<std::string, std::vector<double>>> published_;  // step -> first publisher
   bool ghost_started_ = false;
   bool future_sent_ = false;

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "common/sim/safety_metrics.h"
-#include "common/scenario/scenario.h"
-#include "common/sim/world.h"
 #include "common/protocol/world_protocol.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/safety_metrics.h"
+#include "common/sim/world.h"
 
 namespace herding::testing {
 
@@ -24,41 +24,41 @@ struct LinkFaults {
   double duplicate = 0.0;     // probability it arrives twice
   double delay_min = 0.0001;  // s; uniform in [min, max]: samples overtake each other
   double delay_max = 0.002;
-  double spike = 0.0;         // probability of a delay spike on top
-  double spike_delay = 0.2;   // s, at most
-  bool repair = false;        // reliable readers: a lost sample arrives after a repair instead
-  double repair_delay = 0.02; // s, at most
+  double spike = 0.0;          // probability of a delay spike on top
+  double spike_delay = 0.2;    // s, at most
+  bool repair = false;         // reliable readers: a lost sample arrives after a repair instead
+  double repair_delay = 0.02;  // s, at most
 };
 
 struct AgentKill {
   std::string id;
-  std::int64_t at_step = 0;                // kill -9 once the world published this step
-  std::optional<double> restart_after;     // s later, a new process with the same id
+  std::int64_t at_step = 0;             // kill -9 once the world published this step
+  std::optional<double> restart_after;  // s later, a new process with the same id
 };
 
 struct Claimant {
-  std::string id;            // a second process with the id of a live agent
+  std::string id;  // a second process with the id of a live agent
   std::int64_t at_step = 0;
 };
 
 struct Pause {
-  std::string who;           // "world" or an agent id: the process stops running, then goes on
+  std::string who;  // "world" or an agent id: the process stops running, then goes on
   std::int64_t at_step = 0;
-  double length = 0.0;       // s
+  double length = 0.0;  // s
   // Only what arrives waits; the process's timers run on (its receiving thread is stuck, as when
   // a killed process holds the lock of the port it listens on).
   bool intake_only = false;
 };
 
 struct Hostile {
-  std::string id;            // this agent's commands are corrupted:
-  int nan_every = 3;         // a NaN velocity for every step divisible by this
+  std::string id;               // this agent's commands are corrupted:
+  int nan_every = 3;            // a NaN velocity for every step divisible by this
   std::int64_t future_at = 10;  // and, once, an answer to step future_at + 1000 when at this step
 };
 
 struct WorldEnd {
   std::int64_t at_step = 0;
-  bool kill = true;          // kill -9; false: SIGINT (the world ends the run itself)
+  bool kill = true;                          // kill -9; false: SIGINT (the world ends the run itself)
   std::optional<double> second_world_after;  // s later a new world (new run id) starts
   // The killed world held the lock of its standby's shared-memory port: the standby hears
   // nothing for this long (s) from the kill (Fast DDS 2.9's health check gives the port up).
@@ -80,20 +80,20 @@ struct WorldPartition {
 };
 
 struct SimPlan {
-  std::string label;         // what the seed chose, for the failure message
+  std::string label;  // what the seed chose, for the failure message
   core::Scenario scenario;
   core::WorldProtocolConfig world;
-  double world_timeout = 0.5;   // the agents' --world-timeout
+  double world_timeout = 0.5;  // the agents' --world-timeout
   bool wait_for_world = false;
   LinkFaults faults;
-  double start_spread = 0.05;   // processes start at random times within this
+  double start_spread = 0.05;  // processes start at random times within this
   double discovery_delay = 0.01;
   std::vector<AgentKill> kills;
   std::vector<Claimant> claimants;
   std::vector<Pause> pauses;
   std::optional<Hostile> hostile;
   std::optional<std::int64_t> kill_all_at;  // every agent process killed with -9 at once
-  bool standby = false;                      // a standby world follows the primary
+  bool standby = false;                     // a standby world follows the primary
   // The standby's state reader matches this long after the standby started (its node reads the
   // primary's states only once it hears every agent, and discovery or a handshake can take long):
   // it then gets the primary's history (64 states) and what follows. The primary waits for it when
@@ -105,14 +105,14 @@ struct SimPlan {
   // between the two, either way; the agent sees the world discovered and not authenticated. Only
   // a fresh participant (its Reconnect) gets a fresh handshake. Every agent of the plan is secured.
   std::optional<std::string> stuck_handshake;
-  bool ghost = false;           // samples of an earlier run keep arriving at every process
+  bool ghost = false;  // samples of an earlier run keep arriving at every process
   std::optional<WorldEnd> world_end;
 };
 
 // One agent process, from start to exit.
 struct ProcessRecord {
   std::string id;
-  int instance = 0;            // 0: the first process of this id; 1.. restarts; claimants too
+  int instance = 0;  // 0: the first process of this id; 1.. restarts; claimants too
   bool claimant = false;
   double started = 0.0;
   std::optional<double> exited;
@@ -138,9 +138,9 @@ struct SimResult {
   std::optional<core::RunSummary> summary;   // as it wrote it
   std::optional<int> world_exit;
   std::optional<double> world_exit_time;
-  std::optional<double> run_ended_time;      // when it ended the run
-  std::string ended_by;                      // "world" or "standby"
-  std::map<std::string, int> world_exits;    // every world process that exited, by name
+  std::optional<double> run_ended_time;    // when it ended the run
+  std::string ended_by;                    // "world" or "standby"
+  std::map<std::string, int> world_exits;  // every world process that exited, by name
   // A step published twice with different positions (by two worlds): "step k: world / standby".
   // Published: written to the wire by the node's outbox, not only decided by the protocol.
   std::vector<std::string> conflicting_states;
@@ -159,16 +159,16 @@ struct SimResult {
   std::optional<double> second_world_exit_time;
   std::optional<core::RunSummary> second_summary;
   std::vector<ProcessRecord> processes;
-  std::map<std::string, double> lost_at;     // id -> when the world first declared it lost
+  std::map<std::string, double> lost_at;  // id -> when the world first declared it lost
   // id -> how long the first world had heard nothing of that agent's process when it declared it
   // lost (the network's silence; less than --agent-timeout would be the protocol's fault)
   std::map<std::string, double> silence_at_loss;
   std::map<std::string, std::vector<core::DiagnosticsMessage>> diagnostics;  // per defender id
-  std::map<std::string, double> killed_at;   // id -> when its first process was killed
+  std::map<std::string, double> killed_at;                                   // id -> when its first process was killed
   std::vector<SimEvent> world_log;
-  double end_time = 0.0;                     // when the last process ended
-  bool hung = false;                         // the time limit came first
-  std::int64_t nan_commands_sent = 0;        // distinct steps the hostile agent answered with NaN
+  double end_time = 0.0;               // when the last process ended
+  bool hung = false;                   // the time limit came first
+  std::int64_t nan_commands_sent = 0;  // distinct steps the hostile agent answered with NaN
   std::vector<std::int64_t> nan_steps;
   std::int64_t future_commands_sent = 0;
 };

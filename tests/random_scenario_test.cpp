@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "common/io/scenario_loader.h"
 #include "common/herding/scenario_checks.h"
+#include "common/io/scenario_loader.h"
 
 namespace herding::core {
 namespace {

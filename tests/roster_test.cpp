@@ -70,7 +70,8 @@ TEST_F(RosterTest, BadRostersNameTheFileAndTheLine) {
   write("world 0123456789abcdef\nrobot! 1123456789abcdef\n");
   EXPECT_NE(error().find(path + ":2: 'robot!' is not an id"), std::string::npos) << error();
   write("world 0123456789abcdef\nd1 XYZ\n");
-  EXPECT_NE(error().find(path + ":2: the token of d1 must be 8 to 64 lowercase hex digits, not 'XYZ'"), std::string::npos);
+  EXPECT_NE(error().find(path + ":2: the token of d1 must be 8 to 64 lowercase hex digits, not 'XYZ'"),
+            std::string::npos);
   write("world d12345678\n");  // a token that reads as an id
   EXPECT_NE(error().find(path + ":1: the token of world must be"), std::string::npos) << error();
   write("world 0123456789abcdef\nd1 0123456789abcdef\n");

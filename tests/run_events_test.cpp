@@ -6,11 +6,13 @@ namespace herding::core {
 namespace {
 
 TEST(RunEvents, ALineHasItsKeysInOrderAndOnlyTheFieldsSet) {
-  EXPECT_EQ(eventJsonLine("world", {event::kAgentLost, "d2", 412}, "d2 lost (silent for 750 ms) at step 412"),
-            R"({"process":"world","event":"agent_lost","agent":"d2","step":412,"text":"d2 lost (silent for 750 ms) at step 412"})");
+  EXPECT_EQ(
+      eventJsonLine("world", {event::kAgentLost, "d2", 412}, "d2 lost (silent for 750 ms) at step 412"),
+      R"({"process":"world","event":"agent_lost","agent":"d2","step":412,"text":"d2 lost (silent for 750 ms) at step 412"})");
   EXPECT_EQ(eventJsonLine("standby", {event::kStandbyLeaves, "", -1}, "leaves"),
             R"({"process":"standby","event":"standby_leaves","text":"leaves"})");
-  EXPECT_EQ(eventJsonLine("world", {event::kAllJoined, "", 0}, "all"), R"({"process":"world","event":"all_joined","step":0,"text":"all"})");
+  EXPECT_EQ(eventJsonLine("world", {event::kAllJoined, "", 0}, "all"),
+            R"({"process":"world","event":"all_joined","step":0,"text":"all"})");
 }
 
 TEST(RunEvents, TextIsEscapedSoTheLineStaysOneJsonObject) {

@@ -26,7 +26,8 @@ std::string readFile(const fs::path& path) {
 
 // A fresh folder per test under the system's temporary folder.
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("herding_run_export_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("herding_run_export_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }

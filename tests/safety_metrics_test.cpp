@@ -15,7 +15,7 @@ TEST(SafetyMetrics, RatiosAreOneExactlyAtTheMinimumDistances) {
   const HerdingModel& m = testing::paperModel();
   WorldState state = initialState(s);
   state.attackers[0].position = Vec2(30, 30);
-  state.defenders[0].position = Vec2(30.3, 30);  // R_d^{a,m} = 0.3 from the attacker
+  state.defenders[0].position = Vec2(30.3, 30);    // R_d^{a,m} = 0.3 from the attacker
   state.defenders[1].position = Vec2(30.3, 30.2);  // R_d^{d,m} = 0.2 from d1
   state.defenders[2].position = Vec2(-20, -20);
   const SafetyRatios r = safetyRatios(m, state);

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "common/herding/scenario_checks.h"
-#include "common/sim/embedded_simulator.h"
 #include "common/io/run_output.h"
+#include "common/sim/embedded_simulator.h"
 #include "test_support.h"
 
 namespace herding::core {
@@ -97,15 +97,24 @@ TEST(ShippedScenarios, BehaveAsTheirCommentsSay) {
     words >> word;
     ASSERT_EQ(word, "failure");
     while (words >> word) {
-      if (word == "herded=true") EXPECT_TRUE(r.herded);
-      else if (word == "herded=false") EXPECT_FALSE(r.herded);
-      else if (word == "breached=true") EXPECT_TRUE(r.breached);
-      else if (word == "breached=false") EXPECT_FALSE(r.breached);
-      else if (word == "violated=R_ad") EXPECT_GE(r.max_ratio.r_ad, 1.0);
-      else if (word == "violated=R_dd") EXPECT_GE(r.max_ratio.r_dd, 1.0);
-      else if (word == "violated=E_ao") EXPECT_GE(r.max_ratio.e_ao, 1.0);
-      else if (word == "violated=E_do") EXPECT_GE(r.max_ratio.e_do, 1.0);
-      else ADD_FAILURE() << "unknown expectation " << word;
+      if (word == "herded=true")
+        EXPECT_TRUE(r.herded);
+      else if (word == "herded=false")
+        EXPECT_FALSE(r.herded);
+      else if (word == "breached=true")
+        EXPECT_TRUE(r.breached);
+      else if (word == "breached=false")
+        EXPECT_FALSE(r.breached);
+      else if (word == "violated=R_ad")
+        EXPECT_GE(r.max_ratio.r_ad, 1.0);
+      else if (word == "violated=R_dd")
+        EXPECT_GE(r.max_ratio.r_dd, 1.0);
+      else if (word == "violated=E_ao")
+        EXPECT_GE(r.max_ratio.e_ao, 1.0);
+      else if (word == "violated=E_do")
+        EXPECT_GE(r.max_ratio.e_do, 1.0);
+      else
+        ADD_FAILURE() << "unknown expectation " << word;
     }
   }
   EXPECT_GE(checked, 6);

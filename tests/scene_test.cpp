@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "common/sim/embedded_simulator.h"
 #include "common/io/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
 #include "test_support.h"
 
 namespace herding::logger {
@@ -28,8 +28,10 @@ TEST(Scene, AgentsAreDrawnWhereTheStateHasThem) {
   SceneBuilder builder(s);
   Json last;
   sim.run(1234, [&](const core::WorldState& state) {
-    if (state.step % kSceneEverySteps == 0 || state.step == 1234) last = Json::parse(builder.update(state));
-    else builder.observe(state);
+    if (state.step % kSceneEverySteps == 0 || state.step == 1234)
+      last = Json::parse(builder.update(state));
+    else
+      builder.observe(state);
   });
   const core::WorldState& state = sim.state();
   const Json& agents = entityOf(last, "agents");
@@ -75,8 +77,10 @@ TEST(Scene, EveryEntityIsStampedWithTheStatesTime) {
   SceneBuilder builder(s);
   std::vector<Json> scenes;
   sim.run(250, [&](const core::WorldState& state) {
-    if (state.step % 50 == 0) scenes.push_back(Json::parse(builder.update(state)));
-    else builder.observe(state);
+    if (state.step % 50 == 0)
+      scenes.push_back(Json::parse(builder.update(state)));
+    else
+      builder.observe(state);
   });
   ASSERT_EQ(scenes.size(), 6u);
   for (std::size_t k = 0; k < scenes.size(); ++k) {

@@ -26,8 +26,7 @@ TEST(SuperEllipse, DistanceIsXiMAtTheInflatedCorners) {
   const double inflation = formationInflation(testing::paperScenario().herding, 0.1);
   EXPECT_DOUBLE_EQ(inflation, 0.85);  // rho_f + R_safe = 0.55 + 0.1 + 0.2
   for (const ObstacleModel& o : testing::paperModel().obstacles) {
-    const Vec2 corner = o.rect.center + Vec2(0.5 * o.rect.width + inflation,
-                                             0.5 * o.rect.height + inflation);
+    const Vec2 corner = o.rect.center + Vec2(0.5 * o.rect.width + inflation, 0.5 * o.rect.height + inflation);
     EXPECT_NEAR(superEllipticDistance(o.shape, corner), o.formation_levels.lower, 1e-12);
   }
 }

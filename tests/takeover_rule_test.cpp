@@ -40,7 +40,8 @@ TEST(TakeoverRule, WhileJoiningThePrimaryGetsTheJoiningAllowance) {
   EXPECT_EQ(decideStandby(v, kTakeoverAfter, kFastDds29Allowances), StandbyDecision::kTakeOver);
   v.now = 10.0 + kTakeoverAfter + 1.0;
   v.agent_heard = v.now - 0.05;
-  EXPECT_EQ(decideStandby(v, kTakeoverAfter, kNoAllowances), StandbyDecision::kTakeOver) << "no allowance: no extra wait";
+  EXPECT_EQ(decideStandby(v, kTakeoverAfter, kNoAllowances), StandbyDecision::kTakeOver)
+      << "no allowance: no extra wait";
 }
 
 TEST(TakeoverRule, LeavesWhenEveryAgentIsGoneToo) {

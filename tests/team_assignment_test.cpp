@@ -6,8 +6,8 @@
 #include <numeric>
 #include <random>
 
-#include "common/sim/embedded_simulator.h"
 #include "common/io/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
 #include "common/sim/world.h"
 #include "test_support.h"
 

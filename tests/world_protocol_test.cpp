@@ -365,7 +365,6 @@ TEST_F(WorldProtocolTest, RealTimePublishesOneStatePerPeriodAndCountsLateAndMiss
   EXPECT_EQ(world_->summary().missing_commands, 0);
 }
 
-
 // ---- a primary and its standby, wired by hand ----
 
 class StandbyTest : public ::testing::Test {
@@ -376,8 +375,10 @@ class StandbyTest : public ::testing::Test {
     WorldProtocolConfig primary_config;
     WorldProtocolConfig standby_config;
     standby_config.standby = true;
-    primary_ = std::make_unique<WorldProtocol>(s, primary_config, kRun, [this](const WorldState& w) { primary_states_.push_back(w); });
-    standby_ = std::make_unique<WorldProtocol>(s, standby_config, 7, [this](const WorldState& w) { standby_states_.push_back(w); });
+    primary_ = std::make_unique<WorldProtocol>(s, primary_config, kRun,
+                                               [this](const WorldState& w) { primary_states_.push_back(w); });
+    standby_ = std::make_unique<WorldProtocol>(s, standby_config, 7,
+                                               [this](const WorldState& w) { standby_states_.push_back(w); });
     standby_->start(t_);
     primary_->start(t_);
     relay();
@@ -437,7 +438,8 @@ class StandbyTest : public ::testing::Test {
     relay(cut);
   }
   bool logged(const std::string& text) const {
-    return std::any_of(logs_.begin(), logs_.end(), [&](const std::string& l) { return l.find(text) != std::string::npos; });
+    return std::any_of(logs_.begin(), logs_.end(),
+                       [&](const std::string& l) { return l.find(text) != std::string::npos; });
   }
   static bool told(const std::vector<std::string>& kinds, const char* kind) {
     return std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
@@ -621,7 +623,8 @@ TEST_F(StandbyTest, DoesNotFollowAnotherScenario) {
   standby.onScenario(a, t_);
   bool refused = false;
   for (WorldAction& action : standby.takeActions()) {
-    if (auto* l = std::get_if<world_action::Log>(&action)) refused |= l->text.find("not following it") != std::string::npos;
+    if (auto* l = std::get_if<world_action::Log>(&action))
+      refused |= l->text.find("not following it") != std::string::npos;
   }
   EXPECT_TRUE(refused);
   EXPECT_EQ(standby.runId(), 9u);

@@ -51,8 +51,8 @@ TEST(PrimaryRole, StepsDownForAWriterAheadOrOutrankingItButNotForItsOwnPredecess
   run.state.step = 10;
   PrimaryRole primary;
   EXPECT_FALSE(primary.onWorldState(run, stateAt(run, 10), false, 1.0));  // a tie it wins
-  EXPECT_TRUE(primary.onWorldState(run, stateAt(run, 10), true, 1.0));   // a tie it loses
-  EXPECT_TRUE(primary.onWorldState(run, stateAt(run, 11), false, 1.0));  // a world ahead
+  EXPECT_TRUE(primary.onWorldState(run, stateAt(run, 10), true, 1.0));    // a tie it loses
+  EXPECT_TRUE(primary.onWorldState(run, stateAt(run, 11), false, 1.0));   // a world ahead
 
   // After a takeover at step 10: the old primary's state of step 10 was sent before it.
   RunCopy taken = ownedCopy(WorldPhase::kRunning);

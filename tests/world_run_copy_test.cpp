@@ -11,7 +11,9 @@ namespace {
 
 constexpr std::uint64_t kRun = 7;
 
-RunCopy paperCopy(const WorldProtocolConfig& config = {}) { return RunCopy(testing::paperScenario(), config, kRun, {}); }
+RunCopy paperCopy(const WorldProtocolConfig& config = {}) {
+  return RunCopy(testing::paperScenario(), config, kRun, {});
+}
 
 CommandMessage answer(std::size_t slot, std::int64_t step, std::uint64_t owner, double vx = 0.1) {
   CommandMessage c;
@@ -28,7 +30,7 @@ TEST(RunCopy, OneAgentsAnswerFarAheadProvesNothingTwoDo) {
   EXPECT_FALSE(run.recordAnswer(0, answer(0, 50, 11)));  // a hostile agent's claim alone
   EXPECT_EQ(run.newest_answer, -1);
   EXPECT_TRUE(run.recordAnswer(1, answer(1, 12, 12)));
-  EXPECT_EQ(run.newest_answer, 12);  // the second newest of the agents' newest answers
+  EXPECT_EQ(run.newest_answer, 12);                      // the second newest of the agents' newest answers
   EXPECT_FALSE(run.recordAnswer(1, answer(1, 12, 12)));  // a repeat changes nothing
   EXPECT_TRUE(run.recordAnswer(2, answer(2, 30, 13)));
   EXPECT_EQ(run.newest_answer, 30);
@@ -45,8 +47,8 @@ TEST(RunCopy, TheOwnersAnswerIsPreferredToAnotherNoncesAndJoinRequestsAreNotKept
   EXPECT_EQ(run.ownAnswer(1, 3)->velocity.x(), 0.5);
   EXPECT_EQ(run.answerFor(1, kJoinRequestStep), nullptr);
   run.slots[1].owner = 6;
-  EXPECT_EQ(run.ownAnswer(1, 3), nullptr);       // nothing from the new owner
-  EXPECT_NE(run.answerFor(1, 3), nullptr);       // but another nonce answered
+  EXPECT_EQ(run.ownAnswer(1, 3), nullptr);  // nothing from the new owner
+  EXPECT_NE(run.answerFor(1, 3), nullptr);  // but another nonce answered
 }
 
 TEST(RunCopy, KeepsTheLastAnswersAndStatesOnly) {

@@ -72,7 +72,7 @@ TEST(World, TimeComesFromTheStepCount) {
 
 TEST(World, StepTimeIsTheDecimalProductWithoutDrift) {
   EXPECT_EQ(stepTime(16270, 0.01), 162.7);
-  EXPECT_EQ(stepTime(3, 0.1), 0.3);        // 3 * 0.1 is 0.30000000000000004
+  EXPECT_EQ(stepTime(3, 0.1), 0.3);  // 3 * 0.1 is 0.30000000000000004
   EXPECT_EQ(stepTime(7, 0.025), 0.175);
   EXPECT_EQ(stepTime(0, 0.01), 0.0);
   EXPECT_EQ(stepTime(123456789, 0.001), 123456.789);
@@ -81,7 +81,8 @@ TEST(World, StepTimeIsTheDecimalProductWithoutDrift) {
   EXPECT_EQ(stepTime(3, third), 3 * third);
   // Every step of a long run reads back as its decimal text would.
   for (std::int64_t k = 0; k < 200000; k += 7) {
-    EXPECT_EQ(stepTime(k, 0.01), std::stod(std::to_string(k / 100) + "." + (k % 100 < 10 ? "0" : "") + std::to_string(k % 100)));
+    EXPECT_EQ(stepTime(k, 0.01),
+              std::stod(std::to_string(k / 100) + "." + (k % 100 < 10 ? "0" : "") + std::to_string(k % 100)));
   }
 }
 

@@ -8,16 +8,15 @@
 #include <iostream>
 #include <vector>
 
-#include "common/sim/embedded_simulator.h"
 #include "common/io/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_core: time the embedded simulator on a scenario and print steps/s."};
   std::string scenario_path = "scenarios/paper.yaml";
   int repeats = 5;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file");
-  app.add_option("--repeats", repeats, "whole runs to time (the best is reported)")
-      ->check(CLI::Range(1, 1000));
+  app.add_option("--repeats", repeats, "whole runs to time (the best is reported)")->check(CLI::Range(1, 1000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -32,16 +31,14 @@ int main(int argc, char** argv) {
     EmbeddedSimulator sim(scenario);
     const auto start = std::chrono::steady_clock::now();
     sim.run(steps);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rates.push_back(static_cast<double>(steps) / seconds);
     if (r == 0 && !sim.summary().success) std::fprintf(stderr, "warning: the run is not a success\n");
   }
   std::sort(rates.begin(), rates.end());
-  std::printf("scenario %s: %lld steps, %d agents\n", scenario.name.c_str(),
-              static_cast<long long>(steps), 1 + scenario.defenderCount());
-  std::printf("embedded steps/s: best %.0f, median %.0f (%d runs); %.3f s per whole run\n",
-              rates.back(), rates[rates.size() / 2], repeats,
-              static_cast<double>(steps) / rates.back());
+  std::printf("scenario %s: %lld steps, %d agents\n", scenario.name.c_str(), static_cast<long long>(steps),
+              1 + scenario.defenderCount());
+  std::printf("embedded steps/s: best %.0f, median %.0f (%d runs); %.3f s per whole run\n", rates.back(),
+              rates[rates.size() / 2], repeats, static_cast<double>(steps) / rates.back());
   return 0;
 }

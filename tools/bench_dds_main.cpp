@@ -2,30 +2,30 @@
 // same run: one world state of the scenario's size out to one echo process per agent, and every
 // agent's command back, with the project's own types, QoS and transports; then herd_launch's
 // lockstep rate, latency, discovery time and each process's memory and CPU.
-#include <CLI/CLI.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <csignal>
-#include <mutex>
-#include <thread>
-#include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 #include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include "agents/nodes/cli_options.h"
 #include "agents/dds/dds_entities.h"
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
+#include "agents/nodes/cli_options.h"
 #include "common/io/run_output.h"
 #include "common/io/scenario_loader.h"
 #include "common/sim/world.h"
@@ -134,15 +134,15 @@ Stats stats(std::vector<double> seconds) {
 // The ping side: one world state of the scenario's size out, wait for the command back.
 // One echo process per agent of the scenario (attackers, d1..dN), like the real run. With a
 // keystore, ping holds the world's identity and each echo its agent's: the rights they need.
-Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int iterations,
-                     const std::string& self, const std::string& security_dir, dds::Reliability reliability) {
+Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int iterations, const std::string& self,
+                     const std::string& security_dir, dds::Reliability reliability) {
   const std::vector<std::string> ids = herding::core::agentIds(scenario);
   std::vector<pid_t> children;
   for (const std::string& id : ids) {
     const pid_t child = fork();
     if (child == 0) {
-      std::vector<std::string> args{self, "--echo", id, "--domain", std::to_string(domain), "--reliability",
-                                    dds::toString(reliability)};
+      std::vector<std::string> args{
+          self, "--echo", id, "--domain", std::to_string(domain), "--reliability", dds::toString(reliability)};
       if (!security_dir.empty()) args.insert(args.end(), {"--security", security_dir});
       std::vector<char*> argv;
       for (std::string& a : args) argv.push_back(a.data());
@@ -215,8 +215,9 @@ std::string binDir() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bench_dds: lockstep steps/s and per-step latency of a distributed run (herd_launch) "
-               "beside the bare DDS round trip of the project's types, measured in the same run."};
+  CLI::App app{
+      "bench_dds: lockstep steps/s and per-step latency of a distributed run (herd_launch) "
+      "beside the bare DDS round trip of the project's types, measured in the same run."};
   std::string scenario_path = "scenarios/paper.yaml";
   int domain = 90;
   int iterations = 5000;
@@ -243,10 +244,9 @@ int main(int argc, char** argv) {
   const std::string bin = binDir();
   const Stats floor = floorRoundTrip(domain, scenario, iterations, bin + "/bench_dds", security_dir, reliability);
 
-  const std::string command = bin + "/herd_launch '" + scenario_path + "' --domain " +
-                              std::to_string(domain + 1) +
-                              (security_dir.empty() ? "" : " --security '" + security_dir + "'") +
-                              " --reliability " + herding::dds::toString(reliability) + " --resources 2>&1";
+  const std::string command = bin + "/herd_launch '" + scenario_path + "' --domain " + std::to_string(domain + 1) +
+                              (security_dir.empty() ? "" : " --security '" + security_dir + "'") + " --reliability " +
+                              herding::dds::toString(reliability) + " --resources 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return 2;
   std::string output;
@@ -254,7 +254,8 @@ int main(int argc, char** argv) {
   while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
   const int status = pclose(pipe);
   std::smatch m;
-  const std::regex line(R"(([0-9]+) steps in ([0-9.e+]+) s \(([0-9.e+]+) steps/s\), step latency median ([0-9.e+]+) us, p99 ([0-9.e+]+) us)");
+  const std::regex line(
+      R"(([0-9]+) steps in ([0-9.e+]+) s \(([0-9.e+]+) steps/s\), step latency median ([0-9.e+]+) us, p99 ([0-9.e+]+) us)");
   if (!std::regex_search(output, m, line)) {
     std::cerr << "bench_dds: the distributed run did not report its timing (exit " << status << "):\n" << output;
     return 1;
@@ -285,13 +286,13 @@ int main(int argc, char** argv) {
   std::printf("%-42s %12s %12s %12s\n", "", "steps/s", "median us", "p99 us");
   const std::string floor_name = "bare DDS floor (1 state out, " + std::to_string(scenario.agentCount()) + " replies)";
   std::printf("%-42s %12.0f %12.1f %12.1f\n", floor_name.c_str(), floor.per_second, floor.median_us, floor.p99_us);
-  std::printf("%-42s %12.0f %12.1f %12.1f\n", "distributed lockstep step (herd_launch)",
-              steps_per_s, median, p99);
+  std::printf("%-42s %12.0f %12.1f %12.1f\n", "distributed lockstep step (herd_launch)", steps_per_s, median, p99);
   std::printf("lockstep step / floor round trip (median): %.2fx\n", median / floor.median_us);
   if (have_join) std::printf("discovery: every agent joined %.2f s after the world started\n", std::stod(joined[1]));
   if (agents > 0) {
-    std::printf("memory: world %.1f MB, largest agent %.1f MB (max RSS); CPU: world %.2f s, agents %.2f s each on average\n",
-                world_rss, agent_rss_max, world_cpu, agent_cpu_sum / agents);
+    std::printf(
+        "memory: world %.1f MB, largest agent %.1f MB (max RSS); CPU: world %.2f s, agents %.2f s each on average\n",
+        world_rss, agent_rss_max, world_cpu, agent_cpu_sum / agents);
   }
   return 0;
 }

@@ -1,7 +1,7 @@
 // herd_batch: K random feasible scenarios from a seed, run with the embedded simulator on J
 // threads; one table of how often the method works. The same seed gives the same table.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -11,10 +11,10 @@
 #include <thread>
 #include <vector>
 
-#include "common/sim/embedded_simulator.h"
 #include "common/io/random_scenario.h"
 #include "common/io/run_output.h"
 #include "common/io/scenario_loader.h"
+#include "common/sim/embedded_simulator.h"
 
 namespace {
 
@@ -122,7 +122,8 @@ void printTable(const BatchOptions& o, const Tally& t) {
     std::printf("%-34s %6.1f%%\n", "attackers herded (of every one)", 100.0 * t.attackers_herded / all);
     std::printf("%-34s %6.1f%%\n", "attackers in P (of every one)", 100.0 * t.attackers_breached / all);
   }
-  std::printf("%-34s %7.2f s\n", o.attackers > 1 ? "T_s median (last attacker, herded)" : "T_s median (runs that entered S)",
+  std::printf("%-34s %7.2f s\n",
+              o.attackers > 1 ? "T_s median (last attacker, herded)" : "T_s median (runs that entered S)",
               percentile(t.t_safe, 0.5));
   std::printf("%-34s %7.2f s\n", "T_s p90", percentile(t.t_safe, 0.9));
 }
@@ -153,9 +154,10 @@ void writeOutFolder(const BatchOptions& o, const std::vector<Row>& rows) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"herd_batch: run K random feasible scenarios (seeded) with the embedded simulator "
-               "and print success, breach and safety-violation rates. --out keeps one CSV line per "
-               "scenario and the failing scenarios as YAML files that herd_sim replays exactly."};
+  CLI::App app{
+      "herd_batch: run K random feasible scenarios (seeded) with the embedded simulator "
+      "and print success, breach and safety-violation rates. --out keeps one CSV line per "
+      "scenario and the failing scenarios as YAML files that herd_sim replays exactly."};
   BatchOptions o;
   app.add_option("--approach", o.approach, "paper (default) or safe: herding.approach of every scenario")
       ->check(CLI::IsMember({"paper", "safe"}));

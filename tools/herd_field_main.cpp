@@ -12,9 +12,10 @@
 #include "common/io/scenario_loader.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"herd_field: print F^f (Eq. combVectField1, not normalised) and the largest sigma "
-               "over the obstacles as CSV `x,y,fx,fy,sigma`.\nReads `x,y` lines on stdin, or "
-               "samples a grid with --grid."};
+  CLI::App app{
+      "herd_field: print F^f (Eq. combVectField1, not normalised) and the largest sigma "
+      "over the obstacles as CSV `x,y,fx,fy,sigma`.\nReads `x,y` lines on stdin, or "
+      "samples a grid with --grid."};
   std::string scenario_path;
   std::vector<double> grid;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
@@ -45,9 +46,8 @@ int main(int argc, char** argv) {
   }
   const auto emit = [&](double x, double y) {
     const FieldSample s = formationField(model.obstacles, model.safe_area.center, Vec2(x, y));
-    std::printf("%s,%s,%s,%s,%s\n", formatDouble(x).c_str(), formatDouble(y).c_str(),
-                formatDouble(s.field.x()).c_str(), formatDouble(s.field.y()).c_str(),
-                formatDouble(s.sigma).c_str());
+    std::printf("%s,%s,%s,%s,%s\n", formatDouble(x).c_str(), formatDouble(y).c_str(), formatDouble(s.field.x()).c_str(),
+                formatDouble(s.field.y()).c_str(), formatDouble(s.sigma).c_str());
   };
   std::printf("x,y,fx,fy,sigma\n");
   if (!grid.empty()) {
@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
   while (std::getline(std::cin, line)) {
     ++line_number;
     if (line.empty() || line[0] == '#' || line.rfind("x,y", 0) == 0) continue;
-    for (char& c : line) if (c == ',') c = ' ';
+    for (char& c : line)
+      if (c == ',') c = ' ';
     std::istringstream in(line);
     double x, y;
     std::string rest;

@@ -8,13 +8,14 @@
 #include <sstream>
 
 #include "common/herding/herding_model.h"
-#include "common/sim/safety_metrics.h"
 #include "common/io/scenario_loader.h"
+#include "common/sim/safety_metrics.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"herd_metrics: read a run's trajectory.csv and print, per state, CSV "
-               "`t,E_ao,E_do,R_dd,R_ad,speed_ratio` (the ratios of Sec. VII and the fastest "
-               "defender's applied speed over v_max)."};
+  CLI::App app{
+      "herd_metrics: read a run's trajectory.csv and print, per state, CSV "
+      "`t,E_ao,E_do,R_dd,R_ad,speed_ratio` (the ratios of Sec. VII and the fastest "
+      "defender's applied speed over v_max)."};
   std::string scenario_path, trajectory_path;
   app.add_option("SCENARIO", scenario_path, "scenario YAML file")->required();
   app.add_option("TRAJECTORY", trajectory_path, "trajectory.csv of a run of that scenario")->required();
@@ -43,8 +44,7 @@ int main(int argc, char** argv) {
     std::istringstream row(line);
     std::string t, id, x, y, vx, vy;
     if (!std::getline(row, t, ',') || !std::getline(row, id, ',') || !std::getline(row, x, ',') ||
-        !std::getline(row, y, ',') || !std::getline(row, vx, ',') || !std::getline(row, vy) ||
-        !scenario.slotOf(id)) {
+        !std::getline(row, y, ',') || !std::getline(row, vx, ',') || !std::getline(row, vy) || !scenario.slotOf(id)) {
       std::cerr << trajectory_path << ":" << line_number << ": malformed row\n";
       return 2;
     }
@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
     const SafetyRatios r = safetyRatios(model, state);
     double fastest = 0.0;
     for (const AgentState& d : state.defenders) fastest = std::max(fastest, d.velocity.norm());
-    std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g\n", formatDouble(state.time).c_str(), r.e_ao, r.e_do,
-                r.r_dd, r.r_ad, fastest / scenario.defenders.max_speed);
+    std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g\n", formatDouble(state.time).c_str(), r.e_ao, r.e_do, r.r_dd, r.r_ad,
+                fastest / scenario.defenders.max_speed);
   }
   return 0;
 }

@@ -1,15 +1,15 @@
 // herd_sim: the embedded simulator. All agents in one process, the same core as the agents.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 
-#include "common/sim/embedded_simulator.h"
 #include "common/io/run_output.h"
-#include "common/protocol/run_protocol.h"
 #include "common/io/scenario_loader.h"
+#include "common/protocol/run_protocol.h"
+#include "common/sim/embedded_simulator.h"
 
 namespace {
 
@@ -22,8 +22,7 @@ class ProgressBar {
     if (percent == last_) return;
     last_ = percent;
     const int filled = percent / 2;
-    std::fprintf(stderr, "\r[%-50.*s] %3d%%", filled,
-                 "##################################################", percent);
+    std::fprintf(stderr, "\r[%-50.*s] %3d%%", filled, "##################################################", percent);
     if (done >= total_) std::fputc('\n', stderr);
     std::fflush(stderr);
   }
@@ -37,9 +36,10 @@ class ProgressBar {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"herd_sim: run a herding scenario with every agent in this process.\n"
-               "Writes DIR/summary.json and DIR/trajectory.csv. Exit codes: 0 success, 1 the run "
-               "is not a success, 2 bad input."};
+  CLI::App app{
+      "herd_sim: run a herding scenario with every agent in this process.\n"
+      "Writes DIR/summary.json and DIR/trajectory.csv. Exit codes: 0 success, 1 the run "
+      "is not a success, 2 bad input."};
   std::string scenario_path;
   std::string out_dir;
   double duration = -1.0;
@@ -58,8 +58,7 @@ int main(int argc, char** argv) {
   if (!loadScenarioOrReport(scenario_path, scenario, std::cerr)) return kExitBadInput;
   if (app.count("--duration")) {
     if (!(std::isfinite(duration) && duration >= scenario.dt)) {
-      std::cerr << "--duration (" << duration << ") must be a finite number of seconds >= dt ("
-                << scenario.dt << ")\n";
+      std::cerr << "--duration (" << duration << ") must be a finite number of seconds >= dt (" << scenario.dt << ")\n";
       return kExitBadInput;
     }
     scenario.duration = duration;

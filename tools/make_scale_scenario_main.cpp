@@ -8,9 +8,9 @@
 #include <iostream>
 
 #include "common/herding/arc_formation.h"
-#include "common/scenario/scenario.h"
-#include "common/io/scenario_loader.h"
 #include "common/herding/scenario_checks.h"
+#include "common/io/scenario_loader.h"
+#include "common/scenario/scenario.h"
 
 namespace {
 
@@ -61,8 +61,9 @@ Scenario scaleScenario(int n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"make_scale_scenario: an open-field scenario with N defenders whose arc is valid for "
-               "that N (R_ad from the chord condition G1, and every parameter that depends on it)."};
+  CLI::App app{
+      "make_scale_scenario: an open-field scenario with N defenders whose arc is valid for "
+      "that N (R_ad from the chord condition G1, and every parameter that depends on it)."};
   int n = 10;
   std::string out;
   app.add_option("N", n, "number of defenders")->required()->check(CLI::Range(2, 100));

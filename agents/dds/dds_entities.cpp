@@ -1,12 +1,12 @@
 #include "agents/dds/dds_entities.h"
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -31,7 +31,7 @@ namespace {
 
 eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
   return eprosima::fastrtps::Duration_t(static_cast<int32_t>(ms.count() / 1000),
-                          static_cast<uint32_t>((ms.count() % 1000) * 1000000));
+                                        static_cast<uint32_t>((ms.count() % 1000) * 1000000));
 }
 
 // The command writers' liveliness lease: the run protocol's silence limit (common/protocol/run_protocol.h).
@@ -226,15 +226,14 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
     checkSecurityFiles(*security);
     applySecurity(*security, qos);
   }
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, listener,
-                                             fdds::StatusMask::none());
+  participant_ =
+      factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, listener, fdds::StatusMask::none());
   if (!participant_ && security) {
-    throw SecurityError("security: the DDS Security plugins refused " + security->identity_certificate +
-                        " with " + security->permissions + " (the middleware's messages above say why)");
+    throw SecurityError("security: the DDS Security plugins refused " + security->identity_certificate + " with " +
+                        security->permissions + " (the middleware's messages above say why)");
   }
   if (!participant_) throw DdsError("cannot join DDS domain " + std::to_string(domain));
-  for (TopicKind kind : {TopicKind::kScenario, TopicKind::kWorldState, TopicKind::kCommand,
-                         TopicKind::kDiagnostics}) {
+  for (TopicKind kind : {TopicKind::kScenario, TopicKind::kWorldState, TopicKind::kCommand, TopicKind::kDiagnostics}) {
     TopicSpec s = spec(kind);
     if (s.type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw DdsError(std::string("cannot register the type of ") + s.name);
@@ -291,8 +290,8 @@ fdds::DataWriter* Participant::createWriter(TopicKind kind, const std::string& p
   return writer;
 }
 
-fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<std::string>& partitions,
-                                            int capacity, bool keep_all, Reliability reliability) {
+fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<std::string>& partitions, int capacity,
+                                            bool keep_all, Reliability reliability) {
   fdds::SubscriberQos sqos = fdds::SUBSCRIBER_QOS_DEFAULT;
   for (const std::string& p : partitions) sqos.partition().push_back(p.c_str());
   fdds::Subscriber* subscriber = participant_->create_subscriber(sqos);
@@ -335,9 +334,8 @@ bool DataWaiter::wait(std::chrono::nanoseconds timeout) {
   const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - s);
   return waitset_.wait(active, eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()),
-                                                static_cast<uint32_t>(ns.count()))) ==
+                                                              static_cast<uint32_t>(ns.count()))) ==
          ReturnCode_t::RETCODE_OK;
 }
-
 
 }  // namespace herding::dds

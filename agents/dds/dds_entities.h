@@ -48,8 +48,8 @@ constexpr bool perAgent(TopicKind kind) { return kind == TopicKind::kCommand || 
 // another: they announce only to participants they have heard from, which the world and the tools
 // reach by announcing to everyone.
 enum class Announce {
-  kToEveryone,     // the world and the tools
-  kToThoseHeard,   // agents
+  kToEveryone,    // the world and the tools
+  kToThoseHeard,  // agents
 };
 
 class Participant {
@@ -65,10 +65,9 @@ class Participant {
   // 1 s health check, again and again; over UDP a dead peer blocks nobody). An XML profile that
   // sets its own transports keeps them.
   enum class Transport { kDefault, kUdpOnly };
-  Participant(int domain, const std::string& name,
-              const std::optional<SecurityFiles>& security = std::nullopt,
-              fdds::DomainParticipantListener* listener = nullptr,
-              Announce announce = Announce::kToEveryone, Transport transport = Transport::kDefault);
+  Participant(int domain, const std::string& name, const std::optional<SecurityFiles>& security = std::nullopt,
+              fdds::DomainParticipantListener* listener = nullptr, Announce announce = Announce::kToEveryone,
+              Transport transport = Transport::kDefault);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -81,16 +80,15 @@ class Participant {
   // A keep-all writer holds one instance (one agent on keyed topics).
   enum class History { kKeepLast, kKeepAll };
   static constexpr std::chrono::milliseconds kBlockingWrite{200};
-  fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "", int depth = 1,
-                                 int readers = 1, History history = History::kKeepLast);
+  fdds::DataWriter* createWriter(TopicKind kind, const std::string& partition = "", int depth = 1, int readers = 1,
+                                 History history = History::kKeepLast);
   // A reader on the topic; `partitions` empty means the default partition. `capacity` bounds the
   // instances of keyed topics (Fast DDS 2.9 defaults to 10, which silently drops an 11th agent).
   // `keep_all` is for recorders: every sample is kept until taken (bounded by 100,000).
   // `reliability` applies to the per-step topics (world state, command); the scenario is always
   // reliable, diagnostics always best effort.
-  fdds::DataReader* createReader(TopicKind kind, const std::vector<std::string>& partitions = {},
-                                 int capacity = 1, bool keep_all = false,
-                                 Reliability reliability = Reliability::kReliable);
+  fdds::DataReader* createReader(TopicKind kind, const std::vector<std::string>& partitions = {}, int capacity = 1,
+                                 bool keep_all = false, Reliability reliability = Reliability::kReliable);
   // Deletes a reader of createReader and its subscriber. Waits for a listener callback under way
   // (Fast DDS 2.9's set_listener(nullptr) does not): after it, no callback reaches the listener.
   void deleteReader(fdds::DataReader* reader);

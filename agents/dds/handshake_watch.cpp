@@ -24,11 +24,8 @@ void HandshakeWatch::track(const ParticipantDiscoveryInfo& info) {
       }
       break;
     case ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
-    case ParticipantDiscoveryInfo::DROPPED_PARTICIPANT:
-      pending_.erase(guid);
-      break;
-    default:
-      break;
+    case ParticipantDiscoveryInfo::DROPPED_PARTICIPANT: pending_.erase(guid); break;
+    default: break;
   }
 }
 

@@ -5,8 +5,8 @@
 // handshake) recovers. A node that must hear every agent (herd_logger serve and record, a standby
 // world) renews its participant when a peer of the run's roster stays unauthenticated too long; a
 // secured agent when the world does (core::AgentLinkStatus).
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Guid.h>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include <chrono>
 #include <functional>

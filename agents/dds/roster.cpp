@@ -60,9 +60,11 @@ Roster::Roster(const std::string& keystore_dir) {
     if (!(fields >> id)) continue;  // blank or comment
     if (!(fields >> token) || (fields >> extra)) fail(where, "expected '<id> <token>', got '" + line + "'");
     if (!isRosterId(id)) {
-      fail(where, "'" + id + "' is not an id (world, standby, logger, or an agent's: 1 to 32 letters, digits, '_' or '-')");
+      fail(where,
+           "'" + id + "' is not an id (world, standby, logger, or an agent's: 1 to 32 letters, digits, '_' or '-')");
     }
-    if (!isToken(token)) fail(where, "the token of " + id + " must be 8 to 64 lowercase hex digits, not '" + token + "'");
+    if (!isToken(token))
+      fail(where, "the token of " + id + " must be 8 to 64 lowercase hex digits, not '" + token + "'");
     if (token_of_.count(id)) fail(where, id + " is listed twice");
     if (const auto other = id_of_.find(token); other != id_of_.end()) {
       fail(where, id + " has the token of " + other->second + " (each identity needs its own)");

@@ -51,9 +51,7 @@ std::string readFile(const std::string& path) {
   return text.str();
 }
 
-Bio memory(const std::string& bytes) {
-  return Bio(BIO_new_mem_buf(bytes.data(), static_cast<int>(bytes.size())));
-}
+Bio memory(const std::string& bytes) { return Bio(BIO_new_mem_buf(bytes.data(), static_cast<int>(bytes.size()))); }
 
 Cert loadCertificate(const std::string& path) {
   const std::string pem = readFile(path);
@@ -107,8 +105,7 @@ std::string verifiedContent(const std::string& path, X509* ca, const std::string
   Store store = storeWith(ca);
   Bio out(BIO_new(BIO_s_mem()));
   if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1) {
-    fail(path, "signature does not verify against the permissions CA " + ca_path + " (" +
-                   lastOpensslError() + ")");
+    fail(path, "signature does not verify against the permissions CA " + ca_path + " (" + lastOpensslError() + ")");
   }
   char* data = nullptr;
   const long n = BIO_get_mem_data(out.get(), &data);
@@ -123,8 +120,8 @@ std::string subjectOf(X509* cert) {
   return std::string(data, static_cast<std::size_t>(n));
 }
 
-std::string between(const std::string& text, const std::string& open, const std::string& close,
-                    std::size_t from, std::size_t* end = nullptr) {
+std::string between(const std::string& text, const std::string& open, const std::string& close, std::size_t from,
+                    std::size_t* end = nullptr) {
   const std::size_t a = text.find(open, from);
   if (a == std::string::npos) return {};
   const std::size_t b = text.find(close, a + open.size());
@@ -175,8 +172,13 @@ void checkGrant(const std::string& xml, const std::string& subject, const std::s
 
 SecurityFiles securityFilesFor(const std::string& dir, const std::string& identity) {
   const std::string base = dir.empty() || dir.back() == '/' ? dir : dir + "/";
-  return {base + "identity_ca.pem", base + identity + "/cert.pem", base + identity + "/key.pem",
-          base + "permissions_ca.pem", base + "governance.p7s", base + identity + "/permissions.p7s", ""};
+  return {base + "identity_ca.pem",
+          base + identity + "/cert.pem",
+          base + identity + "/key.pem",
+          base + "permissions_ca.pem",
+          base + "governance.p7s",
+          base + identity + "/permissions.p7s",
+          ""};
 }
 
 void checkSecurityFiles(const SecurityFiles& files) {

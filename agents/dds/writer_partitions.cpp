@@ -14,8 +14,10 @@ void WriterPartitions::on_publisher_discovery(eprosima::fastdds::dds::DomainPart
   const bool own = participant && info.info.guid().guidPrefix == participant->guid().guidPrefix;
   if (!watched_.empty() && topic == watched_ && !own) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (info.status == Status::REMOVED_WRITER) watched_guids_.erase(info.info.guid());
-    else watched_guids_.insert(info.info.guid());
+    if (info.status == Status::REMOVED_WRITER)
+      watched_guids_.erase(info.info.guid());
+    else
+      watched_guids_.insert(info.info.guid());
     watched_writers_ = static_cast<int>(watched_guids_.size());
     return;
   }
@@ -55,9 +57,11 @@ std::string WriterPartitions::describe(const std::string& id, const std::string&
       writers += std::find(names.begin(), names.end(), partition) != names.end();
     }
     text += "participant " + name + " discovered, " +
-            (writers == 0 ? std::string("its command writer is not") : "its command writer too, but none of its commands arrived");
+            (writers == 0 ? std::string("its command writer is not")
+                          : "its command writer too, but none of its commands arrived");
   }
-  if (lost != participant_losses_.end()) text += " (lost " + std::to_string(lost->second) + " times: removed or lease expired)";
+  if (lost != participant_losses_.end())
+    text += " (lost " + std::to_string(lost->second) + " times: removed or lease expired)";
   return text;
 }
 

@@ -5,8 +5,8 @@
 // what makes "each agent writes only its own commands" hold for the samples themselves.
 // It also keeps what discovery saw of each participant, so that a join timeout can say how far
 // each missing agent got.
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Guid.h>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include <atomic>
 #include <map>
@@ -47,7 +47,7 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
   std::set<eprosima::fastrtps::rtps::GUID_t> watched_guids_;
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> partitions_;
-  std::map<std::string, int> participants_;  // by name: how many are discovered now
+  std::map<std::string, int> participants_;        // by name: how many are discovered now
   std::map<std::string, int> participant_losses_;  // by name: dropped (lease expired) or removed
 };
 

@@ -101,7 +101,8 @@ class AgentNode : public fdds::DataReaderListener {
     // Secured, the name and the partition are this identity's roster token: nothing in clear says
     // which agent this is (agents/dds/roster.h). A fresh participant, a fresh watch of its handshakes.
     if (roster_.secured()) {
-      watch_ = std::make_unique<dds::HandshakeWatch>([this](const std::string& name) { return roster_.idOfParticipant(name); });
+      watch_ = std::make_unique<dds::HandshakeWatch>(
+          [this](const std::string& name) { return roster_.idOfParticipant(name); });
     }
     participant_ = std::make_unique<dds::Participant>(options_.domain, roster_.participantNameOf(options_.id),
                                                       roster_.securityFilesOf(options_.id), watch_.get(),
@@ -231,7 +232,7 @@ class AgentNode : public fdds::DataReaderListener {
   const std::atomic<bool>& stop_;
   dds::Roster roster_;  // this agent's names on the wire
   EventLog events_;     // --log-json
-  std::mutex mutex_;  // guards protocol_: the listener and the main loop both feed it
+  std::mutex mutex_;    // guards protocol_: the listener and the main loop both feed it
   core::AgentProtocol protocol_;
   std::unique_ptr<dds::HandshakeWatch> watch_;  // secured: the participant's listener
   std::unique_ptr<dds::Participant> participant_;
@@ -247,7 +248,7 @@ class AgentNode : public fdds::DataReaderListener {
   msg::Diagnostics diagnostics_;
   std::atomic<bool> reconnect_{false};
   std::atomic<bool> listening_{false};  // the listener is in a callback
-  std::optional<int> exit_code_;  // under mutex_
+  std::optional<int> exit_code_;        // under mutex_
 };
 
 }  // namespace

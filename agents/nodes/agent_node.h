@@ -19,7 +19,7 @@ struct AgentOptions {
   bool wait_for_world = false;  // after losing the world, wait for a new one and join it
   std::string security_dir;     // DDS Security keystore (tools/security/make-keys.sh); empty: off
   dds::Reliability reliability = dds::Reliability::kReliable;  // of the world-state reader
-  std::string log_json;         // --log-json: the file events are appended to; empty: none
+  std::string log_json;  // --log-json: the file events are appended to; empty: none
 };
 
 // Runs the agent until its protocol exits; returns the exit code (core::kAgentExit*).

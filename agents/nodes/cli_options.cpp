@@ -10,7 +10,8 @@ CLI::Option* addReliabilityOption(CLI::App& app, dds::Reliability& reliability, 
                            "): reliable (the middleware repairs it; for lossy networks) or best-effort (the "
                            "lockstep's 150 ms re-publish repairs it; faster on one host, needed for 100 agents)";
   auto set = [&reliability](const std::string& name) { reliability = *dds::parseReliability(name); };
-  return app.add_option_function<std::string>("--reliability", set, help)->check(CLI::IsMember({reliable, best_effort}));
+  return app.add_option_function<std::string>("--reliability", set, help)
+      ->check(CLI::IsMember({reliable, best_effort}));
 }
 
 }  // namespace herding::agents

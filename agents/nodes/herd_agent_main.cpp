@@ -12,7 +12,8 @@
 namespace herding::agents {
 
 int agentMain(int argc, char** argv, const std::string& program, const std::string& fixed_id) {
-  CLI::App app{program + ": one agent of a distributed run. Takes the scenario and the world state "
+  CLI::App app{program +
+               ": one agent of a distributed run. Takes the scenario and the world state "
                "from the world over DDS (no scenario file), computes its own command with the "
                "herding core and publishes it.\nExit codes: 0 the run ended, 2 unknown or duplicate "
                "id or invalid scenario, 3 no world appeared or it vanished, 130 interrupted."};
@@ -23,12 +24,12 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
     app.add_option("--id", options.id, "this defender's id, d1..dN")->required();
   } else {
     app.add_option("--id", options.id,
-                   "this attacker's id: " + fixed_id + " (the default) for a scenario with `attacker:`, "
-                   "a1..aM or its `id` for one with `attackers:`");
+                   "this attacker's id: " + fixed_id +
+                       " (the default) for a scenario with `attacker:`, "
+                       "a1..aM or its `id` for one with `attackers:`");
   }
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--join-timeout", options.join_timeout, "s to wait for a world to appear")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--join-timeout", options.join_timeout, "s to wait for a world to appear")->check(CLI::PositiveNumber);
   app.add_option("--world-timeout", options.world_timeout,
                  "s a vanished world may take to come back before this agent exits with 3")
       ->check(CLI::PositiveNumber);
@@ -38,7 +39,8 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
   addReliabilityOption(app, options.reliability, "this agent's world-state reader", "reliable");
   app.add_flag("--wait-for-world", options.wait_for_world,
                "when the world vanishes, wait for a new world and join it instead of exiting");
-  app.add_option("--log-json", options.log_json, "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
+  app.add_option("--log-json", options.log_json,
+                 "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -55,7 +55,8 @@ std::vector<PlannedProcess> agentProcesses(const LaunchOptions& o, const core::S
   }
   for (int j = 0; j < scenario.defenderCount(); ++j) {
     const std::string id = core::defenderId(j);
-    agents.push_back({id, {bin + "/herd_defender", "--id", id, "--domain", domain, "--join-timeout", join}, false, true});
+    agents.push_back(
+        {id, {bin + "/herd_defender", "--id", id, "--domain", domain, "--join-timeout", join}, false, true});
   }
   return agents;
 }

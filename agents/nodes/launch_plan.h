@@ -16,16 +16,16 @@ struct LaunchOptions {
   std::string scenario_path;
   int domain = 0;
   std::string mode = "lockstep";
-  double rate = 0.0;            // 0: the world's default
+  double rate = 0.0;  // 0: the world's default
   std::string out_dir;
   double join_timeout = 30.0;
-  double agent_timeout = 0.0;   // 0: the world's default
-  double world_timeout = 0.0;   // 0: the agents' default; with a standby the allowance for it
-  std::string record_path;      // empty: no recorder
-  std::string security_dir;     // empty: unsecured
-  std::string log_json;         // every world's and agent's --log-json; empty: none
+  double agent_timeout = 0.0;  // 0: the world's default
+  double world_timeout = 0.0;  // 0: the agents' default; with a standby the allowance for it
+  std::string record_path;     // empty: no recorder
+  std::string security_dir;    // empty: unsecured
+  std::string log_json;        // every world's and agent's --log-json; empty: none
   bool standby = false;
-  bool print_only = false;      // commands for other machines: reliable unless reliability_given
+  bool print_only = false;  // commands for other machines: reliable unless reliability_given
   dds::Reliability reliability = dds::Reliability::kBestEffort;
   bool reliability_given = false;
 };

@@ -76,9 +76,10 @@ class WorldNode : public fdds::DataReaderListener {
     }
     core::WorldProtocolConfig config = options_.protocol;
     config.where = "on domain " + std::to_string(options_.domain);
-    protocol_ = std::make_unique<core::WorldProtocol>(scenario, config, randomNonce(), [this](const core::WorldState& s) {
-      if (trajectory_) trajectory_->write(s);
-    });
+    protocol_ =
+        std::make_unique<core::WorldProtocol>(scenario, config, randomNonce(), [this](const core::WorldState& s) {
+          if (trajectory_) trajectory_->write(s);
+        });
     agent_count_ = static_cast<int>(ids_.size());
     join();
   }
@@ -91,9 +92,12 @@ class WorldNode : public fdds::DataReaderListener {
   void on_data_available(fdds::DataReader* reader) override {
     ++listener_calls_;  // before renewing_ is read: renew() either sees this call or this call sees it
     if (!renewing_) {
-      if (reader == command_reader_) takeCommands();
-      else if (reader == state_reader_.load()) takeStates();
-      else if (reader == scenario_reader_) takeScenarios();
+      if (reader == command_reader_)
+        takeCommands();
+      else if (reader == state_reader_.load())
+        takeStates();
+      else if (reader == scenario_reader_)
+        takeScenarios();
     }
     --listener_calls_;
   }
@@ -124,7 +128,8 @@ class WorldNode : public fdds::DataReaderListener {
       std::unique_lock<std::mutex> lock(mutex_);
       if (exit_code_) break;
       const double wait = std::min(protocol_->nextTick(), now() + core::kPollPeriod) - now();
-      if (wait > 0) wake_.wait_for(lock, std::chrono::duration<double>(wait), [this] { return exit_code_.has_value(); });
+      if (wait > 0)
+        wake_.wait_for(lock, std::chrono::duration<double>(wait), [this] { return exit_code_.has_value(); });
     }
     stopListening();
     state_out_.reset();  // the last states (FINISHED) are written before we go
@@ -144,13 +149,14 @@ class WorldNode : public fdds::DataReaderListener {
   // The participant and its entities. A secured standby watches its handshakes (renew()).
   void join() {
     if (standby_ && roster_.secured()) {
-      watch_ = std::make_unique<dds::HandshakeWatch>([this](const std::string& name) { return roster_.idOfParticipant(name); },
-                                                     &writer_partitions_);
+      watch_ = std::make_unique<dds::HandshakeWatch>(
+          [this](const std::string& name) { return roster_.idOfParticipant(name); }, &writer_partitions_);
     }
     participant_ = std::make_unique<dds::Participant>(
         options_.domain, roster_.participantNameOf(standby_ ? "standby" : "world"),
         roster_.securityFilesOf(standby_ ? "standby" : "world"),
-        watch_ ? static_cast<fdds::DomainParticipantListener*>(watch_.get()) : &writer_partitions_, dds::Announce::kToEveryone,
+        watch_ ? static_cast<fdds::DomainParticipantListener*>(watch_.get()) : &writer_partitions_,
+        dds::Announce::kToEveryone,
         // Every world talks UDP only: a peer killed inside a write into a shared-memory port holds
         // its lock, and every writer into it then waits, again and again (docs/reliability.md);
         // over UDP a dead agent blocks no one. It costs about 10% of lockstep steps/s with 3
@@ -207,7 +213,8 @@ class WorldNode : public fdds::DataReaderListener {
   // none alone.
   void createStateReader() {
     try {
-      state_reader_ = participant_->createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
+      state_reader_ =
+          participant_->createReader(dds::TopicKind::kWorldState, {}, 1, standby_, dds::Reliability::kReliable);
     } catch (const dds::DdsError& e) {
       if (standby_) throw;
       // A keystore made before standbys existed: its world may not read states. It runs, blind to
@@ -244,7 +251,8 @@ class WorldNode : public fdds::DataReaderListener {
         case core::StateReadGate::Action::kReadStates: break;
       }
       log("hears " + std::to_string(writers.current_count) + " of " + std::to_string(agent_count_) +
-          " agents: reading the primary's states" + (read_gate_.shortfall().empty() ? "" : " (" + read_gate_.shortfall() + ")"));
+          " agents: reading the primary's states" +
+          (read_gate_.shortfall().empty() ? "" : " (" + read_gate_.shortfall() + ")"));
       createStateReader();
       return;
     }
@@ -305,7 +313,8 @@ class WorldNode : public fdds::DataReaderListener {
       if (!info.valid_data) continue;
       taken.emplace_back();
       dds::fromWire(command, taken.back().first);
-      taken.back().second = originOf(writer_partitions_.check(info.sample_identity.writer_guid(), partitionFor(command.agent_id())));
+      taken.back().second =
+          originOf(writer_partitions_.check(info.sample_identity.writer_guid(), partitionFor(command.agent_id())));
     }
     if (taken.empty()) return;
     {
@@ -329,9 +338,8 @@ class WorldNode : public fdds::DataReaderListener {
     command_reader_->get_subscription_matched_status(writers);
     link.command_writers = writers.current_count;
     link.reading_states = state_reader_.load() != nullptr || state_reader_failed_;
-    link.end_acknowledged = state_out_->idle() &&
-                            state_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) ==
-                                ReturnCode_t::RETCODE_OK;
+    link.end_acknowledged = state_out_->idle() && state_writer_->wait_for_acknowledgments(
+                                                      eprosima::fastrtps::Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK;
     return link;
   }
 
@@ -377,7 +385,8 @@ class WorldNode : public fdds::DataReaderListener {
         if (trajectory_) {
           trajectory_->close();
           std::error_code ec;
-          if (trajectory_path_ != options_.out_dir + "/" + kTrajectoryFile) std::filesystem::remove(trajectory_path_, ec);
+          if (trajectory_path_ != options_.out_dir + "/" + kTrajectoryFile)
+            std::filesystem::remove(trajectory_path_, ec);
         }
       } else if (const auto* x = std::get_if<core::world_action::Exit>(&action)) {
         {
@@ -421,8 +430,8 @@ class WorldNode : public fdds::DataReaderListener {
   std::unique_ptr<core::TrajectoryWriter> trajectory_;
   std::unique_ptr<core::WorldProtocol> protocol_;
   std::optional<int> exit_code_;
-  dds::Roster roster_;  // who is who: the names this world and its agents have on the wire
-  EventLog events_;     // --log-json
+  dds::Roster roster_;                               // who is who: the names this world and its agents have on the wire
+  EventLog events_;                                  // --log-json
   std::map<std::string, std::string> partition_of_;  // agent id -> its command partition
   std::vector<std::string> ids_;
   core::StateReadGate read_gate_;  // a standby's: when to read the primary's states, when to renew

@@ -6,8 +6,8 @@
 
 #include "agents/dds/reliability.h"
 #include "common/protocol/run_protocol.h"
-#include "common/scenario/scenario.h"
 #include "common/protocol/world_protocol.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::agents {
 
@@ -17,7 +17,7 @@ struct WorldOptions {
   std::string out_dir;                 // empty: no files
   std::string security_dir;            // DDS Security keystore (tools/security/make-keys.sh); empty: off
   dds::Reliability reliability = dds::Reliability::kReliable;  // of the command reader
-  std::string log_json;                // --log-json: the file events are appended to; empty: none
+  std::string log_json;  // --log-json: the file events are appended to; empty: none
 };
 
 // Runs one world until its protocol exits; returns the exit code (core::kExit*).

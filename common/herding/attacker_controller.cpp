@@ -4,8 +4,7 @@
 
 namespace herding::core {
 
-ObstaclePush attackerObstaclePush(const std::vector<ObstacleModel>& obstacles, const Vec2& r_a,
-                                  double sensing_radius) {
+ObstaclePush attackerObstaclePush(const std::vector<ObstacleModel>& obstacles, const Vec2& r_a, double sensing_radius) {
   ObstaclePush push;
   for (const ObstacleModel& o : obstacles) {
     const Vec2 away = r_a - o.rect.center;
@@ -20,8 +19,8 @@ ObstaclePush attackerObstaclePush(const std::vector<ObstacleModel>& obstacles, c
 }
 
 // Eq. (attackVectField1).
-Vec2 attackerField(const AttackerModel& model, const std::vector<ObstacleModel>& obstacles,
-                   const Vec2& r_a, const std::vector<Vec2>& defenders) {
+Vec2 attackerField(const AttackerModel& model, const std::vector<ObstacleModel>& obstacles, const Vec2& r_a,
+                   const std::vector<Vec2>& defenders) {
   const ObstaclePush push = attackerObstaclePush(obstacles, r_a, model.sensing_radius);
   double keep = push.keep;
   Vec2 repulsion = push.sum;
@@ -37,8 +36,7 @@ Vec2 attackerField(const AttackerModel& model, const std::vector<ObstacleModel>&
   return keep * unitOrZero(model.target - r_a) + repulsion;  // F_p^a
 }
 
-AttackerController::AttackerController(const AttackerModel& model,
-                                       const std::vector<ObstacleModel>& obstacles)
+AttackerController::AttackerController(const AttackerModel& model, const std::vector<ObstacleModel>& obstacles)
     : model_(model), obstacles_(obstacles) {}
 
 // Eq. (attack_control) with |v_a| = v_max_a.

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/math/angles.h"
 #include "common/herding/arc_formation.h"
 #include "common/herding/formation_field.h"
+#include "common/math/angles.h"
 
 namespace herding::core {
 
@@ -19,8 +19,7 @@ const char* toString(DefenderMode mode) {
 }
 
 // Eq. (formationHeadAngle2), docs/paper.md E6.
-double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time,
-                    double trap_eps) {
+double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time, double trap_eps) {
   if (!safe_entry_time) return 0.0;
   const double progress = std::clamp((time - *safe_entry_time) / transition_time, 0.0, 1.0);
   return (0.5 * kPi - trap_eps) * progress;
@@ -30,27 +29,25 @@ double trapRotation(double time, std::optional<double> safe_entry_time, double t
 double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
                         std::optional<double> safe_entry_time) {
   const Vec2 f = formationField(model.obstacles, model.safe_area.center, model.protected_zone, r_a).field;
-  return std::atan2(f.y(), f.x()) + trapRotation(time, safe_entry_time,
-                                                 model.defender.transition_time,
-                                                 model.defender.trap_eps);
+  return std::atan2(f.y(), f.x()) +
+         trapRotation(time, safe_entry_time, model.defender.transition_time, model.defender.trap_eps);
 }
 
 // Eq. (desired_psi_dash), docs/paper.md E2.
-double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time,
-                         std::optional<double> safe_entry_time, int count, double* psi_out) {
+double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time,
+                         int count, double* psi_out) {
   const double psi = formationHeading(model, r_a, time, safe_entry_time);
   if (psi_out) *psi_out = psi;
   const Vec2 push = attackerObstaclePush(model.obstacles, r_a, model.attacker.sensing_radius).sum;
   const double magnitude = push.norm();
   if (magnitude == 0.0) return psi;
-  return solvePsiPrime(psi, magnitude, std::atan2(push.y(), push.x()),
-                       arcMagnitude(count, model.defender.spread));
+  return solvePsiPrime(psi, magnitude, std::atan2(push.y(), push.x()), arcMagnitude(count, model.defender.spread));
 }
 
 // Eq. (defendCombVectField1), docs/paper.md E4.
 DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
-                            const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
-                            int self, const std::vector<int>* neighbours) {
+                            const std::vector<Vec2>& defenders, const std::vector<bool>& alive, int self,
+                            const std::vector<int>* neighbours) {
   double keep = 1.0;
   bool near_obstacle = false;
   Vec2 repulsion = Vec2::Zero();
@@ -84,12 +81,12 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
   return {keep * unitOrZero(r_gj - r_dj) + repulsion, conflict, near_obstacle};
 }
 
-// Safe approach, this project's remedy for docs/paper.md G6: close to the attacker a defender flows round it towards its
-// goal (the field angle of Eq. (fieldAngle) for a circle round r_a), tilted outwards so that the
-// attacker, which flees it at full speed, cannot close in. Blended like the other repulsions,
-// never active in formation (the zone ends inside R_ad).
-static DefenderField withAttackerDetour(const HerdingModel& model, DefenderField f, const Vec2& r_dj,
-                                        const Vec2& r_gj, const Vec2& r_a) {
+// Safe approach, this project's remedy for docs/paper.md G6: close to the attacker a defender flows round it towards
+// its goal (the field angle of Eq. (fieldAngle) for a circle round r_a), tilted outwards so that the attacker, which
+// flees it at full speed, cannot close in. Blended like the other repulsions, never active in formation (the zone ends
+// inside R_ad).
+static DefenderField withAttackerDetour(const HerdingModel& model, DefenderField f, const Vec2& r_dj, const Vec2& r_gj,
+                                        const Vec2& r_a) {
   const Triplet& t = model.defender.attacker_avoidance;
   const double distance = (r_dj - r_a).norm();
   if (distance >= t.upper) return f;
@@ -104,8 +101,8 @@ static DefenderField withAttackerDetour(const HerdingModel& model, DefenderField
   return f;
 }
 
-Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time,
-             int rank, int count) {
+Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time, int rank,
+             int count) {
   const double psi_prime = formationPsiPrime(model, r_a, time, safe_entry_time, count);
   return goalPosition(r_a, model.defender.formation_radius,
                       arcAngle(psi_prime, arcOffset(rank, count, model.defender.spread)));
@@ -129,8 +126,7 @@ static DefenderField withOtherAttackers(const HerdingModel& model, DefenderField
   return f;
 }
 
-DefenderController::DefenderController(const HerdingModel& model, int index)
-    : model_(&model), index_(index) {}
+DefenderController::DefenderController(const HerdingModel& model, int index) : model_(&model), index_(index) {}
 
 DefenderCommand DefenderController::command(const DefenderObservation& obs, const TeamPlan& plan,
                                             const NeighbourGrid* neighbours) {
@@ -184,12 +180,11 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   if (field.conflict) {
     out.mode = DefenderMode::kAvoid;
     out.velocity = v0;
-    // Safe approach (this project's remedy for docs/paper.md G6), not in the paper: the detour round the attacker is a flow
-    // in the attacker's frame, so the attacker's velocity is added (unless an obstacle is near:
-    // its repulsion must not be overridden; neighbours in the detour all move with the attacker,
-    // so their spacing is unchanged). Without it a defender in front of the fleeing attacker only
-    // kept pace and never got round: the arc formed on the wrong side and pushed the attacker
-    // away from S (27.6% of layouts never herded; docs/evaluation.md).
+    // Safe approach (this project's remedy for docs/paper.md G6), not in the paper: the detour round the attacker is a
+    // flow in the attacker's frame, so the attacker's velocity is added (unless an obstacle is near: its repulsion must
+    // not be overridden; neighbours in the detour all move with the attacker, so their spacing is unchanged). Without
+    // it a defender in front of the fleeing attacker only kept pace and never got round: the arc formed on the wrong
+    // side and pushed the attacker away from S (27.6% of layouts never herded; docs/evaluation.md).
     if (field.detour && !field.near_obstacle) out.velocity += v_a;
   } else {
     out.mode = DefenderMode::kTrack;

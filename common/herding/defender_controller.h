@@ -17,8 +17,8 @@ struct DefenderObservation {
   std::vector<Vec2> attacker_positions;   // every attacker, by index
   std::vector<Vec2> attacker_velocities;  // each attacker's last applied velocity
   std::vector<bool> attacker_alive;
-  std::vector<Vec2> defender_positions; // every defender, by index
-  std::vector<bool> defender_alive;     // the arc is formed by the live ones only
+  std::vector<Vec2> defender_positions;  // every defender, by index
+  std::vector<bool> defender_alive;      // the arc is formed by the live ones only
 };
 
 // The defenders' split into teams at one state, one team per attacker it herds (TeamCoordinator).
@@ -49,21 +49,19 @@ struct DefenderCommand {
 
 // Eq. (formationHeadAngle2) rotation term with docs/paper.md E6:
 // 0 before T_s, (pi/2 - eps_s)(t - T_s)/Delta T_t during the transition, pi/2 - eps_s after.
-double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time,
-                    double trap_eps);
+double trapRotation(double time, std::optional<double> safe_entry_time, double transition_time, double trap_eps);
 
 // Eq. (formationHeadAngle2): the heading of F^f at r_a plus the trap rotation.
-double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
-                        std::optional<double> safe_entry_time);
+double formationHeading(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time);
 
 // psi' at (r_a, t) for an arc of `count` defenders: Eq. (desired_psi_dash) via docs/paper.md E2, with
 // F_o and gamma from the attacker's own obstacle model (Eq. attackVectField3).
-double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time,
-                         std::optional<double> safe_entry_time, int count, double* psi = nullptr);
+double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time,
+                         int count, double* psi = nullptr);
 
 struct DefenderField {
   Vec2 field{0.0, 0.0};
-  bool conflict = false;  // some sigma_ok^dj or sigma_dl^dj is non-zero
+  bool conflict = false;       // some sigma_ok^dj or sigma_dl^dj is non-zero
   bool near_obstacle = false;  // some sigma_ok^dj is non-zero
   bool detour = false;         // safe approach: within the attacker's detour zone
 };
@@ -74,13 +72,13 @@ struct DefenderField {
 // that may be within delta^u of r_dj (NeighbourGrid::candidates); the others are skipped unseen,
 // which gives the same field to the last bit as looking at all of them.
 DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
-                            const std::vector<Vec2>& defenders, const std::vector<bool>& alive,
-                            int self, const std::vector<int>* neighbours = nullptr);
+                            const std::vector<Vec2>& defenders, const std::vector<bool>& alive, int self,
+                            const std::vector<int>* neighbours = nullptr);
 
 // The goal r_gj of slot `rank` on an arc of `count` round attacker r_a: Eqs. (desired_psi_dash),
 // (desiredDefPos).
-Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time,
-             int rank, int count);
+Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time, int rank,
+             int count);
 
 class DefenderController {
  public:

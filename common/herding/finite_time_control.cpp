@@ -20,8 +20,8 @@ double switchingError(double k_d2) {
 }
 
 // Sec. VI: k_d0, e_t, k_d1.
-FiniteTimeGains finiteTimeGains(double defender_max_speed, double attacker_max_speed,
-                                double formation_radius, double psi_prime_rate_max, double k_d2) {
+FiniteTimeGains finiteTimeGains(double defender_max_speed, double attacker_max_speed, double formation_radius,
+                                double psi_prime_rate_max, double k_d2) {
   FiniteTimeGains g;
   g.k_d2 = k_d2;
   g.k_d0 = defender_max_speed - attacker_max_speed - formation_radius * psi_prime_rate_max;
@@ -40,8 +40,7 @@ Vec2 finiteTimeVelocity(const Vec2& error, const Vec2& field, const FiniteTimeGa
 
 // Theorem 3 (proof), integrated exactly.
 double settlingTime(double e0, const FiniteTimeGains& gains) {
-  const double to_switch =
-      e0 > gains.e_t ? std::log(std::sinh(e0) / std::sinh(gains.e_t)) / gains.k_d0 : 0.0;
+  const double to_switch = e0 > gains.e_t ? std::log(std::sinh(e0) / std::sinh(gains.e_t)) / gains.k_d0 : 0.0;
   const double start = e0 > gains.e_t ? gains.e_t : e0;
   return to_switch + std::pow(start, 1.0 - gains.k_d2) / (gains.k_d1 * (1.0 - gains.k_d2));
 }

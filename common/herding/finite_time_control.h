@@ -15,8 +15,8 @@ struct FiniteTimeGains {
 double switchingError(double k_d2);
 
 // The gains of Sec. VI for the given speeds, formation radius and psi' rate bound.
-FiniteTimeGains finiteTimeGains(double defender_max_speed, double attacker_max_speed,
-                                double formation_radius, double psi_prime_rate_max, double k_d2);
+FiniteTimeGains finiteTimeGains(double defender_max_speed, double attacker_max_speed, double formation_radius,
+                                double psi_prime_rate_max, double k_d2);
 
 // Eq. (defendCont0): v^0 along F^dj / |F^dj| with a magnitude set by |e| = |r_dj - r_gj|.
 // Zero where F^dj vanishes.

@@ -11,8 +11,7 @@ namespace herding::core {
 Vec2 attractiveField(const Vec2& r, const Vec2& safe_center) { return unitOrZero(safe_center - r); }
 
 // Eq. (combVectField1): prod(1 - sigma_k) F_s + sum sigma_k F_ok, F_ok from Eq. (repulsField1).
-FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center,
-                           const Vec2& r) {
+FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center, const Vec2& r) {
   double keep = 1.0;
   Vec2 repulsion = Vec2::Zero();
   double sigma_max = 0.0;

@@ -16,8 +16,7 @@ struct FieldSample {
 Vec2 attractiveField(const Vec2& r, const Vec2& safe_center);
 
 // Eq. (combVectField1) at r.
-FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center,
-                           const Vec2& r);
+FieldSample formationField(const std::vector<ObstacleModel>& obstacles, const Vec2& safe_center, const Vec2& r);
 
 struct ProtectedZone;
 // The same with the protected area as one more (circular) obstacle when the zone is active (safe

@@ -12,25 +12,26 @@ namespace herding::core {
 struct DefenderModel {
   double max_speed = 3.0;
   double radius = 0.1;
-  double sensing_radius = 70.0;   // rho_d^s round r_p (docs/paper.md G2: latched once sensed)
-  double formation_radius = 0.55; // R_ad
-  double spread = 0.0;            // Delta, rad
-  double transition_time = 3.0;   // Delta T_t
-  double trap_eps = 0.01;         // epsilon_s
-  Triplet defender_triplet;       // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
+  double sensing_radius = 70.0;    // rho_d^s round r_p (docs/paper.md G2: latched once sensed)
+  double formation_radius = 0.55;  // R_ad
+  double spread = 0.0;             // Delta, rad
+  double transition_time = 3.0;    // Delta T_t
+  double trap_eps = 0.01;          // epsilon_s
+  Triplet defender_triplet;        // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
   FiniteTimeGains gains;
-  double rate_step = 1e-3;        // s: half-width of the central difference for psi'_dot
+  double rate_step = 1e-3;          // s: half-width of the central difference for psi'_dot
   double psi_prime_rate_max = 1.0;  // psi'_dot_max of Sec. VI (k_d0 assumes it); enforced with several attackers
   Approach approach = Approach::kPaper;
-  Triplet attacker_avoidance;     // safe approach: defenders flow round the attacker inside this
+  Triplet attacker_avoidance;         // safe approach: defenders flow round the attacker inside this
   double formation_tolerance = 0.05;  // safe approach: T_s counts once every |e_j| is below this
 };
 
-// Safe approach: P as an obstacle of the formation field (this project's remedy for docs/paper.md G8), in distance from r_p.
+// Safe approach: P as an obstacle of the formation field (this project's remedy for docs/paper.md G8), in distance from
+// r_p.
 struct ProtectedZone {
   bool active = false;
-  Triplet distances;      // sigma 1 up to bar, 0 from upper
-  SuperEllipse shape;     // a circle round r_p (n = 1), for the field angle of Eq. (fieldAngle)
+  Triplet distances;   // sigma 1 up to bar, 0 from upper
+  SuperEllipse shape;  // a circle round r_p (n = 1), for the field angle of Eq. (fieldAngle)
   TargetBearing safe_bearing;
 };
 

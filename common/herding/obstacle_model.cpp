@@ -7,15 +7,13 @@
 
 namespace herding::core {
 
-ObstacleModel makeObstacleModel(const Rectangle& rect, const ObstacleMargins& m,
-                                const Vec2& safe_center) {
+ObstacleModel makeObstacleModel(const Rectangle& rect, const ObstacleMargins& m, const Vec2& safe_center) {
   ObstacleModel o;
   o.rect = rect;
   const double n = solveExponent(rect, m.formation_inflation);
   o.shape = makeSuperEllipse(rect, n);
   const auto level = [&](double margin) { return inflationLevel(rect, margin, n); };
-  o.formation_levels = {level(m.formation_inflation),
-                        level(m.formation_inflation + m.formation_bar_extra),
+  o.formation_levels = {level(m.formation_inflation), level(m.formation_inflation + m.formation_bar_extra),
                         level(m.formation_inflation + m.formation_upper_extra)};
   o.defender_levels = {level(m.defender.lower), level(m.defender.bar), level(m.defender.upper)};
   // Assumption (R_m_aok): R^{a,m}_ok >= sqrt(wbar^2 + hbar^2), the inflated rectangle's diagonal.

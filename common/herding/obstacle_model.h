@@ -15,13 +15,13 @@ struct TargetBearing {
 
 struct ObstacleModel {
   Rectangle rect;
-  SuperEllipse shape;           // a, b, n from the inflation rho_f + R_safe
-  Triplet formation_levels;     // (xi^m, xi_bar, xi^u) for sigma^f_ok, in E units
-  Triplet defender_levels;      // (xi^{d,m}, xi_bar^d, xi^{d,u}) for sigma^dj_ok, in E units
-  Triplet attacker_distances;   // (R^{a,m}_ok, R_bar^a_ok, R^{a,u}_ok), Euclidean from r_ok
-  Vec2 formation_reach;         // half extent of O^u = {E <= xi^u}: outside it sigma^f = 0
-  Vec2 defender_reach;          // half extent of {E <= xi^{d,u}}: outside it sigma^dj = 0
-  TargetBearing safe_bearing;   // the bearing of r_s, fixed for the whole run
+  SuperEllipse shape;          // a, b, n from the inflation rho_f + R_safe
+  Triplet formation_levels;    // (xi^m, xi_bar, xi^u) for sigma^f_ok, in E units
+  Triplet defender_levels;     // (xi^{d,m}, xi_bar^d, xi^{d,u}) for sigma^dj_ok, in E units
+  Triplet attacker_distances;  // (R^{a,m}_ok, R_bar^a_ok, R^{a,u}_ok), Euclidean from r_ok
+  Vec2 formation_reach;        // half extent of O^u = {E <= xi^u}: outside it sigma^f = 0
+  Vec2 defender_reach;         // half extent of {E <= xi^{d,u}}: outside it sigma^dj = 0
+  TargetBearing safe_bearing;  // the bearing of r_s, fixed for the whole run
   // Outside these boxes the metric ratios xi^m/E (attacker) and xi^{d,m}/E (defenders) are below
   // kFarRatio, so the metrics may skip the pow() calls there.
   Vec2 attacker_metric_reach;
@@ -32,18 +32,17 @@ inline constexpr double kFarRatio = 0.01;
 
 // Margins of the rectangle edge used to build the E-unit triplets (docs/paper.md G3).
 struct ObstacleMargins {
-  double formation_inflation;   // rho_f + R_safe: gives xi^m exactly
-  double formation_bar_extra;   // xi_bar at formation_inflation + this
-  double formation_upper_extra; // xi^u at formation_inflation + this
-  Triplet defender;             // margins for the defenders' own triplet
-  double attacker_bar_extra;    // R_bar^a = R^{a,m} + this
-  double attacker_upper_extra;  // R^{a,u} = R^{a,m} + this, capped at rho_a^s (docs/paper.md G4)
+  double formation_inflation;    // rho_f + R_safe: gives xi^m exactly
+  double formation_bar_extra;    // xi_bar at formation_inflation + this
+  double formation_upper_extra;  // xi^u at formation_inflation + this
+  Triplet defender;              // margins for the defenders' own triplet
+  double attacker_bar_extra;     // R_bar^a = R^{a,m} + this
+  double attacker_upper_extra;   // R^{a,u} = R^{a,m} + this, capped at rho_a^s (docs/paper.md G4)
   double attacker_sensing_radius;
 };
 
 // Builds the model of one obstacle. r_s is the centre of the safe area.
-ObstacleModel makeObstacleModel(const Rectangle& rect, const ObstacleMargins& margins,
-                                const Vec2& safe_center);
+ObstacleModel makeObstacleModel(const Rectangle& rect, const ObstacleMargins& margins, const Vec2& safe_center);
 
 // The bearing data of Eq. (fieldAngle) for a target point.
 TargetBearing targetBearing(const SuperEllipse& shape, const Vec2& target);
@@ -53,8 +52,7 @@ double repulsiveFieldAngle(const SuperEllipse& shape, const Vec2& r, const Targe
 
 // True when r lies inside the axis-aligned box of half extent `reach` around the obstacle.
 inline bool withinReach(const ObstacleModel& o, const Vec2& reach, const Vec2& r) {
-  return std::abs(r.x() - o.rect.center.x()) < reach.x() &&
-         std::abs(r.y() - o.rect.center.y()) < reach.y();
+  return std::abs(r.x() - o.rect.center.x()) < reach.x() && std::abs(r.y() - o.rect.center.y()) < reach.y();
 }
 
 }  // namespace herding::core

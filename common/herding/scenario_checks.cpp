@@ -45,9 +45,7 @@ bool levelSetsIntersect(const ObstacleModel& p, const ObstacleModel& q) {
 
 // True when the disc lies wholly outside O^u of the obstacle.
 bool discClearOf(const Circle& disc, const ObstacleModel& o) {
-  const auto inside = [&](const Vec2& r) {
-    return superEllipticDistance(o.shape, r) <= o.formation_levels.upper;
-  };
+  const auto inside = [&](const Vec2& r) { return superEllipticDistance(o.shape, r) <= o.formation_levels.upper; };
   if (inside(disc.center)) return false;
   // The point of the rectangle nearest the disc's centre lies inside O^u: if the disc holds it the
   // sets meet.

@@ -64,11 +64,9 @@ std::string summaryJson(const RunSummary& s) {
   j["completed"] = s.completed;
   j["herded"] = s.herded;
   j["t_safe"] = s.t_safe ? nlohmann::ordered_json(*s.t_safe) : nlohmann::ordered_json(nullptr);
-  j["t_first_entry"] =
-      s.t_first_entry ? nlohmann::ordered_json(*s.t_first_entry) : nlohmann::ordered_json(nullptr);
+  j["t_first_entry"] = s.t_first_entry ? nlohmann::ordered_json(*s.t_first_entry) : nlohmann::ordered_json(nullptr);
   j["breached"] = s.breached;
-  j["t_breach"] =
-      s.t_breach ? nlohmann::ordered_json(*s.t_breach) : nlohmann::ordered_json(nullptr);
+  j["t_breach"] = s.t_breach ? nlohmann::ordered_json(*s.t_breach) : nlohmann::ordered_json(nullptr);
   j["max_ratio_E_ao"] = s.max_ratio.e_ao;
   j["max_ratio_E_do"] = s.max_ratio.e_do;
   j["max_ratio_R_dd"] = s.max_ratio.r_dd;
@@ -123,8 +121,7 @@ void writeSummaryFile(const std::string& path, const RunSummary& summary) {
 std::string summaryLine(const RunSummary& s) {
   const SafetyRatios& r = s.max_ratio;
   const std::pair<const char*, double> ratios[] = {
-      {"E_ao", r.e_ao}, {"E_do", r.e_do}, {"R_dd", r.r_dd}, {"R_ad", r.r_ad},
-      {"speed", s.max_defender_speed_ratio}};
+      {"E_ao", r.e_ao}, {"E_do", r.e_do}, {"R_dd", r.r_dd}, {"R_ad", r.r_ad}, {"speed", s.max_defender_speed_ratio}};
   const auto worst = *std::max_element(std::begin(ratios), std::end(ratios),
                                        [](const auto& a, const auto& b) { return a.second < b.second; });
   // A run that did not reach its duration says so first: whatever it shows is not the outcome.
@@ -140,11 +137,10 @@ std::string summaryLine(const RunSummary& s) {
     herded_count = " (" + std::to_string(herded) + "/" + std::to_string(s.attackers.size()) + " attackers herded)";
   }
   char buffer[320];
-  std::snprintf(buffer, sizeof buffer, "%s: %s%s, T_s = %s, worst ratio %s = %.3f%s (%lld steps)",
-                s.name.c_str(), verdict, herded_count.c_str(),
-                s.t_safe ? (formatDouble(std::round(*s.t_safe * 100.0) / 100.0) + " s").c_str() : "never",
-                worst.first, worst.second, worst.second >= 1.0 ? " (>= 1: violated)" : "",
-                static_cast<long long>(s.steps));
+  std::snprintf(buffer, sizeof buffer, "%s: %s%s, T_s = %s, worst ratio %s = %.3f%s (%lld steps)", s.name.c_str(),
+                verdict, herded_count.c_str(),
+                s.t_safe ? (formatDouble(std::round(*s.t_safe * 100.0) / 100.0) + " s").c_str() : "never", worst.first,
+                worst.second, worst.second >= 1.0 ? " (>= 1: violated)" : "", static_cast<long long>(s.steps));
   return buffer;
 }
 

@@ -53,8 +53,7 @@ class Reader {
   explicit Reader(std::string origin) : origin_(std::move(origin)) {}
 
   void error(int line, const std::string& message) {
-    errors_.push_back(origin_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
-                      message);
+    errors_.push_back(origin_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message);
   }
   static int lineOf(const YAML::Node& node) { return node.Mark().line + 1; }
   int lineOfKey(const std::string& key) const {
@@ -90,16 +89,15 @@ class Reader {
         }
       }
       const std::string full = path.empty() ? key : path + "." + key;
-      error(lineOf(item.first), "unknown key " + full +
-                                    (best.empty() ? std::string() : " (did you mean " +
-                                                                        (path.empty() ? best : path + "." + best) + "?)"));
+      error(lineOf(item.first),
+            "unknown key " + full +
+                (best.empty() ? std::string() : " (did you mean " + (path.empty() ? best : path + "." + best) + "?)"));
     }
     return true;
   }
 
   // The child `key` of a map, recording its line; an error if required and absent.
-  YAML::Node child(const YAML::Node& parent, const std::string& key, const std::string& path,
-                   bool required) {
+  YAML::Node child(const YAML::Node& parent, const std::string& key, const std::string& path, bool required) {
     const std::string full = path.empty() ? key : path + "." + key;
     if (parent.IsMap()) {
       const YAML::Node value = parent[key];
@@ -132,8 +130,8 @@ class Reader {
     return true;
   }
 
-  void number(const YAML::Node& parent, const std::string& key, const std::string& path,
-              double& out, bool required = true) {
+  void number(const YAML::Node& parent, const std::string& key, const std::string& path, double& out,
+              bool required = true) {
     const YAML::Node value = child(parent, key, path, required);
     if (value.IsDefined()) number(value, path.empty() ? key : path + "." + key, out);
   }
@@ -174,18 +172,22 @@ void readHerding(Reader& reader, const YAML::Node& root, HerdingParams& h) {
   const YAML::Node node = reader.child(root, "herding", "", false);
   if (!node.IsDefined()) return;
   const std::string p = "herding";
-  if (!reader.map(node, p, {"approach", "spread_deg", "formation_radius", "safe_margin", "transition_time",
-                            "trap_eps", "k_d2", "psi_prime_rate_max", "deadlock_eps",
-                            "attacker_defender_triplet", "defender_defender_triplet",
-                            "formation_obstacle_margins", "defender_obstacle_margins",
-                            "attacker_obstacle_margins"})) {
+  if (!reader.map(node, p,
+                  {"approach", "spread_deg", "formation_radius", "safe_margin", "transition_time", "trap_eps", "k_d2",
+                   "psi_prime_rate_max", "deadlock_eps", "attacker_defender_triplet", "defender_defender_triplet",
+                   "formation_obstacle_margins", "defender_obstacle_margins", "attacker_obstacle_margins"})) {
     return;
   }
   const YAML::Node approach = reader.child(node, "approach", p, false);
   if (approach.IsDefined()) {
-    if (approach.IsScalar() && approach.Scalar() == "paper") h.approach = Approach::kPaper;
-    else if (approach.IsScalar() && approach.Scalar() == "safe") h.approach = Approach::kSafe;
-    else reader.error(Reader::lineOf(approach), "herding.approach (" + (approach.IsScalar() ? approach.Scalar() : std::string("?")) + ") must be paper or safe");
+    if (approach.IsScalar() && approach.Scalar() == "paper")
+      h.approach = Approach::kPaper;
+    else if (approach.IsScalar() && approach.Scalar() == "safe")
+      h.approach = Approach::kSafe;
+    else
+      reader.error(Reader::lineOf(approach), "herding.approach (" +
+                                                 (approach.IsScalar() ? approach.Scalar() : std::string("?")) +
+                                                 ") must be paper or safe");
   }
   reader.number(node, "spread_deg", p, h.spread_deg, false);
   reader.number(node, "formation_radius", p, h.formation_radius, false);
@@ -211,8 +213,7 @@ void readHerding(Reader& reader, const YAML::Node& root, HerdingParams& h) {
   triplet("attacker_defender_triplet", h.attacker_defender);
   triplet("defender_defender_triplet", h.defender_defender);
   triplet("defender_obstacle_margins", h.defender_obstacle);
-  pair("formation_obstacle_margins", h.formation_obstacle_bar_extra,
-       h.formation_obstacle_upper_extra);
+  pair("formation_obstacle_margins", h.formation_obstacle_bar_extra, h.formation_obstacle_upper_extra);
   pair("attacker_obstacle_margins", h.attacker_obstacle_bar_extra, h.attacker_obstacle_upper_extra);
 }
 
@@ -237,19 +238,21 @@ void readObstacles(Reader& reader, const YAML::Node& root, std::vector<Rectangle
       }
     }
   }
-
 }
 
 void readAttacker(Reader& reader, const YAML::Node& node, const std::string& p, bool with_id, AttackerSpec& a) {
-  if (!reader.map(node, p, with_id ? std::set<std::string>{"id", "position", "radius", "max_speed", "sensing_radius"}
-                                   : std::set<std::string>{"position", "radius", "max_speed", "sensing_radius"})) {
+  if (!reader.map(node, p,
+                  with_id ? std::set<std::string>{"id", "position", "radius", "max_speed", "sensing_radius"}
+                          : std::set<std::string>{"position", "radius", "max_speed", "sensing_radius"})) {
     return;
   }
   if (with_id) {
     const YAML::Node id = reader.child(node, "id", p, false);
     if (id.IsDefined()) {
-      if (id.IsScalar()) a.id = id.Scalar();
-      else reader.error(Reader::lineOf(id), p + ".id must be a string");
+      if (id.IsScalar())
+        a.id = id.Scalar();
+      else
+        reader.error(Reader::lineOf(id), p + ".id must be a string");
     }
   }
   reader.child(node, "position", p, false);  // records the entry's line
@@ -264,7 +267,8 @@ void readAttackers(Reader& reader, const YAML::Node& root, Scenario& s) {
   const YAML::Node attacker = reader.child(root, "attacker", "", false);
   const YAML::Node attackers = reader.child(root, "attackers", "", false);
   if (attacker.IsDefined() && attackers.IsDefined()) {
-    reader.error(Reader::lineOf(attackers), "attackers: and attacker: are both given; a scenario has exactly one of them");
+    reader.error(Reader::lineOf(attackers),
+                 "attackers: and attacker: are both given; a scenario has exactly one of them");
   } else if (attacker.IsDefined()) {
     readAttacker(reader, attacker, "attacker", false, s.attackers.front());
   } else if (attackers.IsDefined()) {
@@ -313,18 +317,20 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin) 
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError({origin + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " +
-                         e.msg});
+    throw ScenarioError({origin + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg});
   }
   if (!root.IsMap()) throw ScenarioError({origin + ": a scenario must be a YAML mapping"});
 
   Scenario s;
-  reader.map(root, "", {"name", "dt", "duration", "protected_area", "safe_area", "obstacles",
-                        "attacker", "attackers", "defenders", "herding"});
+  reader.map(root, "",
+             {"name", "dt", "duration", "protected_area", "safe_area", "obstacles", "attacker", "attackers",
+              "defenders", "herding"});
   const YAML::Node name = reader.child(root, "name", "", true);
   if (name.IsDefined()) {
-    if (name.IsScalar()) s.name = name.Scalar();
-    else reader.error(Reader::lineOf(name), "name must be a string");
+    if (name.IsScalar())
+      s.name = name.Scalar();
+    else
+      reader.error(Reader::lineOf(name), "name must be a string");
   }
   reader.number(root, "dt", "", s.dt);
   reader.number(root, "duration", "", s.duration);
@@ -340,8 +346,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin) 
   std::vector<std::string> messages;
   for (const Violation& v : validateScenario(s)) {
     const int line = reader.lineOfKey(v.key);
-    messages.push_back(origin + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
-                       v.message);
+    messages.push_back(origin + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + v.message);
   }
   if (!messages.empty()) throw ScenarioError(messages);
   return s;
@@ -387,8 +392,8 @@ std::string toYaml(const Scenario& s) {
   o << "safe_area: " << circle(s.safe_area) << "\n";
   o << "obstacles:" << (s.obstacles.empty() ? " []" : "") << "\n";
   for (const Rectangle& r : s.obstacles) {
-    o << "  - {center: " << v2(r.center) << ", size: [" << formatDouble(r.width) << ", "
-      << formatDouble(r.height) << "]}\n";
+    o << "  - {center: " << v2(r.center) << ", size: [" << formatDouble(r.width) << ", " << formatDouble(r.height)
+      << "]}\n";
   }
   const auto attacker = [&](const AttackerSpec& a) {
     return "position: " + v2(a.position) + ", radius: " + formatDouble(a.radius) +

@@ -5,8 +5,8 @@
 namespace herding::core {
 
 bool isValidTriplet(const Triplet& t) {
-  return std::isfinite(t.lower) && std::isfinite(t.bar) && std::isfinite(t.upper) &&
-         t.lower <= t.bar && t.bar < t.upper;
+  return std::isfinite(t.lower) && std::isfinite(t.bar) && std::isfinite(t.upper) && t.lower <= t.bar &&
+         t.bar < t.upper;
 }
 
 // Eq. (blendFun): coefficients chosen so that sigma is C^1.

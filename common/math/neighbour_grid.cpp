@@ -7,8 +7,7 @@
 namespace herding::core {
 
 NeighbourGrid::Key NeighbourGrid::keyOf(const Vec2& p) const {
-  return {static_cast<std::int64_t>(std::floor(p.x() / cell_)),
-          static_cast<std::int64_t>(std::floor(p.y() / cell_))};
+  return {static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_))};
 }
 
 void NeighbourGrid::build(const std::vector<Vec2>& points, const std::vector<bool>& alive, double cell) {

@@ -8,9 +8,9 @@ namespace herding::core {
 // The super-ellipse |dx/a|^(2n) + |dy/b|^(2n) = 1 + E around one rectangle.
 struct SuperEllipse {
   Vec2 center{0.0, 0.0};
-  double a = 1.0;  // a_ok = (w/2) 2^(1/2n)
-  double b = 1.0;  // b_ok = (h/2) 2^(1/2n)
-  double n = 1.0;  // n_ok
+  double a = 1.0;     // a_ok = (w/2) 2^(1/2n)
+  double b = 1.0;     // b_ok = (h/2) 2^(1/2n)
+  double n = 1.0;     // n_ok
   double a_2n = 1.0;  // a^(2n), b^(2n): constants of Eq. (contour_tangent_slope)
   double b_2n = 1.0;
 };

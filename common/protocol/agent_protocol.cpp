@@ -10,8 +10,10 @@ namespace herding::core {
 
 AgentProtocol::AgentProtocol(AgentProtocolConfig config)
     : config_(std::move(config)),
-      join_renewal_({config_.renew_after.value_or(config_.allowances.join_renewal_after), config_.allowances.max_join_renewals}),
-      world_handshake_renewal_({config_.allowances.world_handshake_stuck_after, config_.allowances.max_join_renewals}) {}
+      join_renewal_(
+          {config_.renew_after.value_or(config_.allowances.join_renewal_after), config_.allowances.max_join_renewals}),
+      world_handshake_renewal_({config_.allowances.world_handshake_stuck_after, config_.allowances.max_join_renewals}) {
+}
 
 std::vector<AgentAction> AgentProtocol::takeActions() {
   std::vector<AgentAction> out;
@@ -78,8 +80,10 @@ void AgentProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
   defender_.reset();
   model_ = std::make_unique<HerdingModel>(buildHerdingModel(*scenario_));
   const std::size_t m = scenario_->attackers.size();
-  if (slot_ < m) attacker_ = std::make_unique<AttackerBrain>(*model_, static_cast<int>(slot_));
-  else defender_ = std::make_unique<DefenderBrain>(*model_, *scenario_, static_cast<int>(slot_ - m));
+  if (slot_ < m)
+    attacker_ = std::make_unique<AttackerBrain>(*model_, static_cast<int>(slot_));
+  else
+    defender_ = std::make_unique<DefenderBrain>(*model_, *scenario_, static_cast<int>(slot_ - m));
   run_id_ = announcement.run_id;
   phase_ = AgentPhase::kInRun;
   joined_ = false;
@@ -109,7 +113,8 @@ void AgentProtocol::onWorldState(const WorldStateMessage& message, double now) {
       // lost. Keep asking for a while; the world frees a lost agent's slot after its timeout.
       if (!held_since_) held_since_ = now;
       if (now - *held_since_ >= config_.claim_grace) {
-        log({event::kIdRefused, config_.id, -1}, "agent id '" + config_.id + "' is already held by another process; refused");
+        log({event::kIdRefused, config_.id, -1},
+            "agent id '" + config_.id + "' is already held by another process; refused");
         exitWith(kAgentExitBadInput);
         return;
       }
@@ -122,8 +127,9 @@ void AgentProtocol::onWorldState(const WorldStateMessage& message, double now) {
   if (message.phase == RunPhase::kFinished) {
     // Still waiting for our id (held by another process for less than claim_grace): the run is over
     // all the same, and nobody was refused for certain.
-    log({event::kRunEnded, config_.id, message.step}, "the run ended (world exit code " + std::to_string(message.outcome) + ")" +
-        (!joined_ && held_since_ ? ", before our id was free" : ""));
+    log({event::kRunEnded, config_.id, message.step}, "the run ended (world exit code " +
+                                                          std::to_string(message.outcome) + ")" +
+                                                          (!joined_ && held_since_ ? ", before our id was free" : ""));
     exitWith(kAgentExitDone);
     return;
   }
@@ -193,16 +199,18 @@ void AgentProtocol::onTick(double now, const AgentLinkStatus& link) {
     // both sides of the pair stuck for good, and only a fresh participant gets a fresh handshake.
     // Its own count (max_join_renewals per wait for a world): a slow handshake at scale must not
     // become a renewal storm, and a renewal here must not use up those for an unheard join.
-    const bool stuck = config_.renew_after && link.world_unauthenticated_for >= config_.allowances.world_handshake_stuck_after;
-    if (const std::optional<std::string> why =
-            world_handshake_renewal_.check(stuck ? std::vector<std::string>{"the world"} : std::vector<std::string>{})) {
+    const bool stuck =
+        config_.renew_after && link.world_unauthenticated_for >= config_.allowances.world_handshake_stuck_after;
+    if (const std::optional<std::string> why = world_handshake_renewal_.check(
+            stuck ? std::vector<std::string>{"the world"} : std::vector<std::string>{})) {
       log({event::kParticipantRenewed, config_.id, -1}, *why);
       participant_since_ = now;
       actions_.push_back(agent_action::Reconnect{});
       return;
     }
     if (config_.renew_after && now - participant_since_ >= *config_.renew_after) {
-      log({event::kParticipantRenewed, config_.id, -1}, "no world after " + formatDouble(*config_.renew_after) + " s; renewing our participant");
+      log({event::kParticipantRenewed, config_.id, -1},
+          "no world after " + formatDouble(*config_.renew_after) + " s; renewing our participant");
       participant_since_ = now;
       actions_.push_back(agent_action::Reconnect{});
     }
@@ -227,21 +235,24 @@ void AgentProtocol::onTick(double now, const AgentLinkStatus& link) {
     // rather than stuck (100 unsecured agents on 2 cores) must not become a renewal storm.
     const bool unheard = config_.renew_after && slot_unclaimed_ && now - participant_since_ >= *config_.renew_after;
     if (join_renewal_.check(unheard ? std::vector<std::string>{"the world"} : std::vector<std::string>{})) {
-      log({event::kParticipantRenewed, config_.id, -1}, "the world has not heard our join after " + formatDouble(*config_.renew_after) +
-          " s; renewing our participant");
+      log({event::kParticipantRenewed, config_.id, -1}, "the world has not heard our join after " +
+                                                            formatDouble(*config_.renew_after) +
+                                                            " s; renewing our participant");
       participant_since_ = now;
       actions_.push_back(agent_action::Reconnect{});
     }
   } else if (silent >= kSilenceLimit + config_.world_timeout) {
-    log({event::kWorldGone, config_.id, last_step_}, "the world vanished at step " + std::to_string(last_step_) + " and did not come back within " +
-        formatDouble(config_.world_timeout) + " s");
+    log({event::kWorldGone, config_.id, last_step_}, "the world vanished at step " + std::to_string(last_step_) +
+                                                         " and did not come back within " +
+                                                         formatDouble(config_.world_timeout) + " s");
     worldLost(now);
     return;
   } else if (silent >= kSilenceLimit) {
     if (!world_gone_logged_) {
       world_gone_logged_ = true;
-      log({event::kWorldGone, config_.id, last_step_}, "the world is gone (silent for " + formatDouble(std::round(silent * 1000.0) / 1000.0) + " s); waiting " +
-          formatDouble(config_.world_timeout) + " s for it");
+      log({event::kWorldGone, config_.id, last_step_},
+          "the world is gone (silent for " + formatDouble(std::round(silent * 1000.0) / 1000.0) + " s); waiting " +
+              formatDouble(config_.world_timeout) + " s for it");
     }
   } else {
     world_gone_logged_ = false;
@@ -262,9 +273,11 @@ double AgentProtocol::nextTick() const {
       if (config_.renew_after) next = std::min(next, participant_since_ + *config_.renew_after);
       break;
     case AgentPhase::kInRun:
-      next = std::min({next, last_sent_ + kHeartbeatPeriod,
-                       last_world_heard_ + (world_running_ ? kSilenceLimit + config_.world_timeout : config_.join_timeout)});
-      if (config_.renew_after && !world_running_ && slot_unclaimed_) next = std::min(next, participant_since_ + *config_.renew_after);
+      next = std::min(
+          {next, last_sent_ + kHeartbeatPeriod,
+           last_world_heard_ + (world_running_ ? kSilenceLimit + config_.world_timeout : config_.join_timeout)});
+      if (config_.renew_after && !world_running_ && slot_unclaimed_)
+        next = std::min(next, participant_since_ + *config_.renew_after);
       break;
     case AgentPhase::kCreated:
     case AgentPhase::kDone: return std::numeric_limits<double>::infinity();

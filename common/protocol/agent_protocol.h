@@ -11,7 +11,6 @@
 #include <variant>
 #include <vector>
 
-#include "common/sim/agent_brains.h"
 #include "common/herding/herding_model.h"
 #include "common/protocol/middleware_allowances.h"
 #include "common/protocol/participant_renewal.h"
@@ -19,22 +18,23 @@
 #include "common/protocol/run_events.h"
 #include "common/protocol/run_protocol.h"
 #include "common/scenario/scenario.h"
+#include "common/sim/agent_brains.h"
 #include "common/sim/world.h"
 
 namespace herding::core {
 
 struct AgentProtocolConfig {
-  std::string id;                 // "attacker" or "d1".."dN"
-  std::uint64_t owner = 0;        // this process's nonce: random, never 0
-  double join_timeout = 30.0;     // s to wait for a world (and for it to start the run)
-  double world_timeout = 0.5;     // s a world silent for kSilenceLimit may take to come back
-  bool wait_for_world = false;    // after losing the world, wait for a new one and join it
-  double claim_grace = kClaimGrace;    // s our id may stay held by a live process before we give up
+  std::string id;                    // "attacker" or "d1".."dN"
+  std::uint64_t owner = 0;           // this process's nonce: random, never 0
+  double join_timeout = 30.0;        // s to wait for a world (and for it to start the run)
+  double world_timeout = 0.5;        // s a world silent for kSilenceLimit may take to come back
+  bool wait_for_world = false;       // after losing the world, wait for a new one and join it
+  double claim_grace = kClaimGrace;  // s our id may stay held by a live process before we give up
   // Secured: make a fresh participant after this long without a world, or with one that has not
   // heard our join (allowances.join_renewal_after, at most allowances.max_join_renewals times).
   std::optional<double> renew_after;
   MiddlewareAllowances allowances = kFastDds29Allowances;
-  std::string where;              // where the world was looked for, for messages ("on domain 4")
+  std::string where;  // where the world was looked for, for messages ("on domain 4")
 };
 
 // What the middleware says on each tick.
@@ -111,13 +111,13 @@ class AgentProtocol {
   std::optional<int> exit_code_;
   std::vector<AgentAction> actions_;
 
-  double awaiting_since_ = 0.0;     // kAwaitingScenario: since when
-  double participant_since_ = 0.0;  // for renew_after
-  bool slot_unclaimed_ = false;     // the world's last state gives our slot to nobody yet
-  ParticipantRenewal join_renewal_;  // for a world that has not heard our join (a stuck handshake)
+  double awaiting_since_ = 0.0;                 // kAwaitingScenario: since when
+  double participant_since_ = 0.0;              // for renew_after
+  bool slot_unclaimed_ = false;                 // the world's last state gives our slot to nobody yet
+  ParticipantRenewal join_renewal_;             // for a world that has not heard our join (a stuck handshake)
   ParticipantRenewal world_handshake_renewal_;  // for a world discovered and not authenticated
   std::uint64_t run_id_ = 0;
-  std::uint64_t lost_run_id_ = 0;   // a world we lost: its scenario is not joined again
+  std::uint64_t lost_run_id_ = 0;  // a world we lost: its scenario is not joined again
 
   std::unique_ptr<Scenario> scenario_;
   std::unique_ptr<HerdingModel> model_;
@@ -126,14 +126,14 @@ class AgentProtocol {
   std::size_t slot_ = 0;
   WorldState state_;
 
-  bool joined_ = false;            // the latest state shows our nonce as the owner of our id
-  bool world_running_ = false;     // a running (or final) state of this run came
+  bool joined_ = false;         // the latest state shows our nonce as the owner of our id
+  bool world_running_ = false;  // a running (or final) state of this run came
   bool world_gone_logged_ = false;
   std::optional<double> held_since_;  // our id seen held by another live process since
   double last_world_heard_ = 0.0;
   double last_sent_ = 0.0;
   double last_tick_ = 0.0;
-  std::int64_t last_step_ = -1;    // the newest step answered
+  std::int64_t last_step_ = -1;  // the newest step answered
   Vec2 last_command_{0.0, 0.0};
   std::int64_t computed_steps_ = 0;
   int rejected_states_ = 0;

@@ -60,8 +60,14 @@ inline constexpr MiddlewareAllowances kFastDds29Allowances{};
 // For a middleware that never stalls a port, never leaves a handshake half done and delivers
 // nothing late: no allowance at all (what the simulator's well-behaved link runs with); a stuck
 // handshake is never presumed, so nothing is ever renewed.
-inline constexpr MiddlewareAllowances kNoAllowances{0.0, 0.0, 0.0, 0.0, 0.0, std::numeric_limits<double>::infinity(),
+inline constexpr MiddlewareAllowances kNoAllowances{0.0,
+                                                    0.0,
+                                                    0.0,
+                                                    0.0,
+                                                    0.0,
                                                     std::numeric_limits<double>::infinity(),
-                                                    std::numeric_limits<double>::infinity(), 0};
+                                                    std::numeric_limits<double>::infinity(),
+                                                    std::numeric_limits<double>::infinity(),
+                                                    0};
 
 }  // namespace herding::core

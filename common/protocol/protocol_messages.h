@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "common/scenario/scenario.h"
 #include "common/math/types.h"
+#include "common/scenario/scenario.h"
 #include "common/sim/world.h"
 
 namespace herding::core {
@@ -16,7 +16,7 @@ namespace herding::core {
 enum class AgentRole { kAttacker, kDefender };
 
 enum class RunPhase {
-  kJoining,   // waiting for agents; `agents` holds the start positions and who joined
+  kJoining,  // waiting for agents; `agents` holds the start positions and who joined
   kRunning,
   kFinished,  // the end of the run; `outcome` is the world's exit code
 };
@@ -55,7 +55,7 @@ inline constexpr std::int64_t kJoinRequestStep = -1;
 struct CommandMessage {
   std::string agent_id;
   std::uint64_t run_id = 0;
-  std::uint64_t owner = 0;  // random per agent process
+  std::uint64_t owner = 0;               // random per agent process
   std::int64_t step = kJoinRequestStep;  // the state this answers
   Vec2 velocity{0.0, 0.0};
 };

@@ -16,9 +16,9 @@ inline constexpr int kExitAgentsSilent = 3;   // a live agent stopped answering 
 inline constexpr int kExitInterrupted = 130;  // SIGINT/SIGTERM
 
 // Exit codes of herd_attacker and herd_defender.
-inline constexpr int kAgentExitDone = 0;        // the run ended
-inline constexpr int kAgentExitBadInput = 2;    // unknown or duplicate id, invalid scenario
-inline constexpr int kAgentExitNoWorld = 3;     // no world appeared, or it vanished
+inline constexpr int kAgentExitDone = 0;      // the run ended
+inline constexpr int kAgentExitBadInput = 2;  // unknown or duplicate id, invalid scenario
+inline constexpr int kAgentExitNoWorld = 3;   // no world appeared, or it vanished
 inline constexpr int kAgentExitInterrupted = 130;
 
 // Every node sends at least this often while it runs: the world publishes (or re-publishes) its

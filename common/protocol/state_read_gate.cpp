@@ -23,7 +23,8 @@ StateReadGate::Action StateReadGate::next(const Seen& seen, Clock::time_point no
                " command writers matched after " +
                formatDouble(std::chrono::duration<double>(config_.writer_wait).count()) + " s";
   if (!seen.stuck_peers.empty()) {
-    shortfall_ += "; no handshake with " + commaSeparated(seen.stuck_peers) + " after " + std::to_string(renewal_.renewals()) + " renewals";
+    shortfall_ += "; no handshake with " + commaSeparated(seen.stuck_peers) + " after " +
+                  std::to_string(renewal_.renewals()) + " renewals";
   }
   return Action::kReadStates;
 }

@@ -46,8 +46,7 @@ class StateReadGate {
 
   StateReadGate() : StateReadGate(Config{}) {}
   explicit StateReadGate(Config config)
-      : config_(config),
-        renewal_({std::chrono::duration<double>(config.stuck_after).count(), config.max_renewals}) {}
+      : config_(config), renewal_({std::chrono::duration<double>(config.stuck_after).count(), config.max_renewals}) {}
 
   const Config& config() const { return config_; }
 

@@ -19,10 +19,10 @@ struct StandbyView {
 };
 
 enum class StandbyDecision {
-  kFollow,         // the run goes on: keep following
-  kLeave,          // the primary's silence and every agent's: the run ended (or everyone died)
-  kAwaitIntake,    // no agent heard either, not yet for long: maybe this standby's own intake stalls
-  kAwaitBurst,     // the intake just resumed: let what waited in it come in first
+  kFollow,       // the run goes on: keep following
+  kLeave,        // the primary's silence and every agent's: the run ended (or everyone died)
+  kAwaitIntake,  // no agent heard either, not yet for long: maybe this standby's own intake stalls
+  kAwaitBurst,   // the intake just resumed: let what waited in it come in first
   kTakeOver,
 };
 

@@ -24,18 +24,21 @@ ScenarioAnnouncement announce(const RunCopy& run) {
 void PrimaryRole::publish(RunCopy& run, RunPhase phase, double now, std::int32_t outcome) {
   WorldStateMessage message;
   run.describe(phase, outcome, message);
-  run.actions.push_back(world_action::PublishState{std::move(message), catching_up_ ? Delivery::kEvery : Delivery::kNewestOnly});
+  run.actions.push_back(
+      world_action::PublishState{std::move(message), catching_up_ ? Delivery::kEvery : Delivery::kNewestOnly});
   last_publish_ = now;
 }
 
 void PrimaryRole::start(RunCopy& run, double now) {
   run.actions.push_back(world_action::PublishScenario{announce(run)});
-  run.log({event::kScenarioPublished, "", -1}, "scenario '" + run.scenario.name + "' published" + (run.config.where.empty() ? "" : " " + run.config.where) +
-          ", waiting for " + std::to_string(run.slots.size()) + " agents");
+  run.log({event::kScenarioPublished, "", -1}, "scenario '" + run.scenario.name + "' published" +
+                                                   (run.config.where.empty() ? "" : " " + run.config.where) +
+                                                   ", waiting for " + std::to_string(run.slots.size()) + " agents");
   publish(run, RunPhase::kJoining, now);
 }
 
-PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, const CommandMessage& command, double now) {
+PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, const CommandMessage& command,
+                                             double now) {
   // Two agents answering a step past the next one: another world of this run is ahead (one that
   // took over while this one could not hear it); follow it.
   if (run.newest_answer > run.state.step + 1 && run.phase == WorldPhase::kRunning &&
@@ -60,14 +63,16 @@ PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, con
     agent.answered.reset();
     run.setAlive(slot, true);
     run.monitor.rejoinAgent(agent.id, run.state.time);
-    run.log({event::kAgentRejoined, agent.id, run.state.step}, agent.id + " rejoined at step " + std::to_string(run.state.step));
+    run.log({event::kAgentRejoined, agent.id, run.state.step},
+            agent.id + " rejoined at step " + std::to_string(run.state.step));
     publish_now = true;
   } else if (!run.alive(slot)) {
     // Declared lost but still there (it was only silent): it takes its place again.
     agent.answered.reset();
     run.setAlive(slot, true);
     run.monitor.rejoinAgent(agent.id, run.state.time);
-    run.log({event::kAgentHeardAgain, agent.id, run.state.step}, agent.id + " is back (heard again) at step " + std::to_string(run.state.step));
+    run.log({event::kAgentHeardAgain, agent.id, run.state.step},
+            agent.id + " is back (heard again) at step " + std::to_string(run.state.step));
     publish_now = true;
   }
   run.heardFrom(slot, now);
@@ -77,7 +82,7 @@ PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, con
     if (!all_joined_ && run.joinedCount() == run.slots.size()) joined(run, now);
     return std::nullopt;
   }
-  if (publish_now) publish(run, RunPhase::kRunning, now);  // a rejoined agent needs the state at once
+  if (publish_now) publish(run, RunPhase::kRunning, now);     // a rejoined agent needs the state at once
   if (command.step == kJoinRequestStep) return std::nullopt;  // a join request or an early heartbeat
   // An answer to a step ahead: another world published it (the one this one took over from, or
   // one that took over from this one while they could not reach each other). It counts once this
@@ -85,7 +90,8 @@ PrimaryRole::StepDown PrimaryRole::onCommand(RunCopy& run, std::size_t slot, con
   // answers nothing any world can have published: malformed.
   const std::int64_t step = run.state.step;
   const bool plausible_ahead =
-      command.step <= std::min<std::int64_t>(step + static_cast<std::int64_t>(RunCopy::kRecentAnswers), run.scenario.stepCount());
+      command.step <=
+      std::min<std::int64_t>(step + static_cast<std::int64_t>(RunCopy::kRecentAnswers), run.scenario.stepCount());
   if (command.step > step && plausible_ahead) return std::nullopt;
   if (command.step > step || command.step < kJoinRequestStep) {
     run.monitor.countRejected(1);
@@ -105,7 +111,8 @@ void PrimaryRole::joined(RunCopy& run, double now) {
   all_joined_ = true;
   for (RunCopy::Slot& s : run.slots) s.last_heard = now;
   run.log({event::kAllJoined, "", run.state.step}, "all " + std::to_string(run.slots.size()) + " agents joined in " +
-          formatDouble(std::round((now - run.started) * 1000.0) / 1000.0) + " s");
+                                                       formatDouble(std::round((now - run.started) * 1000.0) / 1000.0) +
+                                                       " s");
   if (run.config.wait_readers <= 0) startRun(run, now);
 }
 
@@ -115,7 +122,8 @@ PrimaryRole::StepDown PrimaryRole::onWorldState(RunCopy& run, const WorldStateMe
   // The state this world took over at, from the world it took over from, is no tie: it left
   // before the takeover (late, as when a killed primary held this world's port).
   const std::int64_t step = run.state.step;
-  const bool stale = took_over_ && message.step == took_over_->first && now - took_over_->second < run.config.allowances.late_state;
+  const bool stale =
+      took_over_ && message.step == took_over_->first && now - took_over_->second < run.config.allowances.late_state;
   const bool other_ahead = message.step > step || (message.step == step && outranks_us && !stale);
   if (!other_ahead) {
     run.logOnce("#second-writer", "another world writes this run too (at step " + std::to_string(message.step) +
@@ -220,9 +228,9 @@ void PrimaryRole::commandsTimedOut(RunCopy& run, double now) {
       silent += (silent.empty() ? "" : ", ") + run.slots[slot].id;
     }
   }
-  run.actions.push_back(world_action::CommandsTimedOut{
-      "no command for step " + std::to_string(run.state.step) + " within " + formatDouble(run.config.command_timeout) +
-      " s from " + silent + "; stopping"});
+  run.actions.push_back(world_action::CommandsTimedOut{"no command for step " + std::to_string(run.state.step) +
+                                                       " within " + formatDouble(run.config.command_timeout) +
+                                                       " s from " + silent + "; stopping"});
   finish(run, kExitAgentsSilent, now);
 }
 
@@ -233,8 +241,9 @@ void PrimaryRole::declareSilentAgentsLost(RunCopy& run, double now) {
     run.setAlive(slot, false);
     s.answered.reset();
     run.monitor.loseAgent(s.id, run.state.time);
-    run.log({event::kAgentLost, s.id, run.state.step}, s.id + " lost (silent for " + milliseconds(now - s.last_heard) + " ms) at step " +
-            std::to_string(run.state.step) + ", t = " + formatDouble(run.state.time) + " s; going on without it");
+    run.log({event::kAgentLost, s.id, run.state.step},
+            s.id + " lost (silent for " + milliseconds(now - s.last_heard) + " ms) at step " +
+                std::to_string(run.state.step) + ", t = " + formatDouble(run.state.time) + " s; going on without it");
   }
 }
 
@@ -268,8 +277,10 @@ void PrimaryRole::realtimeStep(RunCopy& run, double now) {
   std::int64_t late = 0, missing = 0;
   for (std::size_t slot = 0; slot < run.slots.size(); ++slot) {
     if (!run.alive(slot) || run.slots[slot].answered == run.state.step) continue;
-    if (run.slots[slot].answered) ++late;
-    else ++missing;
+    if (run.slots[slot].answered)
+      ++late;
+    else
+      ++missing;
   }
   run.monitor.countLate(late);
   run.monitor.countMissing(missing);
@@ -302,8 +313,9 @@ void PrimaryRole::takeOver(RunCopy& run, double now) {
   took_over_ = std::make_pair(run.state.step, now);
   const double silent = now - hearing.primary_heard;
   run.monitor.takeOver({run.state.time, run.state.step, silent});
-  run.log({event::kPrimarySilent, "", run.state.step}, "the primary world went silent " + milliseconds(silent) + " ms ago at step " +
-          std::to_string(run.state.step) + "; this standby takes the run over");
+  run.log({event::kPrimarySilent, "", run.state.step}, "the primary world went silent " + milliseconds(silent) +
+                                                           " ms ago at step " + std::to_string(run.state.step) +
+                                                           "; this standby takes the run over");
   run.actions.push_back(world_action::PublishScenario{announce(run)});
   for (std::size_t slot = 0; slot < run.slots.size(); ++slot) {
     RunCopy::Slot& s = run.slots[slot];
@@ -347,8 +359,10 @@ double PrimaryRole::nextTick(const RunCopy& run) const {
       break;
     case WorldPhase::kRunning:
       next = std::min(next, last_publish_ + kHeartbeatPeriod);
-      if (run.config.mode == ClockMode::kLockstep) next = std::min(next, run.step_started + run.config.command_timeout);
-      else next = std::min(next, next_deadline_);
+      if (run.config.mode == ClockMode::kLockstep)
+        next = std::min(next, run.step_started + run.config.command_timeout);
+      else
+        next = std::min(next, next_deadline_);
       for (std::size_t slot = 0; slot < run.slots.size(); ++slot) {
         if (run.alive(slot)) next = std::min(next, run.slots[slot].last_heard + run.config.agent_timeout);
       }

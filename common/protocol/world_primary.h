@@ -50,7 +50,7 @@ class PrimaryRole {
   double end_started_ = 0.0;
   int outcome_ = kExitSuccess;
   std::optional<std::pair<std::int64_t, double>> took_over_;  // at this step, then
-  bool catching_up_ = false;  // within takeOver(): its states are Delivery::kEvery
+  bool catching_up_ = false;                                  // within takeOver(): its states are Delivery::kEvery
 };
 
 }  // namespace herding::core

@@ -103,9 +103,7 @@ void WorldProtocol::onStop(double now) {
   }
 }
 
-void WorldProtocol::takeOver(double now) {
-  role_.emplace<PrimaryRole>().takeOver(run_, now);
-}
+void WorldProtocol::takeOver(double now) { role_.emplace<PrimaryRole>().takeOver(run_, now); }
 
 StandbyRole& WorldProtocol::stepDown(const std::string& why, double now) {
   StandbyRole& standby = role_.emplace<StandbyRole>(StandbyRole::following(run_, now));

@@ -14,12 +14,12 @@
 #include <variant>
 #include <vector>
 
-#include "common/scenario/scenario.h"
-#include "common/sim/world.h"
 #include "common/protocol/world_primary.h"
 #include "common/protocol/world_protocol_types.h"
 #include "common/protocol/world_run_copy.h"
 #include "common/protocol/world_standby.h"
+#include "common/scenario/scenario.h"
+#include "common/sim/world.h"
 
 namespace herding::core {
 
@@ -46,7 +46,9 @@ class WorldProtocol {
   double nextTick() const;
 
   WorldPhase phase() const { return run_.phase; }
-  WorldRole role() const { return std::holds_alternative<StandbyRole>(role_) ? WorldRole::kStandby : WorldRole::kPrimary; }
+  WorldRole role() const {
+    return std::holds_alternative<StandbyRole>(role_) ? WorldRole::kStandby : WorldRole::kPrimary;
+  }
   std::optional<int> exitCode() const { return run_.exit_code; }
   const WorldState& state() const { return run_.state; }
   RunSummary summary() const { return run_.monitor.summary(); }

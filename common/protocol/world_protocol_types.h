@@ -19,22 +19,22 @@ namespace herding::core {
 
 struct WorldProtocolConfig {
   ClockMode mode = ClockMode::kLockstep;
-  double rate_hz = 0.0;                 // real time: steps per wall-clock second; 0 means 1/dt
-  double join_timeout = 30.0;           // s to wait for every agent to join
-  double command_timeout = 10.0;        // lockstep: s a live agent may leave a step unanswered
-  double agent_timeout = kSilenceLimit; // s of silence (not even a heartbeat) before an agent is lost
-  int wait_readers = 0;                 // start only once this many readers matched the world state
-  std::string where;                    // where the scenario is published, for messages ("on domain 4")
-  bool standby = false;                 // follow a primary world's run; take it over if it goes silent
+  double rate_hz = 0.0;                    // real time: steps per wall-clock second; 0 means 1/dt
+  double join_timeout = 30.0;              // s to wait for every agent to join
+  double command_timeout = 10.0;           // lockstep: s a live agent may leave a step unanswered
+  double agent_timeout = kSilenceLimit;    // s of silence (not even a heartbeat) before an agent is lost
+  int wait_readers = 0;                    // start only once this many readers matched the world state
+  std::string where;                       // where the scenario is published, for messages ("on domain 4")
+  bool standby = false;                    // follow a primary world's run; take it over if it goes silent
   double takeover_after = kTakeoverAfter;  // s of the primary's silence (standby)
   MiddlewareAllowances allowances = kFastDds29Allowances;
 };
 
 // Where a command came from, as the middleware knows it (discovery of the writer's partitions).
 enum class CommandOrigin {
-  kOwnPartition,      // a writer in the partition named after the agent it commands
-  kOtherPartition,    // a writer that may not command that agent (refused and counted)
-  kUnknownWriter,     // a writer whose discovery has not been heard of yet (skipped: agents repeat)
+  kOwnPartition,    // a writer in the partition named after the agent it commands
+  kOtherPartition,  // a writer that may not command that agent (refused and counted)
+  kUnknownWriter,   // a writer whose discovery has not been heard of yet (skipped: agents repeat)
 };
 
 // What the middleware says on each tick.
@@ -88,8 +88,8 @@ struct Exit {
 }  // namespace world_action
 
 using WorldAction = std::variant<world_action::PublishScenario, world_action::PublishState, world_action::Log,
-                                 world_action::JoinTimedOut, world_action::CommandsTimedOut,
-                                 world_action::RunEnded, world_action::FollowedToTheEnd, world_action::Exit>;
+                                 world_action::JoinTimedOut, world_action::CommandsTimedOut, world_action::RunEnded,
+                                 world_action::FollowedToTheEnd, world_action::Exit>;
 
 enum class WorldRole {
   kPrimary,  // writes the scenario and the states

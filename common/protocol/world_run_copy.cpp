@@ -48,7 +48,8 @@ void RunCopy::exitWith(int code) {
 }
 
 std::size_t RunCopy::joinedCount() const {
-  return static_cast<std::size_t>(std::count_if(slots.begin(), slots.end(), [](const Slot& s) { return s.owner != 0; }));
+  return static_cast<std::size_t>(
+      std::count_if(slots.begin(), slots.end(), [](const Slot& s) { return s.owner != 0; }));
 }
 
 bool RunCopy::allAnswered() const {
@@ -140,8 +141,10 @@ void RunCopy::reconcileAgents(const WorldStateMessage& message) {
     }
     if (phase != WorldPhase::kRunning || theirs.alive == alive(slot)) continue;
     setAlive(slot, theirs.alive);
-    if (theirs.alive) monitor.rejoinAgent(s.id, state.time);
-    else monitor.loseAgent(s.id, state.time);
+    if (theirs.alive)
+      monitor.rejoinAgent(s.id, state.time);
+    else
+      monitor.loseAgent(s.id, state.time);
   }
 }
 

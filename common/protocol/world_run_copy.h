@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "common/herding/herding_model.h"
+#include "common/protocol/world_protocol_types.h"
 #include "common/scenario/scenario.h"
 #include "common/sim/world.h"
-#include "common/protocol/world_protocol_types.h"
 
 namespace herding::core {
 
@@ -36,10 +36,10 @@ struct RunCopy {
   // When this world heard the run's participants; a primary keeps what it heard as a standby, and
   // the other way round, for the silence rules of the role it may take next.
   struct Hearing {
-    double agent_heard = 0.0;       // the newest command of this run from any agent arrived
-    double primary_heard = 0.0;     // the primary's newest state (or scenario) arrived
-    double intake_resumed = -1.0;   // heard something again after hearing nothing for long
-    double stalled_since = 0.0;     // the last sample before that
+    double agent_heard = 0.0;      // the newest command of this run from any agent arrived
+    double primary_heard = 0.0;    // the primary's newest state (or scenario) arrived
+    double intake_resumed = -1.0;  // heard something again after hearing nothing for long
+    double stalled_since = 0.0;    // the last sample before that
   };
   static constexpr std::size_t kRecentAnswers = 64;
 
@@ -101,18 +101,18 @@ struct RunCopy {
 
   WorldPhase phase = WorldPhase::kCreated;
   std::optional<int> exit_code;
-  double period = 0.01;        // real time: s per step
-  double started = 0.0;        // start(): the join timeout counts from here
+  double period = 0.01;  // real time: s per step
+  double started = 0.0;  // start(): the join timeout counts from here
   double run_started = 0.0;
-  double step_started = 0.0;   // lockstep: when the current state was first published (or followed)
+  double step_started = 0.0;  // lockstep: when the current state was first published (or followed)
   double last_tick = 0.0;
   double last_sample = 0.0;          // when the newest sample of a live agent's holder arrived
   double intake_stall_credit = 0.0;  // credited since then (at most allowances.intake_stall)
   Hearing hearing;
-  std::int64_t newest_answer = -1;          // the newest step two agents answered (one alone may lie)
-  std::vector<std::int64_t> newest_by_slot;  // each slot's newest answered step
+  std::int64_t newest_answer = -1;              // the newest step two agents answered (one alone may lie)
+  std::vector<std::int64_t> newest_by_slot;     // each slot's newest answered step
   std::deque<WorldStateMessage> recent_states;  // this copy's last states (kRecentAnswers), for a takeover
-  std::vector<double> step_seconds;  // lockstep: each step's wall time; real time: period error
+  std::vector<double> step_seconds;             // lockstep: each step's wall time; real time: period error
 };
 
 std::string milliseconds(double seconds);

@@ -18,8 +18,8 @@ StandbyRole StandbyRole::following(RunCopy& run, double now) {
 
 void StandbyRole::start(RunCopy& run, double now) {
   run.hearing.primary_heard = now;
-  run.log("standby for scenario '" + run.scenario.name + "'" + (run.config.where.empty() ? "" : " " + run.config.where) +
-          ": waiting for its primary world");
+  run.log("standby for scenario '" + run.scenario.name + "'" +
+          (run.config.where.empty() ? "" : " " + run.config.where) + ": waiting for its primary world");
 }
 
 bool StandbyRole::keepEarly(const RunCopy& run, const CommandMessage& command, double now) {
@@ -40,8 +40,9 @@ std::optional<StandbyRole::EarlySamples> StandbyRole::onScenario(RunCopy& run, c
                                                                  double now) {
   if (!awaiting()) return std::nullopt;
   if (announcement.yaml != run.yaml) {
-    run.logOnce("#other-scenario " + std::to_string(announcement.run_id),
-                "a world publishes another scenario ('" + announcement.name + "') than this standby's: not following it");
+    run.logOnce(
+        "#other-scenario " + std::to_string(announcement.run_id),
+        "a world publishes another scenario ('" + announcement.name + "') than this standby's: not following it");
     return std::nullopt;
   }
   EarlySamples early = std::move(std::get<EarlySamples>(state_));
@@ -52,7 +53,8 @@ std::optional<StandbyRole::EarlySamples> StandbyRole::onScenario(RunCopy& run, c
   return early;
 }
 
-void StandbyRole::onCommand(RunCopy& run, std::size_t slot, const CommandMessage& command, bool progressed, double now) {
+void StandbyRole::onCommand(RunCopy& run, std::size_t slot, const CommandMessage& command, bool progressed,
+                            double now) {
   Following& f = follow();
   if (progressed) f.progress_at = std::max(f.progress_at, run.heardAt(now));
   // Owners and liveness come from the primary's states and the agents' answers (followStep).
@@ -77,7 +79,8 @@ void StandbyRole::startFollowing(RunCopy& run, const WorldStateMessage& first, d
   if (first.step > 0) {
     std::string why;
     if (!readWorldState(first, run.scenario, run.state, why)) return;
-    run.log({event::kFollowing, "", first.step}, "following from step " + std::to_string(first.step) + ": this standby's copy of the run begins there");
+    run.log({event::kFollowing, "", first.step},
+            "following from step " + std::to_string(first.step) + ": this standby's copy of the run begins there");
   }
   run.observeStart();
 }
@@ -96,8 +99,10 @@ void StandbyRole::onWorldState(RunCopy& run, const WorldStateMessage& message, d
       f.primary_states[message.step] = message;
       followTo(run, message.step, now);
     }
-    run.log({event::kStandbyLeaves, "", run.state.step}, "the primary world ended the run (exit code " + std::to_string(message.outcome) + "); the standby leaves");
-    run.actions.emplace_back(std::in_place_type<world_action::FollowedToTheEnd>, world_action::FollowedToTheEnd{message.outcome});
+    run.log({event::kStandbyLeaves, "", run.state.step},
+            "the primary world ended the run (exit code " + std::to_string(message.outcome) + "); the standby leaves");
+    run.actions.emplace_back(std::in_place_type<world_action::FollowedToTheEnd>,
+                             world_action::FollowedToTheEnd{message.outcome});
     run.exitWith(message.outcome);
     return;
   }
@@ -129,8 +134,8 @@ void StandbyRole::adoptSameStep(RunCopy& run, const WorldStateMessage& message) 
       same = theirs.agent(slot).position == run.state.agent(slot).position;
     }
     if (!same) {
-      run.logOnce("#diverged", "this standby's copy differed from the primary's at step " + std::to_string(message.step) +
-                                   ": it takes the primary's");
+      run.logOnce("#diverged", "this standby's copy differed from the primary's at step " +
+                                   std::to_string(message.step) + ": it takes the primary's");
       run.state = theirs;
     }
   }
@@ -148,8 +153,7 @@ void StandbyRole::followTo(RunCopy& run, std::int64_t step, double now, bool for
   };
   while (run.phase == WorldPhase::kRunning && run.state.step < run.scenario.stepCount() &&
          (run.state.step < step || (run.config.mode == ClockMode::kLockstep && answered())) &&
-         followStep(run, now, force)) {
-  }
+         followStep(run, now, force)) {}
 }
 
 // The step after this one, with the primary's decisions: its flags (a loss or a rejoin it
@@ -168,10 +172,13 @@ void StandbyRole::adoptStep(RunCopy& run, const WorldStateMessage& next) {
     run.commands.setSlot(slot, own ? own->velocity : theirs.agent(slot).velocity);
   }
   const bool next_step = next.step == run.state.step + 1;
-  if (next_step) run.monitor.observeCommands(run.state, run.commands);
-  else run.logOnce("#gap", "this standby missed the primary's states " + std::to_string(run.state.step + 1) + ".." +
-                               std::to_string(next.step - 1) + ": its copy lacks them (a primary started with "
-                               "--wait-readers counting this standby waits for it)");
+  if (next_step)
+    run.monitor.observeCommands(run.state, run.commands);
+  else
+    run.logOnce("#gap", "this standby missed the primary's states " + std::to_string(run.state.step + 1) + ".." +
+                            std::to_string(next.step - 1) +
+                            ": its copy lacks them (a primary started with "
+                            "--wait-readers counting this standby waits for it)");
   run.state = theirs;
   run.monitor.observeState(run.state);
   if (run.on_state) run.on_state(run.state);
@@ -234,13 +241,15 @@ bool StandbyRole::followFromAnswers(RunCopy& run, double now, bool force) {
         s.owner = answer->owner;
         run.setAlive(slot, true);
         run.monitor.rejoinAgent(s.id, run.state.time);
-        run.log({event::kAgentRejoined, s.id, run.state.step}, s.id + " rejoined at step " + std::to_string(run.state.step) + " (followed)");
+        run.log({event::kAgentRejoined, s.id, run.state.step},
+                s.id + " rejoined at step " + std::to_string(run.state.step) + " (followed)");
       }
       v = answer->velocity;
     } else if (run.alive(slot)) {
       run.setAlive(slot, false);
       run.monitor.loseAgent(s.id, run.state.time);
-      run.log({event::kAgentLost, s.id, run.state.step}, s.id + " lost at step " + std::to_string(run.state.step) + " (followed)");
+      run.log({event::kAgentLost, s.id, run.state.step},
+              s.id + " lost at step " + std::to_string(run.state.step) + " (followed)");
     }
     run.commands.setSlot(slot, v);
   }
@@ -331,8 +340,9 @@ StandbyRole::Tick StandbyRole::onTick(RunCopy& run, double now, const WorldLinkS
 void StandbyRole::leave(RunCopy& run) {
   const bool at_end = run.state.step >= run.scenario.stepCount();
   const int outcome = !at_end ? kExitSuccess : run.monitor.summary().success ? kExitSuccess : kExitNotSuccess;
-  run.log({event::kStandbyLeaves, "", run.state.step}, std::string(at_end ? "the run reached its end" : "the primary fell silent") +
-          " and every agent left; the standby leaves (exit code " + std::to_string(outcome) + ")");
+  run.log({event::kStandbyLeaves, "", run.state.step},
+          std::string(at_end ? "the run reached its end" : "the primary fell silent") +
+              " and every agent left; the standby leaves (exit code " + std::to_string(outcome) + ")");
   run.actions.emplace_back(std::in_place_type<world_action::FollowedToTheEnd>, world_action::FollowedToTheEnd{outcome});
   run.exitWith(outcome);
 }

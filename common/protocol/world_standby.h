@@ -49,10 +49,10 @@ class StandbyRole {
 
  private:
   struct Following {
-    double progress_at = 0.0;       // a new primary state, or an answer to a newer step, arrived
+    double progress_at = 0.0;        // a new primary state, or an answer to a newer step, arrived
     std::int64_t primary_step = -1;  // the newest step of the primary's states
     std::map<std::int64_t, WorldStateMessage> primary_states;  // received, ahead of this copy
-    std::optional<std::pair<std::int64_t, double>> waiting;   // for a missing answer to this step, since
+    std::optional<std::pair<std::int64_t, double>> waiting;    // for a missing answer to this step, since
   };
 
   Following& follow() { return std::get<Following>(state_); }

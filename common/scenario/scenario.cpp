@@ -4,9 +4,7 @@
 
 namespace herding::core {
 
-std::int64_t Scenario::stepCount() const {
-  return static_cast<std::int64_t>(std::llround(duration / dt));
-}
+std::int64_t Scenario::stepCount() const { return static_cast<std::int64_t>(std::llround(duration / dt)); }
 
 std::string defenderId(int index) { return "d" + std::to_string(index + 1); }
 bool looksLikeDefenderId(const std::string& id) {

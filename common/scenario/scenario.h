@@ -13,9 +13,9 @@ namespace herding::core {
 struct AttackerSpec {
   std::string id = "attacker";  // "attacker" for the one of `attacker:`, a1..aM for `attackers:`
   Vec2 position{0.0, 0.0};
-  double radius = 0.1;          // rho_a
-  double max_speed = 1.0;       // v_max_a
-  double sensing_radius = 10.0; // rho_a^s
+  double radius = 0.1;           // rho_a
+  double max_speed = 1.0;        // v_max_a
+  double sensing_radius = 10.0;  // rho_a^s
 };
 
 struct DefenderTeamSpec {
@@ -34,16 +34,16 @@ enum class Approach {
 // Every tunable of the method. Defaults are the values of docs/paper.md that work for Sec. VII.
 struct HerdingParams {
   Approach approach = Approach::kPaper;
-  double spread_deg = 100.0;          // Delta
-  double formation_radius = 0.55;     // R_ad
-  double safe_margin = 0.2;           // R_safe
-  double transition_time = 3.0;       // Delta T_t
-  double trap_eps = 0.01;             // epsilon_s
-  double k_d2 = 0.5;                  // exponent of the finite-time law
-  double psi_prime_rate_max = 1.0;    // psi'_dot_max
-  double deadlock_eps = 0.01;         // epsilon_a
-  Triplet attacker_defender{0.3, 0.6, 0.65};  // (R_d^{a,m}, R_bar_d^a, R_d^{a,u}), docs/paper.md E3
-  Triplet defender_defender{0.2, 0.3, 0.4};   // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
+  double spread_deg = 100.0;                    // Delta
+  double formation_radius = 0.55;               // R_ad
+  double safe_margin = 0.2;                     // R_safe
+  double transition_time = 3.0;                 // Delta T_t
+  double trap_eps = 0.01;                       // epsilon_s
+  double k_d2 = 0.5;                            // exponent of the finite-time law
+  double psi_prime_rate_max = 1.0;              // psi'_dot_max
+  double deadlock_eps = 0.01;                   // epsilon_a
+  Triplet attacker_defender{0.3, 0.6, 0.65};    // (R_d^{a,m}, R_bar_d^a, R_d^{a,u}), docs/paper.md E3
+  Triplet defender_defender{0.2, 0.3, 0.4};     // (R_d^{d,m}, R_bar_d^d, R_d^{d,u})
   double formation_obstacle_bar_extra = 0.3;    // xi_bar at rho_f + R_safe + this
   double formation_obstacle_upper_extra = 1.5;  // xi^u at rho_f + R_safe + this
   Triplet defender_obstacle{0.1, 0.15, 0.25};   // margins off the rectangle's edge

@@ -17,8 +17,7 @@ void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands)
   const TeamPlan& plan = coordinator_.update(observation_);
   const bool use_grid = defenders_.size() >= NeighbourGrid::kWorthFrom;
   if (use_grid) {
-    grid_.build(observation_.defender_positions, observation_.defender_alive,
-                model_->defender.defender_triplet.upper);
+    grid_.build(observation_.defender_positions, observation_.defender_alive, model_->defender.defender_triplet.upper);
   }
   for (std::size_t j = 0; j < defenders_.size(); ++j) {
     defender_commands_[j] = defenders_[j].command(observation_, plan, use_grid ? &grid_ : nullptr);
@@ -35,8 +34,7 @@ EmbeddedSimulator::EmbeddedSimulator(const Scenario& scenario)
   monitor_.observeState(state_);
 }
 
-void EmbeddedSimulator::run(std::int64_t steps,
-                            const std::function<void(const WorldState&)>& on_state) {
+void EmbeddedSimulator::run(std::int64_t steps, const std::function<void(const WorldState&)>& on_state) {
   if (on_state && state_.step == 0) on_state(state_);
   for (std::int64_t k = 0; k < steps; ++k) {
     team_.computeCommands(state_, commands_);

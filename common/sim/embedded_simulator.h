@@ -3,10 +3,10 @@
 #include <functional>
 #include <vector>
 
-#include "common/sim/agent_brains.h"
 #include "common/herding/herding_model.h"
-#include "common/sim/safety_metrics.h"
 #include "common/scenario/scenario.h"
+#include "common/sim/agent_brains.h"
+#include "common/sim/safety_metrics.h"
 #include "common/sim/world.h"
 
 namespace herding::core {

@@ -12,23 +12,21 @@ double criticalRatio(double minimum, double actual) {
 }
 
 // Sec. VII, the definitions of E_rel^ao, E_rel^do, R_rel^dd, R_rel^ad.
-SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
-                          const SafetyRatios& known, const NeighbourGrid* grid) {
+SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state, const SafetyRatios& known,
+                          const NeighbourGrid* grid) {
   SafetyRatios r;
   const bool skip_far_attacker = known.e_ao >= kFarRatio;
   const bool skip_far_defender = known.e_do >= kFarRatio;
   for (const ObstacleModel& o : model.obstacles) {
     for (const AgentState& a : state.attackers) {
       if (!skip_far_attacker || withinReach(o, o.attacker_metric_reach, a.position)) {
-        r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower,
-                                                superEllipticDistance(o.shape, a.position)));
+        r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower, superEllipticDistance(o.shape, a.position)));
       }
     }
     for (const AgentState& d : state.defenders) {
       if (!d.alive) continue;
       if (skip_far_defender && !withinReach(o, o.defender_metric_reach, d.position)) continue;
-      r.e_do = std::max(r.e_do, criticalRatio(o.defender_levels.lower,
-                                              superEllipticDistance(o.shape, d.position)));
+      r.e_do = std::max(r.e_do, criticalRatio(o.defender_levels.lower, superEllipticDistance(o.shape, d.position)));
     }
   }
   const double r_dd_min = model.defender.defender_triplet.lower;
@@ -51,8 +49,7 @@ SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
     if (!dj.alive) continue;
     for (std::size_t l = j + 1; l < state.defenders.size(); ++l) {
       if (!state.defenders[l].alive) continue;
-      r.r_dd = std::max(r.r_dd, criticalRatio(r_dd_min,
-                                              (dj.position - state.defenders[l].position).norm()));
+      r.r_dd = std::max(r.r_dd, criticalRatio(r_dd_min, (dj.position - state.defenders[l].position).norm()));
     }
   }
   return r;
@@ -152,7 +149,8 @@ void RunMonitor::observeTeams(const WorldState& state) {
     if (!dj.alive || a < 0) continue;
     SafetyRatios& worst = summary_.attackers[static_cast<std::size_t>(a)].max_ratio;
     for (const ObstacleModel& o : model_->obstacles) {
-      worst.e_do = std::max(worst.e_do, criticalRatio(o.defender_levels.lower, superEllipticDistance(o.shape, dj.position)));
+      worst.e_do =
+          std::max(worst.e_do, criticalRatio(o.defender_levels.lower, superEllipticDistance(o.shape, dj.position)));
     }
     for (std::size_t l = 0; l < n; ++l) {
       if (l == j || !state.defenders[l].alive) continue;
@@ -192,8 +190,8 @@ RunSummary RunMonitor::summary() const {
   }
   if (!s.herded) s.t_safe.reset();
   const SafetyRatios& w = s.max_ratio;
-  s.success = s.completed && s.herded && !s.breached && w.e_ao < 1.0 && w.e_do < 1.0 && w.r_dd < 1.0 &&
-              w.r_ad < 1.0 && s.max_defender_speed_ratio <= 1.0;
+  s.success = s.completed && s.herded && !s.breached && w.e_ao < 1.0 && w.e_do < 1.0 && w.r_dd < 1.0 && w.r_ad < 1.0 &&
+              s.max_defender_speed_ratio <= 1.0;
   return s;
 }
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "common/math/neighbour_grid.h"
 #include "common/herding/herding_model.h"
+#include "common/math/neighbour_grid.h"
 #include "common/sim/team_assignment.h"
 #include "common/sim/world.h"
 
@@ -29,8 +29,8 @@ struct SafetyRatios {
 // kFarRatio and the matching entry of `known` is not computed (it cannot raise a running maximum
 // of at least kFarRatio); with the default `known` every ratio is exact. `grid`, a grid of this
 // state's live defenders, finds R_dd's closest pair in O(N) instead of looking at every pair.
-SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state,
-                          const SafetyRatios& known = {}, const NeighbourGrid* grid = nullptr);
+SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state, const SafetyRatios& known = {},
+                          const NeighbourGrid* grid = nullptr);
 
 // An agent the world lost (its liveliness expired) or took back (restarted with the same id).
 struct AgentEvent {
@@ -40,9 +40,9 @@ struct AgentEvent {
 
 // A standby world took the run over from a primary that went silent.
 struct WorldTakeover {
-  double time = 0.0;      // simulated time of the state it took over at
+  double time = 0.0;  // simulated time of the state it took over at
   std::int64_t step = 0;
-  double wall_s = 0.0;    // wall-clock s from the old world's last state to the new one's first
+  double wall_s = 0.0;  // wall-clock s from the old world's last state to the new one's first
 };
 
 // One attacker's outcome in a scenario with `attackers:`. Its ratios are its team's (Sec. VII's
@@ -67,21 +67,21 @@ struct RunSummary {
   bool lists_attackers = false;
   std::vector<AttackerOutcome> attackers;
   bool success = false;
-  bool completed = false;              // the run reached its duration (not interrupted or aborted)
-  bool herded = false;                 // entered S and stayed there to the end
-  std::optional<double> t_safe;        // T_s: start of the stay in S that lasts to the end
-  std::optional<double> t_first_entry; // first entry into S (equal to T_s if it never left)
-  bool breached = false;               // the attacker entered P
+  bool completed = false;               // the run reached its duration (not interrupted or aborted)
+  bool herded = false;                  // entered S and stayed there to the end
+  std::optional<double> t_safe;         // T_s: start of the stay in S that lasts to the end
+  std::optional<double> t_first_entry;  // first entry into S (equal to T_s if it never left)
+  bool breached = false;                // the attacker entered P
   std::optional<double> t_breach;
   SafetyRatios max_ratio;
   double max_defender_speed_ratio = 0.0;  // commanded speed / v_max_d
   std::int64_t steps = 0;
   double duration = 0.0;
-  std::int64_t rejected_commands = 0;  // non-finite or malformed commands (agent held still)
-  std::int64_t late_commands = 0;      // real-time runs: a command for an older step was applied
-  std::int64_t missing_commands = 0;   // real-time runs: no command yet, the agent held still
-  std::vector<AgentEvent> lost_agents;      // agents that died during the run, in order
-  std::vector<AgentEvent> rejoined_agents;  // agents that came back with the same id
+  std::int64_t rejected_commands = 0;          // non-finite or malformed commands (agent held still)
+  std::int64_t late_commands = 0;              // real-time runs: a command for an older step was applied
+  std::int64_t missing_commands = 0;           // real-time runs: no command yet, the agent held still
+  std::vector<AgentEvent> lost_agents;         // agents that died during the run, in order
+  std::vector<AgentEvent> rejoined_agents;     // agents that came back with the same id
   std::vector<WorldTakeover> world_takeovers;  // standby worlds that took the run over, in order
 };
 

@@ -36,14 +36,13 @@ void assignToSlots(const std::vector<Vec2>& positions, const std::vector<int>& d
 }
 
 std::vector<int> teamSizes(const HerdingModel& model, const std::vector<Vec2>& attacker_positions,
-                           const std::vector<int>& in_play,
-                           const std::vector<std::optional<double>>& safe_entry_time, int live, int max_size) {
+                           const std::vector<int>& in_play, const std::vector<std::optional<double>>& safe_entry_time,
+                           int live, int max_size) {
   std::vector<int> sizes(attacker_positions.size(), 0);
   std::vector<std::tuple<bool, double, int>> order;  // herded last, then far from P last
   for (int a : in_play) {
     const std::size_t i = static_cast<std::size_t>(a);
-    order.emplace_back(safe_entry_time[i].has_value(),
-                       (attacker_positions[i] - model.protected_area.center).norm(), a);
+    order.emplace_back(safe_entry_time[i].has_value(), (attacker_positions[i] - model.protected_area.center).norm(), a);
   }
   std::sort(order.begin(), order.end());
   const int fit = live >= kMinimumTeamSize ? live / kMinimumTeamSize : live;
@@ -154,7 +153,8 @@ void TeamCoordinator::assignTeams(const DefenderObservation& obs) {
     for (int j : live) {
       double nearest = std::numeric_limits<double>::infinity();
       for (const TeamSlots& t : teams) {
-        for (const Vec2& g : t.goals) nearest = std::min(nearest, (obs.defender_positions[static_cast<std::size_t>(j)] - g).norm());
+        for (const Vec2& g : t.goals)
+          nearest = std::min(nearest, (obs.defender_positions[static_cast<std::size_t>(j)] - g).norm());
       }
       by_distance.emplace_back(nearest, j);
     }

@@ -9,8 +9,8 @@
 
 #include "common/herding/defender_controller.h"
 #include "common/herding/herding_model.h"
-#include "common/scenario/scenario.h"
 #include "common/math/types.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::core {
 
@@ -33,8 +33,8 @@ void assignToSlots(const std::vector<Vec2>& positions, const std::vector<int>& d
 // herded (no T_s), then the nearest to P, then the lowest index; the larger teams too. Returns the
 // size per attacker (0: no team).
 std::vector<int> teamSizes(const HerdingModel& model, const std::vector<Vec2>& attacker_positions,
-                           const std::vector<int>& in_play,
-                           const std::vector<std::optional<double>>& safe_entry_time, int live, int max_size);
+                           const std::vector<int>& in_play, const std::vector<std::optional<double>>& safe_entry_time,
+                           int live, int max_size);
 
 class TeamCoordinator {
  public:
@@ -65,7 +65,7 @@ class TeamCoordinator {
   int max_team_size_;
   TeamPlan plan_;
   std::vector<bool> sensed_;
-  std::vector<bool> live_key_;     // the live defenders, then the attackers in play, at the last assignment
+  std::vector<bool> live_key_;  // the live defenders, then the attackers in play, at the last assignment
   std::vector<bool> scratch_key_;
   int assignments_ = 0;
   double last_assignment_time_ = 0.0;

@@ -50,8 +50,10 @@ Vec2 StepCommands::slot(std::size_t slot) const {
 }
 
 void StepCommands::setSlot(std::size_t slot, const Vec2& v) {
-  if (slot < attackers.size()) attackers[slot] = v;
-  else defenders[slot - attackers.size()] = v;
+  if (slot < attackers.size())
+    attackers[slot] = v;
+  else
+    defenders[slot - attackers.size()] = v;
 }
 
 namespace {

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "common/herding/defender_controller.h"
-#include "common/scenario/scenario.h"
 #include "common/math/types.h"
+#include "common/scenario/scenario.h"
 
 namespace herding::core {
 

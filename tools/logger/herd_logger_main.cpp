@@ -17,14 +17,14 @@
 
 #include "agents/dds/dds_entities.h"
 #include "agents/dds/handshake_watch.h"
-#include "agents/nodes/process_signals.h"
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
+#include "agents/nodes/process_signals.h"
 #include "common/herding/herding_model.h"
 #include "common/io/run_output.h"
-#include "common/sim/safety_metrics.h"
 #include "common/io/scenario_loader.h"
 #include "common/protocol/state_read_gate.h"
+#include "common/sim/safety_metrics.h"
 #include "tools/logger/mcap/mcap_file.h"
 #include "tools/logger/recording/recorder.h"
 #include "tools/logger/recording/run_export.h"
@@ -101,7 +101,8 @@ int record(int domain, const std::string& path, const std::vector<std::string>& 
 }
 
 // ---- echo / hz ----
-int echo(int domain, const std::string& topic, const std::string& id, int every, bool json, double duration, long count) {
+int echo(int domain, const std::string& topic, const std::string& id, int every, bool json, double duration,
+         long count) {
   std::vector<logger::TopicInfo> chosen;
   if (!chooseTopics({topic}, chosen)) return kBadInput;
   std::mutex mutex;
@@ -121,7 +122,8 @@ int echo(int domain, const std::string& topic, const std::string& id, int every,
     std::cout.flush();
   });
   const auto start = Clock::now();
-  while (!done && !agents::stopFlag() && !timeUp(start, duration)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  while (!done && !agents::stopFlag() && !timeUp(start, duration))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   return kOk;
 }
 
@@ -165,9 +167,10 @@ class Discovery : public fdds::DomainParticipantListener {
     for (const logger::TopicInfo& t : logger::topics()) topics[key(t.topic, t.type_name)];  // shown even at 0
   }
   std::mutex mutex;
-  std::map<std::string, std::string> participants;  // guid prefix -> name
+  std::map<std::string, std::string> participants;    // guid prefix -> name
   std::map<std::string, std::pair<int, int>> topics;  // "topic [type]" -> writers, readers
-  void on_participant_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(fdds::DomainParticipant* self,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     if (own(self, info.info.m_guid)) return;
     std::ostringstream guid;
     guid << info.info.m_guid.guidPrefix;
@@ -178,13 +181,17 @@ class Discovery : public fdds::DomainParticipantListener {
       participants.erase(guid.str());
     }
   }
-  void on_publisher_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER || own(self, info.info.guid())) return;
+  void on_publisher_discovery(fdds::DomainParticipant* self,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER || own(self, info.info.guid()))
+      return;
     std::lock_guard<std::mutex> lock(mutex);
     ++topics[key(info.info.topicName().to_string(), info.info.typeName().to_string())].first;
   }
-  void on_subscriber_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER || own(self, info.info.guid())) return;
+  void on_subscriber_discovery(fdds::DomainParticipant* self,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER || own(self, info.info.guid()))
+      return;
     std::lock_guard<std::mutex> lock(mutex);
     ++topics[key(info.info.topicName().to_string(), info.info.typeName().to_string())].second;
   }
@@ -268,10 +275,12 @@ int info(const std::string& path) {
             << file.channels.size() << " channels" << (file.has_summary ? "" : " (no summary)") << "\n";
   for (const auto& [id, c] : file.channels) {
     std::cout << "  channel " << id << " " << c.topic << " (" << c.message_encoding << ", schema "
-              << (file.schemas.count(c.schema_id) ? file.schemas[c.schema_id].name : "?") << "): " << counts[id] << " messages\n";
+              << (file.schemas.count(c.schema_id) ? file.schemas[c.schema_id].name : "?") << "): " << counts[id]
+              << " messages\n";
   }
   if (!file.messages.empty()) {
-    std::cout << "  duration " << static_cast<double>(file.messages.back().log_time - file.messages.front().log_time) * 1e-9 << " s\n";
+    std::cout << "  duration "
+              << static_cast<double>(file.messages.back().log_time - file.messages.front().log_time) * 1e-9 << " s\n";
   }
   return kOk;
 }
@@ -321,8 +330,8 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
     const auto kind = channelKind(file.channels[m.channel_id]);
     if (!kind || !wanted.count(*kind)) continue;
     if (rate > 0) {
-      std::this_thread::sleep_until(start + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                                                static_cast<double>(m.log_time - first) / rate)));
+      std::this_thread::sleep_until(
+          start + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(m.log_time - first) / rate)));
     }
     const bool keyed = dds::perAgent(*kind);
     fdds::DataWriter* w = writerFor(*kind, keyed ? partitionOf(logger::agentOf(*kind, m.data)) : "");
@@ -332,14 +341,18 @@ int play(int domain, const std::string& path, double rate, const std::vector<std
          result == logger::WriteResult::kNotWritten && Clock::now() < until && !agents::stopFlag();) {
       result = logger::writeRaw(w, *kind, m.data);
     }
-    if (result == logger::WriteResult::kWritten) ++written;
-    else if (result == logger::WriteResult::kUndecodable) ++skipped;
-    else ++undelivered;
+    if (result == logger::WriteResult::kWritten)
+      ++written;
+    else if (result == logger::WriteResult::kUndecodable)
+      ++skipped;
+    else
+      ++undelivered;
   }
   for (auto& [key, w] : writers) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   std::cout << "herd_logger: played " << written << " messages from " << path
             << (skipped ? ", " + std::to_string(skipped) + " undecodable skipped" : "")
-            << (undelivered ? ", " + std::to_string(undelivered) + " not delivered (a reader stopped acknowledging)" : "")
+            << (undelivered ? ", " + std::to_string(undelivered) + " not delivered (a reader stopped acknowledging)"
+                            : "")
             << std::endl;
   return kOk;
 }
@@ -389,7 +402,8 @@ int exportRun(const std::string& path, const std::string& out_dir) {
   }
   try {
     const logger::ExportReport report = logger::exportRecordedRun(*run, out_dir);
-    for (const std::string& w : report.warnings) std::cerr << "herd_logger: warning: " << path << ": " << w << std::endl;
+    for (const std::string& w : report.warnings)
+      std::cerr << "herd_logger: warning: " << path << ": " << w << std::endl;
     std::cout << core::summaryLine(report.summary) << std::endl;
     return kOk;
   } catch (const logger::ExportError& e) {
@@ -415,7 +429,6 @@ int serveLive(int domain, logger::ServeOptions options) {
       },
       options);
 }
-
 
 // What the command line asks: the subcommand given and every option's value.
 struct LoggerCommand {
@@ -471,10 +484,12 @@ void addRecordingCommands(CLI::App& app, LoggerCommand& c) {
   c.play = app.add_subcommand("play", "republish a recording with its original timing");
   addDomainOptions(c.play, c);
   c.play->add_option("FILE", c.input, "the MCAP file")->required();
-  c.play->add_option("--rate", c.rate, "speed factor (2 = twice as fast; 0 = as fast as possible)")->check(CLI::NonNegativeNumber);
+  c.play->add_option("--rate", c.rate, "speed factor (2 = twice as fast; 0 = as fast as possible)")
+      ->check(CLI::NonNegativeNumber);
   c.play->add_option("--topics", c.names, "topics to play (default: all)");
 
-  c.export_run = app.add_subcommand("export", "write trajectory.csv and summary.json of a recorded run (as herd_sim does)");
+  c.export_run =
+      app.add_subcommand("export", "write trajectory.csv and summary.json of a recorded run (as herd_sim does)");
   c.export_run->add_option("FILE", c.input, "the MCAP file")->required();
   c.export_run->add_option("--out", c.out_dir, "the run folder")->required();
 
@@ -483,11 +498,13 @@ void addRecordingCommands(CLI::App& app, LoggerCommand& c) {
 }
 
 void addServeCommand(CLI::App& app, LoggerCommand& c) {
-  c.serve = app.add_subcommand("serve", "the run live over the Foxglove WebSocket protocol, and a viewer page (http://HOST:PORT/)");
+  c.serve = app.add_subcommand(
+      "serve", "the run live over the Foxglove WebSocket protocol, and a viewer page (http://HOST:PORT/)");
   addDomainOptions(c.serve, c);
   c.serve->add_option("--port", c.serve_options.port, "TCP port of the WebSocket and the page (0: any free one)");
   c.serve->add_option("--address", c.serve_options.address, "address to listen on");
-  c.serve->add_option("--duration", c.serve_options.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+  c.serve->add_option("--duration", c.serve_options.duration, "stop after this many seconds")
+      ->check(CLI::NonNegativeNumber);
 }
 
 int runCommand(const LoggerCommand& c) {
@@ -505,8 +522,9 @@ int runCommand(const LoggerCommand& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"herd_logger: watch, record, replay and export herding runs from the DDS wire.\n"
-               "Topics: scenario, world_state, command, diagnostics (or their full names herding/...)."};
+  CLI::App app{
+      "herd_logger: watch, record, replay and export herding runs from the DDS wire.\n"
+      "Topics: scenario, world_state, command, diagnostics (or their full names herding/...)."};
   app.require_subcommand(1);
   LoggerCommand command;
   addWatchCommands(app, command);

@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cstdio>
-#include <deque>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
+#include <deque>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -17,13 +17,13 @@
 #include <thread>
 
 #include "agents/dds/handshake_watch.h"
-#include "agents/nodes/process_signals.h"
 #include "agents/dds/translators.h"
-#include "common/protocol/participant_renewal.h"
+#include "agents/nodes/process_signals.h"
 #include "common/io/scenario_loader.h"
+#include "common/protocol/participant_renewal.h"
 #include "tools/logger/foxglove/foxglove_server.h"
-#include "tools/logger/scene/scene.h"
 #include "tools/logger/foxglove/viewer_page.h"
+#include "tools/logger/scene/scene.h"
 #include "tools/logger/wire/wire_samples.h"
 
 namespace herding::logger {
@@ -142,13 +142,13 @@ class SceneWorker {
 
 // Readers, keep-last: a serve that falls behind skips samples instead of queueing them. Commands
 // are read best effort (no acknowledgments for N + M writers to handle); the world state reliably
-// (best effort lost the run's end now and then, which the world says only a few times). The scenario and the world state are
-// read from the start; commands and diagnostics (most of the samples: N + M per step each) only
-// once a client wants them (add()), and from then on. The listener copies the bytes to the server
-// and the scene worker, and returns.
+// (best effort lost the run's end now and then, which the world says only a few times). The scenario and the world
+// state are read from the start; commands and diagnostics (most of the samples: N + M per step each) only once a client
+// wants them (add()), and from then on. The listener copies the bytes to the server and the scene worker, and returns.
 class Feed : public fdds::DataReaderListener {
  public:
-  Feed(dds::Participant& participant, foxglove::Server& server, SceneWorker& scene, const std::map<dds::TopicKind, std::uint32_t>& channels)
+  Feed(dds::Participant& participant, foxglove::Server& server, SceneWorker& scene,
+       const std::map<dds::TopicKind, std::uint32_t>& channels)
       : participant_(participant), server_(server), scene_(scene), channels_(channels) {
     add(dds::TopicKind::kScenario);
     add(dds::TopicKind::kWorldState);
@@ -205,9 +205,12 @@ class Feed : public fdds::DataReaderListener {
     if (latency_us_.empty()) return "no world states";
     std::vector<double> v = latency_us_;
     std::sort(v.begin(), v.end());
-    const auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))]; };
+    const auto at = [&](double q) {
+      return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+    };
     char line[160];
-    std::snprintf(line, sizeof line, "world state DDS latency (receive - source time) over %zu: median %.0f us, p90 %.0f us, p99 %.0f us",
+    std::snprintf(line, sizeof line,
+                  "world state DDS latency (receive - source time) over %zu: median %.0f us, p90 %.0f us, p99 %.0f us",
                   v.size(), at(0.5), at(0.9), at(0.99));
     return line;
   }
@@ -230,7 +233,8 @@ class Feed : public fdds::DataReaderListener {
 int serve(const ParticipantFactory& make_participant, const ServeOptions& options) {
   std::unique_ptr<foxglove::Server> server;
   try {
-    server = std::make_unique<foxglove::Server>(foxglove::ServerOptions{options.address, options.port, "herd_logger", viewerPage()});
+    server = std::make_unique<foxglove::Server>(
+        foxglove::ServerOptions{options.address, options.port, "herd_logger", viewerPage()});
   } catch (const std::exception& e) {
     std::cerr << "herd_logger: " << e.what() << "\n";
     return 2;
@@ -243,8 +247,8 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
   const std::uint32_t scene_channel =
       server->addChannel({kSceneTopic, "json", kSceneSchemaName, sceneUpdateJsonSchema(), "jsonschema", true});
   const std::string host = options.address == "0.0.0.0" || options.address == "::" ? "HOST" : options.address;
-  std::cerr << "herd_logger: serving on ws://" << host << ":" << server->port() << "/ (Foxglove) and http://" << host << ":"
-            << server->port() << "/ (viewer)" << std::endl;
+  std::cerr << "herd_logger: serving on ws://" << host << ":" << server->port() << "/ (Foxglove) and http://" << host
+            << ":" << server->port() << "/ (viewer)" << std::endl;
   {
     SceneWorker scene(*server, scene_channel);
     // Declared in this order so that the feed goes before its participant, the participant before
@@ -260,7 +264,8 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
     join();
     std::uint64_t received_before = 0;
     core::ParticipantRenewal renewal({options.renew_after, -1});
-    const auto renew_after = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.renew_after));
+    const auto renew_after =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.renew_after));
     const auto start = Clock::now();
     while (!agents::stopFlag() &&
            (options.duration <= 0 || std::chrono::duration<double>(Clock::now() - start).count() < options.duration)) {

@@ -23,7 +23,8 @@ struct ServeOptions {
 };
 
 // A participant of the logger's identity that reports discovery to `listener`.
-using ParticipantFactory = std::function<std::unique_ptr<dds::Participant>(eprosima::fastdds::dds::DomainParticipantListener*)>;
+using ParticipantFactory =
+    std::function<std::unique_ptr<dds::Participant>(eprosima::fastdds::dds::DomainParticipantListener*)>;
 
 // Reads every topic with a participant from `make_participant` until stopped (and makes a fresh
 // one when a handshake is stuck); returns the exit code (2: the port cannot be bound).

@@ -73,7 +73,8 @@ class Server::Impl {
     if (!ec) acceptor_.bind(endpoint, ec);
     if (!ec) acceptor_.listen(net::socket_base::max_listen_connections, ec);
     if (ec) {
-      throw std::runtime_error("cannot listen on " + options.address + ":" + std::to_string(options.port) + ": " + ec.message());
+      throw std::runtime_error("cannot listen on " + options.address + ":" + std::to_string(options.port) + ": " +
+                               ec.message());
     }
     port_ = acceptor_.local_endpoint().port();
     accept();
@@ -91,10 +92,17 @@ class Server::Impl {
 
   // On the server's thread only:
   void accept();
-  void forget(std::uint64_t client) { clients_.erase(client); stats_clients_now = clients_.size(); }
+  void forget(std::uint64_t client) {
+    clients_.erase(client);
+    stats_clients_now = clients_.size();
+  }
   json serverInfo() const {
-    return {{"op", "serverInfo"}, {"name", options_.name}, {"capabilities", json::array()},
-            {"supportedEncodings", json::array()}, {"metadata", json::object()}, {"sessionId", session_id_}};
+    return {{"op", "serverInfo"},
+            {"name", options_.name},
+            {"capabilities", json::array()},
+            {"supportedEncodings", json::array()},
+            {"metadata", json::object()},
+            {"sessionId", session_id_}};
   }
   json advertiseAll() const {
     json channels = json::array();
@@ -103,8 +111,12 @@ class Server::Impl {
     return {{"op", "advertise"}, {"channels", channels}};
   }
   static json describe(const Channel& c) {
-    return {{"id", c.id}, {"topic", c.spec.topic}, {"encoding", c.spec.encoding}, {"schemaName", c.spec.schema_name},
-            {"schema", c.spec.schema}, {"schemaEncoding", c.spec.schema_encoding}};
+    return {{"id", c.id},
+            {"topic", c.spec.topic},
+            {"encoding", c.spec.encoding},
+            {"schemaName", c.spec.schema_name},
+            {"schema", c.spec.schema},
+            {"schemaEncoding", c.spec.schema_encoding}};
   }
   std::shared_ptr<Channel> channel(std::uint32_t id) const {
     std::lock_guard<std::mutex> lock(channels_mutex_);
@@ -122,8 +134,8 @@ class Server::Impl {
   mutable std::mutex channels_mutex_;  // channels_ is read by the server's thread, added to by any
   std::map<std::uint32_t, std::shared_ptr<Channel>> channels_;
   std::uint32_t next_channel_ = 1;
-  std::uint64_t next_seq_ = 0;       // server thread
-  std::uint64_t next_client_ = 1;    // server thread
+  std::uint64_t next_seq_ = 0;                                 // server thread
+  std::uint64_t next_client_ = 1;                              // server thread
   std::map<std::uint64_t, std::weak_ptr<WsSession>> clients_;  // server thread
   std::atomic<int> pending_publishes_{0};
 
@@ -239,7 +251,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
     for (const json& s : j["subscriptions"]) {
       std::uint32_t sub = 0, channel = 0;
-      if (!s.is_object() || !s.contains("id") || !s.contains("channelId") || !asId(s["id"], sub) || !asId(s["channelId"], channel)) {
+      if (!s.is_object() || !s.contains("id") || !s.contains("channelId") || !asId(s["id"], sub) ||
+          !asId(s["channelId"], channel)) {
         status(kError, "subscribe: each subscription needs integer \"id\" and \"channelId\" (0..2^32-1)");
         continue;
       }
@@ -352,8 +365,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   websocket::stream<beast::tcp_stream> ws_;
   beast::flat_buffer incoming_;
   bool closed_ = false;
-  std::map<std::uint32_t, Backlog> subs_;               // by subscription id
-  std::map<std::uint32_t, std::uint32_t> by_channel_;   // channel -> subscription id
+  std::map<std::uint32_t, Backlog> subs_;              // by subscription id
+  std::map<std::uint32_t, std::uint32_t> by_channel_;  // channel -> subscription id
   std::deque<std::string> control_;
   std::size_t control_bytes_ = 0;
   bool writing_ = false;
@@ -371,7 +384,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
   void run() {
     stream_.expires_after(std::chrono::seconds(30));
-    http::async_read(stream_, buffer_, parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
+    http::async_read(stream_, buffer_, parser_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
   }
 
  private:
@@ -469,7 +483,8 @@ std::uint32_t Server::Impl::addChannel(const ChannelSpec& spec) {
   return c->id;
 }
 
-void Server::Impl::publish(std::uint32_t channel_id, std::uint64_t receive_ns, const std::uint8_t* data, std::size_t size) {
+void Server::Impl::publish(std::uint32_t channel_id, std::uint64_t receive_ns, const std::uint8_t* data,
+                           std::size_t size) {
   if (pending_publishes_.load() >= kMaxPendingPublishes) {
     ++stats_publishes_dropped;
     return;

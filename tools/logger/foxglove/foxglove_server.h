@@ -21,7 +21,7 @@ inline constexpr std::size_t kMaxClientMessageBytes = 1 << 20;
 
 struct ChannelSpec {
   std::string topic;
-  std::string encoding;         // message encoding: cdr, json
+  std::string encoding;  // message encoding: cdr, json
   std::string schema_name;
   std::string schema;           // the schema text: IDL, JSON schema
   std::string schema_encoding;  // omgidl, jsonschema
@@ -34,11 +34,11 @@ struct ServerOptions {
   std::string address = "0.0.0.0";
   std::uint16_t port = 8765;  // 0: any free port (see Server::port())
   std::string name = "herd_logger";
-  std::string page;           // the HTML answered to GET /
+  std::string page;  // the HTML answered to GET /
 };
 
 struct ServerStats {
-  std::uint64_t clients_total = 0;      // WebSocket clients accepted so far
+  std::uint64_t clients_total = 0;  // WebSocket clients accepted so far
   std::uint64_t clients_now = 0;
   std::uint64_t messages_sent = 0;      // binary message frames written to clients
   std::uint64_t messages_dropped = 0;   // replaced by newer ones in a slow client's backlog

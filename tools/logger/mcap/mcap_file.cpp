@@ -11,8 +11,17 @@ namespace {
 
 constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 enum Op : std::uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F,
 };
 
 // Little-endian serialisation of the spec's primitive types.
@@ -95,8 +104,7 @@ Writer::~Writer() {
   if (!closed_ && file_) {
     try {
       close();
-    } catch (...) {
-    }
+    } catch (...) {}
   }
   if (file_) std::fclose(file_);
 }
@@ -115,8 +123,7 @@ std::uint16_t Writer::addSchema(const std::string& name, const std::string& enco
   return s.id;
 }
 
-std::uint16_t Writer::addChannel(std::uint16_t schema_id, const std::string& topic,
-                                 const std::string& message_encoding,
+std::uint16_t Writer::addChannel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
                                  const std::map<std::string, std::string>& metadata) {
   Channel c{static_cast<std::uint16_t>(channels_.size()), schema_id, topic, message_encoding, metadata};
   channels_.push_back(c);
@@ -375,10 +382,9 @@ void readRecords(Cursor& c, FileContents& out, const std::string& path, bool in_
         ended = true;  // the summary repeats what was read
         out.has_summary = true;
         break;
-      case kHeader: case kFooter:
-        body.fail("unexpected header or footer record");
-      default:
-        break;  // indexes, statistics and records this reader does not need
+      case kHeader:
+      case kFooter: body.fail("unexpected header or footer record");
+      default: break;  // indexes, statistics and records this reader does not need
     }
   }
 }

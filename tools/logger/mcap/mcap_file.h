@@ -51,16 +51,15 @@ class Writer {
     std::string profile;                   // header profile ("" is allowed)
   };
   Writer(const std::string& path, const Options& options);  // throws McapError
-  ~Writer();  // closes the file properly if close() was not called
+  ~Writer();                                                // closes the file properly if close() was not called
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
   std::uint16_t addSchema(const std::string& name, const std::string& encoding, const std::string& data);
-  std::uint16_t addChannel(std::uint16_t schema_id, const std::string& topic,
-                           const std::string& message_encoding,
+  std::uint16_t addChannel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
                            const std::map<std::string, std::string>& metadata = {});
-  void write(std::uint16_t channel_id, std::uint64_t log_time, std::uint64_t publish_time,
-             const std::uint8_t* data, std::size_t size);
+  void write(std::uint16_t channel_id, std::uint64_t log_time, std::uint64_t publish_time, const std::uint8_t* data,
+             std::size_t size);
   // Writes the open chunk and its message indexes to the file and flushes it.
   void flushChunk();
   // Ends the data section and writes the summary, summary offsets and footer.

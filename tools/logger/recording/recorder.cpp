@@ -73,7 +73,8 @@ class SceneRecorder {
       return;
     }
     const std::string json = builder_->update(state_);
-    writer_.write(channel_, s.receive_ns, s.publish_ns, reinterpret_cast<const std::uint8_t*>(json.data()), json.size());
+    writer_.write(channel_, s.receive_ns, s.publish_ns, reinterpret_cast<const std::uint8_t*>(json.data()),
+                  json.size());
     ++written_;
   }
 
@@ -100,7 +101,8 @@ Recorder::Recorder(Options options, const dds::Roster& roster)
     scene_ = std::make_unique<SceneRecorder>(*writer_);
   }
   defer_states_ = chosen(options_.topics, dds::TopicKind::kWorldState) &&
-                  chosen(options_.topics, dds::TopicKind::kCommand) && chosen(options_.topics, dds::TopicKind::kScenario);
+                  chosen(options_.topics, dds::TopicKind::kCommand) &&
+                  chosen(options_.topics, dds::TopicKind::kScenario);
   states_read_ = !defer_states_;
   first_topics_ = options_.topics;
   if (defer_states_) {
@@ -141,7 +143,8 @@ void Recorder::noteScenario(const RawSample& s) {
 void Recorder::join() {
   if (roster_.secured()) {
     const dds::Roster& roster = roster_;
-    watch_ = std::make_unique<dds::HandshakeWatch>([&roster](const std::string& name) { return roster.idOfParticipant(name); });
+    watch_ = std::make_unique<dds::HandshakeWatch>(
+        [&roster](const std::string& name) { return roster.idOfParticipant(name); });
   }
   participant_ = std::make_unique<dds::Participant>(options_.domain, roster_.participantNameOf("logger"),
                                                     roster_.securityFilesOf("logger"), watch_.get());
@@ -225,8 +228,8 @@ std::string Recorder::run(const std::function<bool()>& stop) {
   const std::uint64_t scenes = scene_ ? scene_->written() : 0;
   std::ostringstream line;
   line << "herd_logger: " << total << " samples received, " << writer_->messagesWritten() - scenes << " written to "
-       << options_.path << (finished_ ? " (end of run)" : "") << ", and " << scenes << " scene messages (" << kSceneTopic
-       << ")";
+       << options_.path << (finished_ ? " (end of run)" : "") << ", and " << scenes << " scene messages ("
+       << kSceneTopic << ")";
   return line.str();
 }
 

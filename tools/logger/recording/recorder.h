@@ -46,7 +46,7 @@ class Recorder {
  private:
   using Clock = std::chrono::steady_clock;
   void onSamples(std::vector<RawSample>& samples);  // on the middleware's thread
-  void noteScenario(const RawSample& s);             // under mutex_
+  void noteScenario(const RawSample& s);            // under mutex_
   void join();
   // The world state is read once every agent's command writer is matched (core::StateReadGate).
   void readStatesWhenReady();

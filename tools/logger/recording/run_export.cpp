@@ -53,9 +53,9 @@ ExportReport exportRecordedRun(const RecordedRun& run, const std::string& out_di
     if (step > 0) {
       const core::WorldState& before = run.states.at(step - 1);
       const auto recorded = run.commands.find(step - 1);
-      monitor.observeCommands(before, appliedCommands(run.scenario, before,
-                                                      recorded == run.commands.end() ? kNone : recorded->second,
-                                                      unanswered, answering));
+      monitor.observeCommands(
+          before, appliedCommands(run.scenario, before, recorded == run.commands.end() ? kNone : recorded->second,
+                                  unanswered, answering));
     }
     monitor.observeState(state);
     trajectory.write(state);

@@ -34,11 +34,20 @@ Json pose(double x, double y, double z = 0.0) {
 Json colour(double r, double g, double b, double a = 1.0) { return {{"r", r}, {"g", g}, {"b", b}, {"a", a}}; }
 
 Json entity(const std::string& id, const Json& timestamp) {
-  return {{"timestamp", timestamp}, {"frame_id", "world"}, {"id", id},
-          {"lifetime", {{"sec", 0}, {"nsec", 0}}}, {"frame_locked", false},
-          {"metadata", Json::array()}, {"arrows", Json::array()}, {"cubes", Json::array()},
-          {"spheres", Json::array()}, {"cylinders", Json::array()}, {"lines", Json::array()},
-          {"triangles", Json::array()}, {"texts", Json::array()}, {"models", Json::array()}};
+  return {{"timestamp", timestamp},
+          {"frame_id", "world"},
+          {"id", id},
+          {"lifetime", {{"sec", 0}, {"nsec", 0}}},
+          {"frame_locked", false},
+          {"metadata", Json::array()},
+          {"arrows", Json::array()},
+          {"cubes", Json::array()},
+          {"spheres", Json::array()},
+          {"cylinders", Json::array()},
+          {"lines", Json::array()},
+          {"triangles", Json::array()},
+          {"texts", Json::array()},
+          {"models", Json::array()}};
 }
 
 // Drawn points to the millimetre: a scene with full doubles was 44 KB, most of it outline and trail
@@ -48,18 +57,20 @@ double millimetres(double v) { return std::round(v * 1000.0) / 1000.0; }
 Json line(int type, const std::vector<core::Vec2>& points, const Json& c, double thickness) {
   Json pts = Json::array();
   for (const core::Vec2& p : points) pts.push_back(point(millimetres(p.x()), millimetres(p.y()), 0.05));
-  return {{"type", type}, {"pose", pose(0, 0)}, {"thickness", thickness}, {"scale_invariant", false},
-          {"points", pts}, {"color", c}, {"colors", Json::array()}, {"indices", Json::array()}};
+  return {{"type", type},  {"pose", pose(0, 0)}, {"thickness", thickness},  {"scale_invariant", false},
+          {"points", pts}, {"color", c},         {"colors", Json::array()}, {"indices", Json::array()}};
 }
 
 Json text(const core::Vec2& at, double z, const std::string& s, double size, const Json& c) {
   return {{"pose", pose(at.x(), at.y(), z)}, {"billboard", true}, {"font_size", size},
-          {"scale_invariant", true}, {"color", c}, {"text", s}};
+          {"scale_invariant", true},         {"color", c},        {"text", s}};
 }
 
 // Attacker i and its team: one strong colour and a lighter one of the same family (plot.py's groups).
-const double kAttackerColours[][3] = {{0.9, 0.1, 0.1}, {1.0, 0.55, 0.0}, {0.55, 0.1, 0.65}, {0.6, 0.3, 0.1}, {1.0, 0.1, 0.6}};
-const double kTeamColours[][3] = {{0.15, 0.4, 0.9}, {0.1, 0.65, 0.25}, {0.35, 0.35, 0.35}, {0.5, 0.3, 0.8}, {0.95, 0.6, 0.2}};
+const double kAttackerColours[][3] = {
+    {0.9, 0.1, 0.1}, {1.0, 0.55, 0.0}, {0.55, 0.1, 0.65}, {0.6, 0.3, 0.1}, {1.0, 0.1, 0.6}};
+const double kTeamColours[][3] = {
+    {0.15, 0.4, 0.9}, {0.1, 0.65, 0.25}, {0.35, 0.35, 0.35}, {0.5, 0.3, 0.8}, {0.95, 0.6, 0.2}};
 
 std::string number(double v) {
   char buffer[32];
@@ -88,7 +99,9 @@ SceneBuilder::SceneBuilder(const core::Scenario& scenario)
   const auto disc = [&](const core::Circle& c, const Json& col, const std::string& label) {
     areas["cylinders"].push_back({{"pose", pose(c.center.x(), c.center.y(), 0.01)},
                                   {"size", point(2 * c.radius, 2 * c.radius, 0.02)},
-                                  {"bottom_scale", 1.0}, {"top_scale", 1.0}, {"color", col}});
+                                  {"bottom_scale", 1.0},
+                                  {"top_scale", 1.0},
+                                  {"color", col}});
     areas["texts"].push_back(text(c.center, 0.5, label, 14.0, colour(1, 1, 1, 1)));
   };
   disc(scenario_.protected_area, colour(0.8, 0.1, 0.8, 0.35), "P");
@@ -148,11 +161,12 @@ std::string SceneBuilder::update(const core::WorldState& state) {
                                  {"size", point(kAgentDiameter, kAgentDiameter, kAgentDiameter)},
                                  {"color", colour(rgb[0], rgb[1], rgb[2], alpha)}});
     agents["texts"].push_back(text(a.position, 1.0, id, 11.0, colour(rgb[0], rgb[1], rgb[2], 1.0)));
-    agents["metadata"].push_back({{"key", id}, {"value", core::formatDouble(a.position.x()) + "," +
-                                                          core::formatDouble(a.position.y()) +
-                                                          (slot < m ? ",attacker" : ",defender") +
-                                                          (a.alive ? "" : ",lost")}});
-    if (trails_[slot].size() >= 2) trails["lines"].push_back(line(0, trails_[slot], colour(rgb[0], rgb[1], rgb[2], 0.6), 0.12));
+    agents["metadata"].push_back(
+        {{"key", id},
+         {"value", core::formatDouble(a.position.x()) + "," + core::formatDouble(a.position.y()) +
+                       (slot < m ? ",attacker" : ",defender") + (a.alive ? "" : ",lost")}});
+    if (trails_[slot].size() >= 2)
+      trails["lines"].push_back(line(0, trails_[slot], colour(rgb[0], rgb[1], rgb[2], 0.6), 0.12));
     if (slot >= m) {
       const auto g = goals_.find(id);
       if (g != goals_.end()) {
@@ -164,23 +178,25 @@ std::string SceneBuilder::update(const core::WorldState& state) {
   }
   Json status = entity("status", stamp);
   const std::pair<const char*, double> values[] = {
-      {"E_ao", now_.e_ao}, {"E_do", now_.e_do}, {"R_dd", now_.r_dd}, {"R_ad", now_.r_ad},
+      {"E_ao", now_.e_ao},       {"E_do", now_.e_do},       {"R_dd", now_.r_dd},       {"R_ad", now_.r_ad},
       {"max_E_ao", worst_.e_ao}, {"max_E_do", worst_.e_do}, {"max_R_dd", worst_.r_dd}, {"max_R_ad", worst_.r_ad}};
   status["metadata"].push_back({{"key", "step"}, {"value", std::to_string(state.step)}});
   status["metadata"].push_back({{"key", "time"}, {"value", core::formatDouble(state.time)}});
   status["metadata"].push_back({{"key", "phase"}, {"value", phase_}});
-  for (const auto& [key, value] : values) status["metadata"].push_back({{"key", key}, {"value", core::formatDouble(value)}});
+  for (const auto& [key, value] : values)
+    status["metadata"].push_back({{"key", key}, {"value", core::formatDouble(value)}});
   const core::Vec2 corner = scenario_.protected_area.center + core::Vec2(0.0, -scenario_.protected_area.radius - 3.0);
   status["texts"].push_back(text(corner, 2.0,
-                                 "step " + std::to_string(state.step) + ", t = " + number(state.time) + " s, " + phase_ +
-                                     "  E_ao " + number(now_.e_ao) + "  E_do " + number(now_.e_do) + "  R_dd " +
-                                     number(now_.r_dd) + "  R_ad " + number(now_.r_ad),
+                                 "step " + std::to_string(state.step) + ", t = " + number(state.time) + " s, " +
+                                     phase_ + "  E_ao " + number(now_.e_ao) + "  E_do " + number(now_.e_do) +
+                                     "  R_dd " + number(now_.r_dd) + "  R_ad " + number(now_.r_ad),
                                  12.0, colour(1, 1, 1, 1)));
   // The JSON of {"deletions": [], "entities": [static..., agents, trails, goals, status]}, written
   // directly: parsing and copying the static part each time was most of a scene's cost.
   const std::string stamp_text = stamp.dump();
   std::string out = R"({"deletions":[],"entities":[)";
-  for (const std::string& rest : static_entities_after_timestamp_) out += R"({"timestamp":)" + stamp_text + "," + rest + ",";
+  for (const std::string& rest : static_entities_after_timestamp_)
+    out += R"({"timestamp":)" + stamp_text + "," + rest + ",";
   for (const Json* e : {&agents, &trails, &goals, &status}) out += e->dump() + ",";
   out.back() = ']';
   return out + "}";

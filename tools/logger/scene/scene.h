@@ -10,8 +10,8 @@
 
 #include "common/herding/herding_model.h"
 #include "common/protocol/protocol_messages.h"
-#include "common/sim/safety_metrics.h"
 #include "common/scenario/scenario.h"
+#include "common/sim/safety_metrics.h"
 #include "common/sim/team_assignment.h"
 #include "common/sim/world.h"
 

@@ -14,8 +14,8 @@ Taps::~Taps() {
 dds::fdds::DataReader* Taps::add(const TopicInfo& t) {
   const bool keyed = dds::perAgent(t.kind);
   dds::fdds::DataReader* r = participant_.createReader(
-      t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{},
-      keyed ? 256 : 1, true);
+      t.kind, keyed ? std::vector<std::string>{dds::kAnyAgentPartition} : std::vector<std::string>{}, keyed ? 256 : 1,
+      true);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     kinds_[r] = t.kind;

@@ -50,7 +50,8 @@ void takeTyped(dds::fdds::DataReader* reader, dds::TopicKind kind, std::vector<R
     s.cdr = serialize<PubSub>(m);
     s.publish_ns = static_cast<std::uint64_t>(info.source_timestamp.to_ns());
     s.receive_ns = static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count());
     out.push_back(std::move(s));
   }
 }
@@ -100,16 +101,21 @@ std::string topicNames() {
 
 void takeRaw(dds::fdds::DataReader* reader, dds::TopicKind kind, std::vector<RawSample>& out) {
   switch (kind) {
-    case dds::TopicKind::kScenario: takeTyped<msg::ScenarioDescriptionPubSubType, msg::ScenarioDescription>(reader, kind, out); break;
+    case dds::TopicKind::kScenario:
+      takeTyped<msg::ScenarioDescriptionPubSubType, msg::ScenarioDescription>(reader, kind, out);
+      break;
     case dds::TopicKind::kWorldState: takeTyped<msg::WorldStatePubSubType, msg::WorldState>(reader, kind, out); break;
     case dds::TopicKind::kCommand: takeTyped<msg::CommandPubSubType, msg::Command>(reader, kind, out); break;
-    case dds::TopicKind::kDiagnostics: takeTyped<msg::DiagnosticsPubSubType, msg::Diagnostics>(reader, kind, out); break;
+    case dds::TopicKind::kDiagnostics:
+      takeTyped<msg::DiagnosticsPubSubType, msg::Diagnostics>(reader, kind, out);
+      break;
   }
 }
 
 WriteResult writeRaw(dds::fdds::DataWriter* writer, dds::TopicKind kind, const std::vector<std::uint8_t>& cdr) {
   switch (kind) {
-    case dds::TopicKind::kScenario: return writeTyped<msg::ScenarioDescriptionPubSubType, msg::ScenarioDescription>(writer, cdr);
+    case dds::TopicKind::kScenario:
+      return writeTyped<msg::ScenarioDescriptionPubSubType, msg::ScenarioDescription>(writer, cdr);
     case dds::TopicKind::kWorldState: return writeTyped<msg::WorldStatePubSubType, msg::WorldState>(writer, cdr);
     case dds::TopicKind::kCommand: return writeTyped<msg::CommandPubSubType, msg::Command>(writer, cdr);
     case dds::TopicKind::kDiagnostics: return writeTyped<msg::DiagnosticsPubSubType, msg::Diagnostics>(writer, cdr);
@@ -155,8 +161,12 @@ std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, 
       msg::ScenarioDescription s;
       if (!deserialize<msg::ScenarioDescriptionPubSubType>(cdr, s)) return bad;
       if (json) {
-        return ordered_json{{"topic", "scenario"}, {"run_id", s.run_id()}, {"name", s.name()},
-                            {"defender_count", s.defender_count()}, {"yaml", s.yaml()}}.dump();
+        return ordered_json{{"topic", "scenario"},
+                            {"run_id", s.run_id()},
+                            {"name", s.name()},
+                            {"defender_count", s.defender_count()},
+                            {"yaml", s.yaml()}}
+            .dump();
       }
       return "scenario '" + s.name() + "' run " + std::to_string(s.run_id()) + ", " +
              std::to_string(s.defender_count()) + " defenders, " + std::to_string(s.yaml().size()) + " bytes of YAML";
@@ -174,14 +184,20 @@ std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, 
         kept = true;
         text << " | " << a.id() << " " << xy(a.position().x(), a.position().y()) << " v "
              << xy(a.velocity().x(), a.velocity().y()) << (a.alive() ? "" : " DEAD");
-        agents.push_back({{"id", a.id()}, {"role", a.role() == msg::ROLE_ATTACKER ? "attacker" : "defender"},
-                          {"x", a.position().x()}, {"y", a.position().y()}, {"vx", a.velocity().x()},
-                          {"vy", a.velocity().y()}, {"alive", a.alive()}});
+        agents.push_back({{"id", a.id()},
+                          {"role", a.role() == msg::ROLE_ATTACKER ? "attacker" : "defender"},
+                          {"x", a.position().x()},
+                          {"y", a.position().y()},
+                          {"vx", a.velocity().x()},
+                          {"vy", a.velocity().y()},
+                          {"alive", a.alive()}});
       }
       if (!kept) return "";
       if (json) {
-        return ordered_json{{"topic", "world_state"}, {"run_id", s.run_id()}, {"step", s.step()}, {"time", s.time()},
-                            {"phase", phaseName(s.phase())}, {"outcome", s.outcome()}, {"agents", agents}}.dump();
+        return ordered_json{{"topic", "world_state"}, {"run_id", s.run_id()},          {"step", s.step()},
+                            {"time", s.time()},       {"phase", phaseName(s.phase())}, {"outcome", s.outcome()},
+                            {"agents", agents}}
+            .dump();
       }
       return text.str();
     }
@@ -190,8 +206,9 @@ std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, 
       if (!decode(cdr, c)) return bad;
       if (!id.empty() && c.agent_id() != id) return "";
       if (json) {
-        return ordered_json{{"topic", "command"}, {"agent_id", c.agent_id()}, {"run_id", c.run_id()}, {"step", c.step()},
-                            {"vx", c.velocity().x()}, {"vy", c.velocity().y()}}.dump();
+        return ordered_json{{"topic", "command"}, {"agent_id", c.agent_id()}, {"run_id", c.run_id()},
+                            {"step", c.step()},   {"vx", c.velocity().x()},   {"vy", c.velocity().y()}}
+            .dump();
       }
       return c.agent_id() + " step " + std::to_string(c.step()) +
              (c.step() == -1 ? " (join)" : " v " + xy(c.velocity().x(), c.velocity().y()));
@@ -201,9 +218,16 @@ std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, 
       if (!deserialize<msg::DiagnosticsPubSubType>(cdr, d)) return bad;
       if (!id.empty() && d.agent_id() != id) return "";
       if (json) {
-        return ordered_json{{"topic", "diagnostics"}, {"agent_id", d.agent_id()}, {"step", d.step()}, {"mode", d.mode()},
-                            {"psi", d.psi()}, {"psi_prime", d.psi_prime()}, {"psi_prime_rate", d.psi_prime_rate()},
-                            {"goal_x", d.goal().x()}, {"goal_y", d.goal().y()}}.dump();
+        return ordered_json{{"topic", "diagnostics"},
+                            {"agent_id", d.agent_id()},
+                            {"step", d.step()},
+                            {"mode", d.mode()},
+                            {"psi", d.psi()},
+                            {"psi_prime", d.psi_prime()},
+                            {"psi_prime_rate", d.psi_prime_rate()},
+                            {"goal_x", d.goal().x()},
+                            {"goal_y", d.goal().y()}}
+            .dump();
       }
       return d.agent_id() + " step " + std::to_string(d.step()) + " " + d.mode() + " psi " +
              core::formatDouble(d.psi()) + " psi' " + core::formatDouble(d.psi_prime()) + " rate " +

@@ -49,8 +49,7 @@ bool isEndOfRun(const std::vector<std::uint8_t>& cdr);
 
 // One line for `echo`: readable, or JSON with --json. `id` keeps only that agent ("" for all);
 // returns "" when nothing of the sample is kept. "<undecodable ...>" for bad bytes.
-std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, bool json,
-                     const std::string& id);
+std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, bool json, const std::string& id);
 
 // Decoding helpers for export.
 bool decode(const std::vector<std::uint8_t>& cdr, msg::WorldState& out);
