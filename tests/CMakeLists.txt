@@ -53,6 +53,9 @@ set_target_properties(protocol_sim_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 add_test(NAME cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 
+# cppcheck and clang-format (.clang-format) over the project's own C++ (tools/lint.sh).
+add_test(NAME lint_test COMMAND ${PROJECT_SOURCE_DIR}/tools/lint.sh ${PROJECT_SOURCE_DIR})
+
 # The layers of docs/architecture.md on the includes; the core includes no middleware header.
 add_test(NAME layering_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
 

@@ -13,7 +13,10 @@ else
   echo "lint: no cppcheck (apt-get install cppcheck)"; status=1
 fi
 if command -v clang-format > /dev/null; then
-  clang-format --dry-run --Werror "${sources[@]}" 2>&1 | grep -E "error:" | head -20 && status=1
+  if ! findings=$(clang-format --dry-run --Werror "${sources[@]}" 2>&1); then
+    echo "$findings" | grep -E "error:" | head -20
+    status=1
+  fi
 else
   echo "lint: no clang-format (apt-get install clang-format)"; status=1
 fi
