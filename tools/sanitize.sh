@@ -10,7 +10,11 @@ tests=(blending_test neighbour_grid_test super_ellipse_test formation_field_test
        safety_metrics_test defender_controller_test min_cost_assignment_test team_assignment_test
        random_scenario_test protocol_messages_test world_protocol_test world_run_copy_test world_roles_test
        agent_protocol_test state_read_gate_test outbox_test takeover_rule_test participant_renewal_test
-       scene_test mcap_file_test protocol_sim_test)
+       run_events_test scene_test mcap_file_test run_export_test protocol_sim_test)
+# The simulator's named cases and one shard of each sweep (256 seeds each): the sweeps are the
+# same code over more seeds, and the whole set takes an hour under the sanitizers.
+sim_filter='ProtocolSim.*:Seeds/SeedShard.EveryPropertyHolds/0:SeveralAttackers/SeedShard.EveryPropertyHolds/0'
+sim_filter+=':Seeds/WellBehavedShard.EveryPropertyHoldsWithoutAllowances/0:Seeds/WholeRun.MatchesHerdSim/0'
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
@@ -22,7 +26,8 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:halt_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 failed=()
 for t in "${tests[@]}"; do
-  if ! (cd "$root" && "$build/tests/$t" --gtest_brief=1 > "$build/$t.log" 2>&1); then
+  filter=(); [ "$t" = protocol_sim_test ] && filter=(--gtest_filter="$sim_filter")
+  if ! (cd "$root" && "$build/tests/$t" --gtest_brief=1 "${filter[@]}" > "$build/$t.log" 2>&1); then
     failed+=("$t")
     tail -n 40 "$build/$t.log"
   fi
