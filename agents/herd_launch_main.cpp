@@ -230,8 +230,6 @@ int supervise(std::vector<Child>& children, bool respawn, Clock::duration restar
   return code;
 }
 
-}  // namespace
-
 // What the command line asks of the launch.
 struct LaunchCommand {
   herding::agents::LaunchOptions o;
@@ -326,6 +324,8 @@ int runLaunch(const std::vector<herding::agents::PlannedProcess>& plan, const La
   }
   return code;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace herding;

@@ -22,8 +22,6 @@ const Scenario& shipped(const std::string& name) {
   return it->second;
 }
 
-std::string format(double v) { return formatDouble(std::round(v * 1000.0) / 1000.0); }
-
 LinkFaults randomFaults(std::mt19937_64& rng, std::ostringstream& label) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   LinkFaults f;
@@ -32,23 +30,23 @@ LinkFaults randomFaults(std::mt19937_64& rng, std::ostringstream& label) {
     label << "no loss";
   } else if (kind < 0.65) {
     f.loss = 0.1 * u(rng);  // best effort: the lockstep repairs
-    label << "best-effort loss " << format(f.loss);
+    label << "best-effort loss " << formatMillis(f.loss);
   } else {
     f.repair = true;  // reliable readers: the middleware repairs
     f.loss = 0.3 * u(rng);
     f.repair_delay = 0.005 + 0.03 * u(rng);
-    label << "reliable loss " << format(f.loss);
+    label << "reliable loss " << formatMillis(f.loss);
   }
   if (u(rng) < 0.5) {
     f.duplicate = 0.05 * u(rng);
-    label << ", duplicates " << format(f.duplicate);
+    label << ", duplicates " << formatMillis(f.duplicate);
   }
   f.delay_min = 0.00005 + 0.0005 * u(rng);
   f.delay_max = f.delay_min + 0.004 * u(rng);
   if (u(rng) < 0.3) {
     f.spike = 0.02 * u(rng);
     f.spike_delay = 0.05 + 0.25 * u(rng);
-    label << ", delay spikes " << format(f.spike) << " up to " << format(f.spike_delay) << " s";
+    label << ", delay spikes " << formatMillis(f.spike) << " up to " << formatMillis(f.spike_delay) << " s";
   }
   return f;
 }
@@ -119,7 +117,7 @@ void drawAgentKill(PlanDraft& d) {
   kill.at_step = d.draw.pick(1, d.steps - 20);
   if (d.draw.unit() < 0.5) kill.restart_after = 0.1 + 1.9 * d.draw.unit();
   d.label << "; kill -9 " << kill.id << " at step " << kill.at_step;
-  if (kill.restart_after) d.label << ", restarted " << format(*kill.restart_after) << " s later";
+  if (kill.restart_after) d.label << ", restarted " << formatMillis(*kill.restart_after) << " s later";
   d.plan.kills.push_back(kill);
 }
 
@@ -153,7 +151,7 @@ void drawAgentPause(PlanDraft& d) {
   pause.at_step = d.draw.pick(1, d.steps - 20);
   // Short: within its silence limit (no loss); long: lost, and back when it goes on.
   pause.length = d.draw.unit() < 0.6 ? 0.05 + 0.4 * d.draw.unit() : 1.0 + d.draw.unit();
-  d.label << "; " << pause.who << " paused " << format(pause.length) << " s at step " << pause.at_step;
+  d.label << "; " << pause.who << " paused " << formatMillis(pause.length) << " s at step " << pause.at_step;
   d.plan.pauses.push_back(pause);
 }
 
@@ -169,7 +167,7 @@ void drawWorldPause(PlanDraft& d) {
     pause.length = 2.5 + 1.5 * d.draw.unit();
     d.plan.world_timeout = 5.0;
   }
-  d.label << "; the world paused " << format(pause.length) << " s at step " << pause.at_step;
+  d.label << "; the world paused " << formatMillis(pause.length) << " s at step " << pause.at_step;
   d.plan.pauses.push_back(pause);
 }
 
@@ -181,7 +179,7 @@ void drawWorldDeafSpell(PlanDraft& d) {
   pause.intake_only = true;
   pause.at_step = d.draw.pick(1, d.steps - 20);
   pause.length = 0.3 + 1.5 * d.draw.unit();
-  d.label << "; the world hears nothing for " << format(pause.length) << " s from step " << pause.at_step;
+  d.label << "; the world hears nothing for " << formatMillis(pause.length) << " s from step " << pause.at_step;
   d.plan.pauses.push_back(pause);
 }
 
@@ -197,10 +195,11 @@ void drawWorldKill(PlanDraft& d) {
   d.label << "; kill -9 the world at step " << end.at_step;
   if (d.plan.standby && d.draw.unit() < 0.4) {
     end.standby_deaf = 0.8 + 0.2 * d.draw.unit();
-    d.label << ", holding the lock of the standby's port (it hears nothing for " << format(end.standby_deaf) << " s)";
+    d.label << ", holding the lock of the standby's port (it hears nothing for " << formatMillis(end.standby_deaf)
+            << " s)";
   }
   if (end.second_world_after) {
-    d.label << ", agents wait for a new one (" << format(*end.second_world_after) << " s later)";
+    d.label << ", agents wait for a new one (" << formatMillis(*end.second_world_after) << " s later)";
   }
   d.plan.world_end = end;
 }
@@ -247,7 +246,7 @@ void drawWorldPartition(PlanDraft& d) {
   WorldPartition partition;
   partition.at_step = d.draw.pick(1, d.steps - 20);
   partition.length = 0.2 + 1.8 * d.draw.unit();
-  d.label << "; the two worlds cannot reach each other for " << format(partition.length) << " s from step "
+  d.label << "; the two worlds cannot reach each other for " << formatMillis(partition.length) << " s from step "
           << partition.at_step;
   d.plan.world_partition = partition;
 }
@@ -263,7 +262,8 @@ void drawGhost(PlanDraft& d) {
 void drawStandbyWriteStall(PlanDraft& d) {
   if (!d.plan.world_end || !d.plan.world_end->kill || !d.plan.standby || d.draw.unit() >= 0.5) return;
   d.plan.world_end->standby_write_stall = 0.1 + 1.4 * d.draw.unit();
-  d.label << "; the standby's writes block for " << format(d.plan.world_end->standby_write_stall) << " s from the kill";
+  d.label << "; the standby's writes block for " << formatMillis(d.plan.world_end->standby_write_stall)
+          << " s from the kill";
 }
 
 // Beside a standby the primary waits for every agent's and the standby's state reader, as herd_launch --standby
@@ -273,7 +273,7 @@ void drawStandbyReaderMatch(PlanDraft& d) {
   d.plan.world.wait_readers = static_cast<int>(d.plan.scenario.agentCount()) + 1;
   if (d.draw.unit() >= 0.3) return;
   d.plan.standby_late_match = 0.1 + 1.9 * d.draw.unit();
-  d.label << "; the standby's state reader matches " << format(d.plan.standby_late_match) << " s after its start";
+  d.label << "; the standby's state reader matches " << formatMillis(d.plan.standby_late_match) << " s after its start";
 }
 
 // A partition the only fault beside a standby: maybe the primary also stops inside it.
@@ -289,7 +289,7 @@ void drawPrimaryStopInsidePartition(PlanDraft& d) {
   pause.who = "world";
   pause.at_step = std::min<std::int64_t>(p.world_partition->at_step + d.draw.pick(0, 10), d.steps - 1);
   pause.length = p.world_partition->length * (0.4 + 0.5 * d.draw.unit());
-  d.label << "; the primary stops for " << format(pause.length) << " s at step " << pause.at_step
+  d.label << "; the primary stops for " << formatMillis(pause.length) << " s at step " << pause.at_step
           << " (inside the partition)";
   d.plan.pauses.push_back(pause);
 }
@@ -310,7 +310,7 @@ void drawLastStateAgain(PlanDraft& d) {
   // writes: the copy comes while the new primary cannot yet go on, within the allowance
   // late_state (0.4 s; a copy later still is one the protocol may take for a live world's).
   end->last_state_again_after = (0.02 + 0.33 * d.draw.unit()) * std::min(1.0, end->standby_write_stall / 0.35);
-  d.label << "; the dead primary's last state reaches the standby again " << format(end->last_state_again_after)
+  d.label << "; the dead primary's last state reaches the standby again " << formatMillis(end->last_state_again_after)
           << " s after its takeover";
 }
 

@@ -18,8 +18,6 @@ using namespace herding::core;
 
 namespace {
 
-std::string format(double v) { return formatDouble(std::round(v * 1000.0) / 1000.0); }
-
 // How long two primaries may both write after they reach each other again: the lagging one hears
 // a state ahead (or answers past its next step) within a heartbeat or two, a few more under loss.
 constexpr double kTwoWritersGrace = 1.0;
@@ -83,7 +81,8 @@ PlanFacts factsOf(const SimPlan& plan) {
 
 // Every run ends: nothing is left running at the time limit.
 void checkRunEnds(const SimResult& r, Failures& failures) {
-  if (r.hung) failures.push_back("the run did not end: processes still running at t = " + format(r.end_time) + " s");
+  if (r.hung)
+    failures.push_back("the run did not end: processes still running at t = " + formatMillis(r.end_time) + " s");
 }
 
 // A world not killed exits with a documented code, the one its end calls for, at most kEndWaitLimit after the run.
@@ -102,7 +101,7 @@ void checkWorldExit(const SimPlan& plan, const PlanFacts& facts, const SimResult
     failures.push_back("the run did not end normally: world exit " + std::to_string(code));
   }
   if (r.run_ended_time && *r.world_exit_time - *r.run_ended_time > kEndWaitLimit + kPollPeriod + 1e-6) {
-    failures.push_back("the world took " + format(*r.world_exit_time - *r.run_ended_time) +
+    failures.push_back("the world took " + formatMillis(*r.world_exit_time - *r.run_ended_time) +
                        " s to exit after the run ended");
   }
 }
@@ -153,8 +152,8 @@ void checkStuckHandshakeRenewed(const SimPlan& plan, const SimResult& r, Failure
     failures.push_back(*plan.stuck_handshake + ", its handshake with the world stuck, never joined");
   } else if (*r.stuck_agent_join_delay > bound) {
     failures.push_back(*plan.stuck_handshake + ", its handshake with the world stuck, joined " +
-                       format(*r.stuck_agent_join_delay) + " s after they discovered each other, not within " +
-                       format(bound) + " s");
+                       formatMillis(*r.stuck_agent_join_delay) + " s after they discovered each other, not within " +
+                       formatMillis(bound) + " s");
   }
 }
 
@@ -165,7 +164,7 @@ void checkTwoPrimariesBecomeOne(const SimPlan& plan, const SimResult& r, Failure
   if (!plan.standby || !r.both_writing_at) return;
   const double reunited = r.worlds_reunited_at.value_or(0.0);
   if (*r.both_writing_at > reunited + kTwoWritersGrace) {
-    failures.push_back("two worlds wrote the run " + format(*r.both_writing_at - reunited) +
+    failures.push_back("two worlds wrote the run " + formatMillis(*r.both_writing_at - reunited) +
                        " s after they reached each other again");
   }
 }
@@ -249,7 +248,7 @@ void checkClaimantExit(const SimResult& r, const ProcessRecord& p, const std::st
     failures.push_back(who + " exited " + std::to_string(code));
   }
   if (*p.exited - p.started > kClaimGrace + 1.0) {
-    failures.push_back(who + " took " + format(*p.exited - p.started) + " s to give up");
+    failures.push_back(who + " took " + formatMillis(*p.exited - p.started) + " s to give up");
   }
 }
 
@@ -258,8 +257,8 @@ void checkAgentExit(const SimPlan& plan, const PlanFacts& facts, const ProcessRe
                     double world_gone, double agent_bound, Failures& failures) {
   const int code = *p.exit_code;
   if (*p.exited > world_gone + agent_bound) {
-    failures.push_back(who + " exited " + format(*p.exited - world_gone) + " s after the world was gone (bound " +
-                       format(agent_bound) + " s)");
+    failures.push_back(who + " exited " + formatMillis(*p.exited - world_gone) + " s after the world was gone (bound " +
+                       formatMillis(agent_bound) + " s)");
   }
   if (facts.world_killed && !plan.wait_for_world) {
     if (code != kAgentExitNoWorld) {
@@ -353,8 +352,9 @@ void checkArcReformed(const SimPlan& plan, const SimResult& r, const std::string
       const double gap = std::abs(wrapAngle(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x())));
       if (std::abs(gap - expected) > 1e-6) {
         failures.push_back("after " + id + "'s loss, " + survivors[k - 1] + " and " + survivors[k] + " aim " +
-                           format(gap * 180.0 / kPi) + " deg apart at step " + std::to_string(step) + ", not the " +
-                           format(expected * 180.0 / kPi) + " deg of an arc of " + std::to_string(survivors.size()));
+                           formatMillis(gap * 180.0 / kPi) + " deg apart at step " + std::to_string(step) +
+                           ", not the " + formatMillis(expected * 180.0 / kPi) + " deg of an arc of " +
+                           std::to_string(survivors.size()));
       }
     }
     return;
@@ -370,8 +370,8 @@ void checkRestartedAgentRejoins(const AgentKill& kill, double killed, double max
   const bool rejoined = std::any_of(r.summary->rejoined_agents.begin(), r.summary->rejoined_agents.end(),
                                     [&](const AgentEvent& e) { return e.id == kill.id; });
   if (*r.run_ended_time > free_from + 0.3 + 2.0 * max_delay && !rejoined) {
-    failures.push_back(kill.id + " restarted at t = " + format(restarted) + " s but never rejoined (run ended at " +
-                       format(*r.run_ended_time) + " s)");
+    failures.push_back(kill.id + " restarted at t = " + formatMillis(restarted) +
+                       " s but never rejoined (run ended at " + formatMillis(*r.run_ended_time) + " s)");
   }
 }
 
@@ -385,15 +385,15 @@ void checkKilledAgentsLostAndReplaced(const SimPlan& plan, const PlanFacts& fact
     const bool time_to_notice = r.run_ended_time && *r.run_ended_time - killed > timeout + kPollPeriod;
     if (!r.lost_at.count(kill.id)) {
       if (facts.lockstep || time_to_notice) {
-        failures.push_back(kill.id + " was killed at t = " + format(killed) + " s but never declared lost");
+        failures.push_back(kill.id + " was killed at t = " + formatMillis(killed) + " s but never declared lost");
       }
       continue;
     }
     // Its last samples may still be on the way when it dies.
     const double noticed = r.lost_at.at(kill.id) - killed;
     if (noticed > timeout + facts.max_delay) {
-      failures.push_back(kill.id + " declared lost " + format(noticed) + " s after its death (limit " +
-                         format(timeout) + ")");
+      failures.push_back(kill.id + " declared lost " + formatMillis(noticed) + " s after its death (limit " +
+                         formatMillis(timeout) + ")");
     }
     // The one arc of one attacker; with several the teams are TeamAssignment's to check.
     const bool one_arc = plan.scenario.attackerCount() == 1 && kill.id != plan.scenario.agentId(0);
@@ -422,8 +422,8 @@ void checkEveryAgentKilledAtOnceIsLost(const SimPlan& plan, const PlanFacts& fac
       continue;
     }
     if (lost->second - killed > bound) {
-      failures.push_back(id + " declared lost " + format(lost->second - killed) + " s after every agent died (bound " +
-                         format(bound) + ")");
+      failures.push_back(id + " declared lost " + formatMillis(lost->second - killed) +
+                         " s after every agent died (bound " + formatMillis(bound) + ")");
     }
   }
 }
@@ -447,7 +447,7 @@ void checkShortPausesLoseNobody(const SimPlan& plan, const PlanFacts& facts, con
       // check holds the world to that): not the pause's doing. Seed 739 on
       // two_attackers_obstacles.yaml: d1 paused 0.3 s at step 20, d3 unheard 0.75 s at t = 26 s.
       if (plan.faults.loss > 0.0 && pause.who != "world" && id != pause.who) continue;
-      failures.push_back("a pause of " + format(pause.length) + " s of " + pause.who + " lost " + id);
+      failures.push_back("a pause of " + formatMillis(pause.length) + " s of " + pause.who + " lost " + id);
       break;
     }
   }
@@ -489,7 +489,7 @@ void checkHostileCommandsRejected(const SimPlan& plan, const PlanFacts& facts, c
 void checkNoFalseLoss(const SimPlan& plan, const SimResult& r, Failures& failures) {
   for (const auto& [id, silence] : r.silence_at_loss) {
     if (silence < plan.world.agent_timeout - 1e-9) {
-      failures.push_back("false loss: " + id + " declared lost after " + format(silence) + " s of silence");
+      failures.push_back("false loss: " + id + " declared lost after " + formatMillis(silence) + " s of silence");
     }
   }
 }
@@ -501,7 +501,7 @@ void checkNoLossWithoutAFault(const SimPlan& plan, const PlanFacts& facts, const
   });
   if (plan.kills.empty() && !plan.kill_all_at && !long_pause && plan.faults.loss == 0.0 && !r.lost_at.empty()) {
     failures.push_back("loss without a fault: " + r.lost_at.begin()->first +
-                       " declared lost at t = " + format(r.lost_at.begin()->second) + " s");
+                       " declared lost at t = " + formatMillis(r.lost_at.begin()->second) + " s");
   }
 }
 

@@ -25,6 +25,8 @@ core::Scenario loadShippedScenario(const std::string& name) {
   return loadScenarioFile(std::string(HERDING_SOURCE_DIR) + "/scenarios/" + name);
 }
 
+std::string formatMillis(double v) { return formatDouble(std::round(v * 1000.0) / 1000.0); }
+
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();

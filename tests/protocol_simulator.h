@@ -199,4 +199,7 @@ std::vector<std::string> checkProperties(const SimPlan& plan, const SimResult& r
 // The scenario files the plans use, from the source tree.
 core::Scenario loadShippedScenario(const std::string& name);
 
+// A time or a rate in a plan's label or a failure, to the millisecond.
+std::string formatMillis(double v);
+
 }  // namespace herding::testing
