@@ -5,6 +5,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# compile_commands.json for clang-tidy (tools/tidy.sh).
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 # A fresh clone on a machine that built before compiles only what changed (tools/setup.sh sets
 # CCACHE_BASEDIR to the source root, so clones in other folders share the cache).

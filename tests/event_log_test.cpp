@@ -39,7 +39,7 @@ TEST(EventLog, ProcessesSharingAFileEachAppendWholeLines) {
 
 TEST(EventLog, AFileThatCannotBeOpenedIsAnErrorNamingIt) {
   try {
-    EventLog("/nonexistent-dir/events.jsonl", "world");
+    const EventLog log("/nonexistent-dir/events.jsonl", "world");
     FAIL() << "opened";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("--log-json: cannot open /nonexistent-dir/events.jsonl"), std::string::npos);

@@ -41,7 +41,7 @@ TEST(LaunchPlan, OneProcessPerAgentAfterTheWorld) {
   EXPECT_EQ(plan[1].argv[0], "/bin/herd_attacker");
   EXPECT_FALSE(has(plan[1], "--id")) << "a scenario with one `attacker:` has the fixed id";
   for (int j = 0; j < 3; ++j) {
-    const PlannedProcess& d = plan[static_cast<std::size_t>(2 + j)];
+    const PlannedProcess& d = plan[2 + static_cast<std::size_t>(j)];
     EXPECT_EQ(valueOf(d, "--id"), "d" + std::to_string(j + 1));
     EXPECT_TRUE(d.agent);
   }

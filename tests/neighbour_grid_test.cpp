@@ -17,6 +17,7 @@ namespace {
 std::vector<Vec2> randomPoints(std::mt19937& rng, int n, double extent) {
   std::uniform_real_distribution<double> u(-extent, extent);
   std::vector<Vec2> points;
+  points.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) points.emplace_back(u(rng), u(rng));
   return points;
 }

@@ -303,7 +303,8 @@ void checkAgentsComputeOnceAndExitInTime(const SimPlan& plan, const PlanFacts& f
 // The new world that agents waiting for one get after the world's kill runs its run to the end.
 void checkSecondWorldRunsToItsEnd(const SimPlan& plan, const PlanFacts& facts, const SimResult& r, Failures& failures) {
   if (!plan.world_end || !plan.world_end->second_world_after || !facts.world_killed) return;
-  if (r.second_world_exit != kExitSuccess && r.second_world_exit != kExitNotSuccess) {
+  const int exit = r.second_world_exit.value_or(-1);
+  if (exit != kExitSuccess && exit != kExitNotSuccess) {
     failures.push_back("the second world did not run to its end (exit " +
                        (r.second_world_exit ? std::to_string(*r.second_world_exit) : std::string("none")) + ")");
   } else if (!r.second_summary || !r.second_summary->completed) {

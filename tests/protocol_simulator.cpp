@@ -157,7 +157,7 @@ class Simulation {
   void push(double time, EventType type, int node) { events_.push(make(time, type, node)); }
 
   // Sends one sample with the plan's faults. `reliable`: lost samples are repaired (later).
-  void transmit(int to, std::shared_ptr<const Payload> payload, bool reliable, bool may_duplicate = true) {
+  void transmit(int to, const std::shared_ptr<const Payload>& payload, bool reliable, bool may_duplicate = true) {
     const LinkFaults& f = plan_.faults;
     const int copies = may_duplicate && chance(f.duplicate) ? 2 : 1;
     for (int c = 0; c < copies; ++c) {
@@ -491,7 +491,7 @@ class Simulation {
   }
 
   // A sample reaches an agent.
-  void deliverToAgent(Node& n, const Payload& p) {
+  void deliverToAgent(Node& n, const Payload& p) const {
     if (p.scenario) n.agent->onScenario(*p.scenario, now_);
     if (p.state) {
       if (p.state->phase == RunPhase::kFinished && p.from_world >= 0) n.saw_finished_from.insert(p.from_world);
@@ -530,9 +530,7 @@ class Simulation {
           payload->from_world = node;
           for (std::size_t i = 0; i < nodes_.size(); ++i) {
             if (!nodes_[i].running || static_cast<int>(i) == node) continue;
-            if (isAgent(nodes_[i]))
-              transmit(static_cast<int>(i), payload, true);
-            else if (worldsReach(node, static_cast<int>(i)))
+            if (isAgent(nodes_[i]) || worldsReach(node, static_cast<int>(i)))
               transmit(static_cast<int>(i), payload, true);
           }
         } else if (auto* s = std::get_if<world_action::PublishState>(&action)) {

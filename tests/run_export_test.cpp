@@ -26,8 +26,7 @@ std::string readFile(const fs::path& path) {
 
 // A fresh folder per test under the system's temporary folder.
 fs::path freshDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("herding_run_export_test_" + name + "_" + std::to_string(::getpid()));
+  fs::path dir = fs::temp_directory_path() / ("herding_run_export_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -55,7 +54,7 @@ RecordedRun completeRecording(const core::Scenario& scenario) {
 
 // herd_sim's folder for the same scenario.
 fs::path herdSimFolder(const core::Scenario& scenario) {
-  const fs::path dir = freshDir("sim");
+  fs::path dir = freshDir("sim");
   core::makeDirectories(dir.string());
   core::EmbeddedSimulator sim(scenario);
   core::TrajectoryWriter trajectory((dir / "trajectory.csv").string(), core::agentIds(scenario));

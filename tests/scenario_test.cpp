@@ -160,6 +160,7 @@ std::string listed(const std::vector<Violation>& violations) {
 
 std::vector<std::string> keysOf(const std::vector<Violation>& violations) {
   std::vector<std::string> keys;
+  keys.reserve(violations.size());
   for (const Violation& v : violations) keys.push_back(v.key);
   return keys;
 }

@@ -27,6 +27,7 @@ TEST(TeamAssignment, SlotsGoToTheDefendersByTheLeastTotalDistance) {
   for (int trial = 0; trial < 200; ++trial) {
     const int n = 4 + trial % 4;
     std::vector<Vec2> positions;
+    positions.reserve(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) positions.emplace_back(u(rng), u(rng));
     std::vector<TeamSlots> teams(2 + trial % 2);
     for (int k = 0; k < n; ++k) {

@@ -18,7 +18,7 @@ constexpr std::uint64_t kRun = 42;
 // A world over the paper scenario (the attacker and d1..d3), with helpers to feed it.
 class WorldProtocolTest : public ::testing::Test {
  protected:
-  void make(WorldProtocolConfig config = {}, double duration = 1.0) {
+  void make(const WorldProtocolConfig& config = {}, double duration = 1.0) {
     Scenario s = testing::paperScenario();
     s.duration = duration;
     states_.clear();
@@ -27,7 +27,7 @@ class WorldProtocolTest : public ::testing::Test {
     take();
   }
 
-  CommandMessage command(const std::string& id, std::int64_t step, Vec2 v = Vec2(0.1, 0.0)) const {
+  CommandMessage command(const std::string& id, std::int64_t step, const Vec2& v = Vec2(0.1, 0.0)) const {
     CommandMessage c;
     c.agent_id = id;
     c.run_id = kRun;

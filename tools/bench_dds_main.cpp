@@ -145,6 +145,7 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
           self, "--echo", id, "--domain", std::to_string(domain), "--reliability", dds::toString(reliability)};
       if (!security_dir.empty()) args.insert(args.end(), {"--security", security_dir});
       std::vector<char*> argv;
+      argv.reserve(args.size() + 1);
       for (std::string& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
       execv(self.c_str(), argv.data());
@@ -159,6 +160,7 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
                                  roster.securityFilesOf("world"));
     auto* writer = participant.createWriter(dds::TopicKind::kWorldState);
     std::vector<std::string> partitions;
+    partitions.reserve(ids.size());
     for (const std::string& id : ids) partitions.push_back(roster.partitionOf(id));
     auto* reader = participant.createReader(dds::TopicKind::kCommand, partitions, static_cast<int>(ids.size()), false,
                                             reliability);

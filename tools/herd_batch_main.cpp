@@ -55,6 +55,7 @@ std::vector<Row> runBatch(const BatchOptions& o) {
   std::atomic<int> next{0}, done{0};
   const bool progress = isatty(STDERR_FILENO) != 0;
   std::vector<std::thread> workers;
+  workers.reserve(static_cast<std::size_t>(o.jobs));
   for (int w = 0; w < o.jobs; ++w) {
     workers.emplace_back([&] {
       for (int i = next++; i < o.count; i = next++) {

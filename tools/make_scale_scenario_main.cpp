@@ -53,7 +53,8 @@ Scenario scaleScenario(int n) {
   // Defenders on a grid near P, 0.6 m apart (beyond R_d^{d,m}).
   const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
   for (int j = 0; j < n; ++j) {
-    s.defenders.positions.emplace_back(-3.0 + 0.6 * (j % columns), 3.0 + 0.6 * (j / columns));
+    const int column = j % columns, row = j / columns;
+    s.defenders.positions.emplace_back(-3.0 + 0.6 * column, 3.0 + 0.6 * static_cast<double>(row));
   }
   return s;
 }

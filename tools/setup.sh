@@ -14,7 +14,7 @@ HERDING_PACKAGES=(
   libssl-dev openssl tcpdump
   iproute2 iptables psmisc
   libboost-dev chromium
-  cppcheck clang-format
+  cppcheck clang-format clang-tidy
 )
 
 herding_install_packages() {

@@ -234,6 +234,8 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   }
   if (!participant_) throw DdsError("cannot join DDS domain " + std::to_string(domain));
   for (TopicKind kind : {TopicKind::kScenario, TopicKind::kWorldState, TopicKind::kCommand, TopicKind::kDiagnostics}) {
+    // The analyzer loses track of TypeSupport's shared_ptr count here (a false leak in libstdc++).
+    // NOLINTNEXTLINE(clang-analyzer-cplusplus.NewDeleteLeaks)
     TopicSpec s = spec(kind);
     if (s.type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw DdsError(std::string("cannot register the type of ") + s.name);

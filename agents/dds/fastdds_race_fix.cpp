@@ -67,6 +67,8 @@ InstanceLocks& locksOf(const void* self) {
 
 extern "C" {
 
+// The mangled names are the point: these definitions interpose the library's own symbols.
+// NOLINTNEXTLINE(bugprone-reserved-identifier)
 void _ZN8eprosima8fastrtps4rtps8security15SecurityManager23match_builtin_endpointsERKNS1_20ParticipantProxyDataE(
     void* self, const void* participant_data) {
   static const Member next = library(kMatchBuiltin);
@@ -74,6 +76,7 @@ void _ZN8eprosima8fastrtps4rtps8security15SecurityManager23match_builtin_endpoin
   next(self, participant_data);
 }
 
+// NOLINTNEXTLINE(bugprone-reserved-identifier)
 void _ZN8eprosima8fastrtps4rtps8security15SecurityManager36match_builtin_key_exchange_endpointsERKNS1_20ParticipantProxyDataE(
     void* self, const void* participant_data) {
   static const Member next = library(kMatchKeyExchange);

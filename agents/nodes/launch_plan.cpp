@@ -19,7 +19,7 @@ PlannedProcess worldProcess(const LaunchOptions& o, const core::Scenario& scenar
                         "--join-timeout", core::formatDouble(o.join_timeout)},
                        true,
                        false};
-  if (!o.print_only) world.argv.push_back("--no-shm-clean");  // herd_launch cleans before anyone starts
+  if (!o.print_only) world.argv.emplace_back("--no-shm-clean");  // herd_launch cleans before anyone starts
   if (o.rate > 0.0) append(world.argv, {"--rate", core::formatDouble(o.rate)});
   if (o.agent_timeout > 0.0) append(world.argv, {"--agent-timeout", core::formatDouble(o.agent_timeout)});
   if (!o.out_dir.empty()) append(world.argv, {"--out", o.out_dir});
@@ -38,7 +38,7 @@ PlannedProcess standbyProcess(PlannedProcess world) {
   world.name = "standby";
   const auto wait = std::find(world.argv.begin(), world.argv.end(), "--wait-readers");
   if (wait != world.argv.end()) world.argv.erase(wait, wait + 2);
-  world.argv.push_back("--standby");
+  world.argv.emplace_back("--standby");
   return world;
 }
 

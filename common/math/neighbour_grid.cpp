@@ -15,7 +15,7 @@ void NeighbourGrid::build(const std::vector<Vec2>& points, const std::vector<boo
   points_ = &points;
   entries_.clear();
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (alive[i]) entries_.push_back({keyOf(points[i]), static_cast<int>(i)});
+    if (alive[i]) entries_.emplace_back(keyOf(points[i]), static_cast<int>(i));
   }
   std::sort(entries_.begin(), entries_.end());
 }

@@ -32,7 +32,7 @@ constexpr std::uint8_t kOpMessageData = 0x01;
 enum StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
 // Status answers queued for one client beyond this are dropped (a client that floods bad
 // messages and reads nothing must not grow our memory).
-constexpr std::size_t kControlBacklogBytes = 256 * 1024;
+constexpr std::size_t kControlBacklogBytes = std::size_t{256} * 1024;
 // Publishes handed to the server's thread and not yet fanned out; beyond this they are dropped.
 constexpr int kMaxPendingPublishes = 10000;
 constexpr int kSocketSendBuffer = 64 * 1024;
@@ -149,7 +149,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   WsSession(Server::Impl& server, std::uint64_t id, beast::tcp_stream&& stream)
       : server_(server), id_(id), ws_(std::move(stream)) {}
 
-  void run(http::request<http::string_body> request) {
+  // Beast builds the upgrade response from `request` before async_accept returns.
+  void run(const http::request<http::string_body>& request) {
     ws_.set_option(websocket::stream_base::timeout{std::chrono::seconds(30), std::chrono::seconds(60), true});
     // Foxglove clients ask for the subprotocol; a generic WebSocket client that asks for none is
     // served too.
@@ -380,7 +381,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
   HttpSession(Server::Impl& server, tcp::socket&& socket) : server_(server), stream_(std::move(socket)) {
-    parser_.body_limit(64 * 1024);
+    parser_.body_limit(std::uint64_t{64} * 1024);
   }
   void run() {
     stream_.expires_after(std::chrono::seconds(30));
@@ -400,7 +401,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       server_.clients_[id] = ws;
       ++server_.stats_clients_total;
       server_.stats_clients_now = server_.clients_.size();
-      ws->run(std::move(req));
+      ws->run(req);
       return;
     }
     auto res = std::make_shared<http::response<http::string_body>>();

@@ -15,7 +15,7 @@
 namespace herding::logger::foxglove {
 
 inline constexpr const char* kSubprotocol = "foxglove.websocket.v1";
-inline constexpr std::size_t kChannelBacklogBytes = 32 * 1024;
+inline constexpr std::size_t kChannelBacklogBytes = std::size_t{32} * 1024;
 // Client messages larger than this close the connection (WebSocket status 1009).
 inline constexpr std::size_t kMaxClientMessageBytes = 1 << 20;
 

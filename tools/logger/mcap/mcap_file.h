@@ -47,8 +47,8 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t cr
 class Writer {
  public:
   struct Options {
-    std::size_t chunk_bytes = 512 * 1024;  // close a chunk once it holds this much
-    std::string profile;                   // header profile ("" is allowed)
+    std::size_t chunk_bytes = std::size_t{512} * 1024;  // close a chunk once it holds this much
+    std::string profile;                                // header profile ("" is allowed)
   };
   Writer(const std::string& path, const Options& options);  // throws McapError
   ~Writer();                                                // closes the file properly if close() was not called

@@ -90,6 +90,7 @@ SceneBuilder::SceneBuilder(const core::Scenario& scenario)
                                   {"size", point(o.rect.width, o.rect.height, 1.0)},
                                   {"color", colour(0.35, 0.35, 0.35, 1.0)}});
     std::vector<core::Vec2> outline;
+    outline.reserve(72);
     for (int i = 0; i < 72; ++i) {
       outline.push_back(core::levelSetBoundaryPoint(o.shape, o.formation_levels.lower, 2.0 * core::kPi * i / 72.0));
     }
@@ -196,7 +197,7 @@ std::string SceneBuilder::update(const core::WorldState& state) {
   const std::string stamp_text = stamp.dump();
   std::string out = R"({"deletions":[],"entities":[)";
   for (const std::string& rest : static_entities_after_timestamp_)
-    out += R"({"timestamp":)" + stamp_text + "," + rest + ",";
+    out.append(R"({"timestamp":)").append(stamp_text).append(",").append(rest).append(",");
   for (const Json* e : {&agents, &trails, &goals, &status}) out += e->dump() + ",";
   out.back() = ']';
   return out + "}";

@@ -155,7 +155,7 @@ bool isEndOfRun(const std::vector<std::uint8_t>& cdr) {
 
 std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, bool json, const std::string& id) {
   using nlohmann::ordered_json;
-  const std::string bad = "<undecodable sample, " + std::to_string(cdr.size()) + " bytes>";
+  std::string bad = "<undecodable sample, " + std::to_string(cdr.size()) + " bytes>";
   switch (kind) {
     case dds::TopicKind::kScenario: {
       msg::ScenarioDescription s;
