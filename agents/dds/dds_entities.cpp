@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <random>
 #include <type_traits>
 
@@ -121,6 +122,27 @@ void announceOnlyToThoseHeard(int domain, bool secured, fdds::DomainParticipantQ
   builtin.initialPeersList.push_back(nobody);
 }
 
+// fastddsgen's types compute a sample's key in buffers of the type object (m_keyBuffer, m_md5),
+// one per type and participant: two threads that write one topic at once (an agent's listener
+// and its heartbeat thread) would share them, and a torn MD5 files a sample under a wrong
+// instance. One lock per type object around the key (found by tools/tsan.sh).
+template <typename GeneratedType>
+class KeyLockedType : public GeneratedType {
+ public:
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle, bool force_md5) override {
+    const std::lock_guard<std::mutex> lock(key_mutex_);
+    return GeneratedType::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex key_mutex_;
+};
+
+template <typename GeneratedType>
+fdds::TypeSupport keyLocked() {
+  return fdds::TypeSupport(new KeyLockedType<GeneratedType>());
+}
+
 struct TopicSpec {
   const char* name;
   fdds::TypeSupport type;
@@ -128,10 +150,10 @@ struct TopicSpec {
 
 TopicSpec spec(TopicKind kind) {
   switch (kind) {
-    case TopicKind::kScenario: return {kScenarioTopic, fdds::TypeSupport(new msg::ScenarioDescriptionPubSubType())};
-    case TopicKind::kWorldState: return {kWorldStateTopic, fdds::TypeSupport(new msg::WorldStatePubSubType())};
-    case TopicKind::kCommand: return {kCommandTopic, fdds::TypeSupport(new msg::CommandPubSubType())};
-    case TopicKind::kDiagnostics: return {kDiagnosticsTopic, fdds::TypeSupport(new msg::DiagnosticsPubSubType())};
+    case TopicKind::kScenario: return {kScenarioTopic, keyLocked<msg::ScenarioDescriptionPubSubType>()};
+    case TopicKind::kWorldState: return {kWorldStateTopic, keyLocked<msg::WorldStatePubSubType>()};
+    case TopicKind::kCommand: return {kCommandTopic, keyLocked<msg::CommandPubSubType>()};
+    case TopicKind::kDiagnostics: return {kDiagnosticsTopic, keyLocked<msg::DiagnosticsPubSubType>()};
   }
   throw DdsError("unknown topic kind");
 }
