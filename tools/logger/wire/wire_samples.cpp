@@ -153,85 +153,103 @@ bool isEndOfRun(const std::vector<std::uint8_t>& cdr) {
   return decode(cdr, s) && s.phase() == msg::PHASE_FINISHED;
 }
 
+namespace {
+
+using nlohmann::ordered_json;
+
+std::string describeScenario(const msg::ScenarioDescription& s, bool json) {
+  if (json) {
+    return ordered_json{{"topic", "scenario"},
+                        {"run_id", s.run_id()},
+                        {"name", s.name()},
+                        {"defender_count", s.defender_count()},
+                        {"yaml", s.yaml()}}
+        .dump();
+  }
+  return "scenario '" + s.name() + "' run " + std::to_string(s.run_id()) + ", " + std::to_string(s.defender_count()) +
+         " defenders, " + std::to_string(s.yaml().size()) + " bytes of YAML";
+}
+
+// "" when `id` is given and the state holds no such agent.
+std::string describeState(const msg::WorldState& s, bool json, const std::string& id) {
+  ordered_json agents = ordered_json::array();
+  std::ostringstream text;
+  text << "step " << s.step() << " t " << core::formatDouble(s.time()) << " " << phaseName(s.phase());
+  if (s.phase() == msg::PHASE_FINISHED) text << " outcome " << s.outcome();
+  bool kept = id.empty();
+  for (const msg::AgentStatus& a : s.agents()) {
+    if (!id.empty() && a.id() != id) continue;
+    kept = true;
+    text << " | " << a.id() << " " << xy(a.position().x(), a.position().y()) << " v "
+         << xy(a.velocity().x(), a.velocity().y()) << (a.alive() ? "" : " DEAD");
+    agents.push_back({{"id", a.id()},
+                      {"role", a.role() == msg::ROLE_ATTACKER ? "attacker" : "defender"},
+                      {"x", a.position().x()},
+                      {"y", a.position().y()},
+                      {"vx", a.velocity().x()},
+                      {"vy", a.velocity().y()},
+                      {"alive", a.alive()}});
+  }
+  if (!kept) return "";
+  if (json) {
+    return ordered_json{{"topic", "world_state"}, {"run_id", s.run_id()},          {"step", s.step()},
+                        {"time", s.time()},       {"phase", phaseName(s.phase())}, {"outcome", s.outcome()},
+                        {"agents", agents}}
+        .dump();
+  }
+  return text.str();
+}
+
+std::string describeCommand(const msg::Command& c, bool json) {
+  if (json) {
+    return ordered_json{{"topic", "command"}, {"agent_id", c.agent_id()}, {"run_id", c.run_id()},
+                        {"step", c.step()},   {"vx", c.velocity().x()},   {"vy", c.velocity().y()}}
+        .dump();
+  }
+  return c.agent_id() + " step " + std::to_string(c.step()) +
+         (c.step() == -1 ? " (join)" : " v " + xy(c.velocity().x(), c.velocity().y()));
+}
+
+std::string describeDiagnostics(const msg::Diagnostics& d, bool json) {
+  if (json) {
+    return ordered_json{{"topic", "diagnostics"},
+                        {"agent_id", d.agent_id()},
+                        {"step", d.step()},
+                        {"mode", d.mode()},
+                        {"psi", d.psi()},
+                        {"psi_prime", d.psi_prime()},
+                        {"psi_prime_rate", d.psi_prime_rate()},
+                        {"goal_x", d.goal().x()},
+                        {"goal_y", d.goal().y()}}
+        .dump();
+  }
+  return d.agent_id() + " step " + std::to_string(d.step()) + " " + d.mode() + " psi " + core::formatDouble(d.psi()) +
+         " psi' " + core::formatDouble(d.psi_prime()) + " rate " + core::formatDouble(d.psi_prime_rate()) + " goal " +
+         xy(d.goal().x(), d.goal().y());
+}
+
+}  // namespace
+
 std::string describe(dds::TopicKind kind, const std::vector<std::uint8_t>& cdr, bool json, const std::string& id) {
-  using nlohmann::ordered_json;
   std::string bad = "<undecodable sample, " + std::to_string(cdr.size()) + " bytes>";
   switch (kind) {
     case dds::TopicKind::kScenario: {
       msg::ScenarioDescription s;
-      if (!deserialize<msg::ScenarioDescriptionPubSubType>(cdr, s)) return bad;
-      if (json) {
-        return ordered_json{{"topic", "scenario"},
-                            {"run_id", s.run_id()},
-                            {"name", s.name()},
-                            {"defender_count", s.defender_count()},
-                            {"yaml", s.yaml()}}
-            .dump();
-      }
-      return "scenario '" + s.name() + "' run " + std::to_string(s.run_id()) + ", " +
-             std::to_string(s.defender_count()) + " defenders, " + std::to_string(s.yaml().size()) + " bytes of YAML";
+      return deserialize<msg::ScenarioDescriptionPubSubType>(cdr, s) ? describeScenario(s, json) : bad;
     }
     case dds::TopicKind::kWorldState: {
       msg::WorldState s;
-      if (!decode(cdr, s)) return bad;
-      ordered_json agents = ordered_json::array();
-      std::ostringstream text;
-      text << "step " << s.step() << " t " << core::formatDouble(s.time()) << " " << phaseName(s.phase());
-      if (s.phase() == msg::PHASE_FINISHED) text << " outcome " << s.outcome();
-      bool kept = id.empty();
-      for (const msg::AgentStatus& a : s.agents()) {
-        if (!id.empty() && a.id() != id) continue;
-        kept = true;
-        text << " | " << a.id() << " " << xy(a.position().x(), a.position().y()) << " v "
-             << xy(a.velocity().x(), a.velocity().y()) << (a.alive() ? "" : " DEAD");
-        agents.push_back({{"id", a.id()},
-                          {"role", a.role() == msg::ROLE_ATTACKER ? "attacker" : "defender"},
-                          {"x", a.position().x()},
-                          {"y", a.position().y()},
-                          {"vx", a.velocity().x()},
-                          {"vy", a.velocity().y()},
-                          {"alive", a.alive()}});
-      }
-      if (!kept) return "";
-      if (json) {
-        return ordered_json{{"topic", "world_state"}, {"run_id", s.run_id()},          {"step", s.step()},
-                            {"time", s.time()},       {"phase", phaseName(s.phase())}, {"outcome", s.outcome()},
-                            {"agents", agents}}
-            .dump();
-      }
-      return text.str();
+      return decode(cdr, s) ? describeState(s, json, id) : bad;
     }
     case dds::TopicKind::kCommand: {
       msg::Command c;
       if (!decode(cdr, c)) return bad;
-      if (!id.empty() && c.agent_id() != id) return "";
-      if (json) {
-        return ordered_json{{"topic", "command"}, {"agent_id", c.agent_id()}, {"run_id", c.run_id()},
-                            {"step", c.step()},   {"vx", c.velocity().x()},   {"vy", c.velocity().y()}}
-            .dump();
-      }
-      return c.agent_id() + " step " + std::to_string(c.step()) +
-             (c.step() == -1 ? " (join)" : " v " + xy(c.velocity().x(), c.velocity().y()));
+      return id.empty() || c.agent_id() == id ? describeCommand(c, json) : "";
     }
     case dds::TopicKind::kDiagnostics: {
       msg::Diagnostics d;
       if (!deserialize<msg::DiagnosticsPubSubType>(cdr, d)) return bad;
-      if (!id.empty() && d.agent_id() != id) return "";
-      if (json) {
-        return ordered_json{{"topic", "diagnostics"},
-                            {"agent_id", d.agent_id()},
-                            {"step", d.step()},
-                            {"mode", d.mode()},
-                            {"psi", d.psi()},
-                            {"psi_prime", d.psi_prime()},
-                            {"psi_prime_rate", d.psi_prime_rate()},
-                            {"goal_x", d.goal().x()},
-                            {"goal_y", d.goal().y()}}
-            .dump();
-      }
-      return d.agent_id() + " step " + std::to_string(d.step()) + " " + d.mode() + " psi " +
-             core::formatDouble(d.psi()) + " psi' " + core::formatDouble(d.psi_prime()) + " rate " +
-             core::formatDouble(d.psi_prime_rate()) + " goal " + xy(d.goal().x(), d.goal().y());
+      return id.empty() || d.agent_id() == id ? describeDiagnostics(d, json) : "";
     }
   }
   return bad;
