@@ -125,7 +125,7 @@ void announceOnlyToThoseHeard(int domain, bool secured, fdds::DomainParticipantQ
 // fastddsgen's types compute a sample's key in buffers of the type object (m_keyBuffer, m_md5),
 // one per type and participant: two threads that write one topic at once (an agent's listener
 // and its heartbeat thread) would share them, and a torn MD5 files a sample under a wrong
-// instance. One lock per type object around the key (found by tools/tsan.sh).
+// instance. One lock per type object around the key.
 template <typename GeneratedType>
 class KeyLockedType : public GeneratedType {
  public:
