@@ -117,23 +117,47 @@ malformed)
   stop_serve
   ;;
 browser)
+  # The viewer page as a person sees it (tests/serve_client/page.mjs): two window sizes, a run's end,
+  # a second run on the same server, the server gone and back. Screenshots stay in the build folder.
   [ -x /usr/bin/chromium ] || { echo "FAIL: /usr/bin/chromium is missing (tools/setup.sh installs it)"; exit 1; }
+  shots="$BUILD/test_artifacts/viewer"
+  rm -rf "$shots"; mkdir -p "$shots"
   serve 203 18768
-  start_logged "$tmp/page.log" node "$CLIENTS/page.mjs" http://127.0.0.1:18768/ "$tmp/page.json" "$tmp/page.png" --deadline 240
-  waited=$(wait_for_line "$tmp/page.log" "page connected" 120)
-  echo "  the page connected after $waited ms"
-  require --show "$tmp/page.log" "headless Chromium did not open the page, or it did not connect" [ "$waited" != -1 ]
-  launch 203 "$tmp/dist"; rc=$?
-  check "the run exits 0" '[ $rc -eq 0 ]'
-  require --show "$tmp/page.log" "no result from the page" wait_file "$tmp/page.json" 60
-  cat "$tmp/page.log"
-  node "$CLIENTS/page.mjs" check "$tmp/page.json" "$tmp/dist/trajectory.csv" > "$tmp/page.check"; cat "$tmp/page.check"
-  check "the page took 3 snapshots at least, and received states" '[ "$(json "j.snapshots" < "$tmp/page.check")" -ge 3 ] && [ "$(json "j.states_received" < "$tmp/page.check")" -gt 0 ]'
-  check "every agent it drew is where trajectory.csv has it at that step" '[ "$(json "j.mismatched" < "$tmp/page.check")" = 0 ] && [ "$(json "j.compared" < "$tmp/page.check")" -gt 0 ]'
-  check "drawn inside the canvas, at the page's own transform" '[ "$(json "j.placedWrong" < "$tmp/page.check")" = 0 ]'
-  check "and the canvas has the agent's colour there" '[ "$(json "j.pixelsWrong" < "$tmp/page.check")" = 0 ] && [ "$(json "j.pixels" < "$tmp/page.check")" -gt 0 ]'
-  check "the page shows the end of the run, with no script error" '[ "$(json "j.last_phase" < "$tmp/page.check")" = FINISHED ] && [ "$(json "j.page_errors.length" < "$tmp/page.check")" = 0 ]'
-  [ -n "${SERVE_TEST_KEEP:-}" ] && cp "$tmp/page.png" "$SERVE_TEST_KEEP"
+  start_logged "$tmp/page.log" node "$CLIENTS/page.mjs" watch http://127.0.0.1:18768/ "$shots" --deadline 400
+  require --show "$tmp/page.log" "headless Chromium did not open the pages, or they did not connect" \
+    wait_for_line "$tmp/page.log" "pages connected" 120
+  timeout 200 "$BIN/herd_launch" "$SRC/scenarios/two_attackers_obstacles.yaml" --domain 203 --out "$tmp/run1" > "$tmp/launch.log" 2>&1; rc=$?
+  check "run 1 (two attackers, obstacles) exits 0" '[ $rc -eq 0 ]'
+  require --show "$tmp/page.log" "the pages did not show the end of run 1" wait_for_line "$tmp/page.log" "run 1 seen" 60
+  launch 203 "$tmp/run2"; rc=$?
+  check "run 2 (the paper's) exits 0" '[ $rc -eq 0 ]'
+  require --show "$tmp/page.log" "the pages did not show the end of run 2" wait_for_line "$tmp/page.log" "run 2 seen" 60
+  stop_serve
+  require --show "$tmp/page.log" "the page did not say that the connection was lost" wait_for_line "$tmp/page.log" "page lost" 30
+  serve 203 18768
+  require --show "$tmp/page.log" "the page did not connect again by itself" wait_for_line "$tmp/page.log" "page back" 30
+  require --show "$tmp/page.log" "no result from the pages" wait_file "$shots/page.json" 30
+  node "$CLIENTS/page.mjs" check "$shots/page.json" "$tmp/run1" "$tmp/run2" > "$tmp/page.check"; cat "$tmp/page.check"
+  pc() { json "j.$1" < "$tmp/page.check"; }
+  check "no script error on the page" '[ "$(pc page_errors.length)" = 0 ]'
+  check "every agent drawn is where trajectory.csv has it, at the page's transform ($(pc compared) compared)" \
+    '[ "$(pc mismatched)" = 0 ] && [ "$(pc compared)" -gt 0 ] && [ "$(pc placedWrong)" = 0 ]'
+  check "every agent inside the canvas, in its colour there ($(pc pixels) pixels)" \
+    '[ "$(pc outside)" = 0 ] && [ "$(pc pixelsWrong)" = 0 ] && [ "$(pc pixels)" -gt 0 ]'
+  check "one label per agent, in its colour, seen on the canvas; no second text of an agent's id ($(pc labelSnapshots) snapshots)" \
+    '[ "$(pc labelsWrong)" = 0 ] && [ "$(pc labelsUnseen)" = 0 ] && [ "$(pc sceneTextsOfAgents)" = 0 ] && [ "$(pc labelSnapshots)" -gt 0 ]'
+  check "each team in one colour of its own (summary.json's teams), attackers apart, spares grey, the legend lists them" \
+    '[ "$(pc teamChecks)" -ge 4 ] && [ "$(pc teamWrong)" = 0 ] && [ "$(pc legendWrong)" = 0 ]'
+  check "no horizontal overflow, no cut cell, numbers rounded (positions to 0.01 m)" \
+    '[ "$(pc overflow)" = 0 ] && [ "$(pc cellsCut)" = 0 ] && [ "$(pc longNumbers)" = 0 ] && [ "$(pc positionsUnrounded)" = 0 ]'
+  check "the view fits P, S, the obstacles and every start, and holds still over a run" \
+    '[ "$(pc fitChecks)" -ge 5 ] && [ "$(pc fitWrong)" = 0 ] && [ "$(pc moved)" = 0 ]'
+  check "resized to 1000x700, it redraws the same box at the new size" \
+    '[ "$(pc resized.sameBox)" = true ] && [ "$(pc resized.width)" != "$(pc "resized.before[0]")" ]'
+  check "a new run on the same server: a new run id, its own box, its end said (success)" \
+    '[ "$(pc run2Reset.newRun)" = true ] && [ "$(pc run2Reset.newBox)" = true ] && [ "$(pc run2Reset.outcome)" = 0 ] && [ "$(pc banners.run2_end)" = finished ]'
+  check "the server gone, the page says so" '[ "$(pc banners.lost_end)" = lost ]'
+  echo "  screenshots: $(cd "$shots" && ls *.png | tr '\n' ' ')"
   stop_serve
   ;;
 secured)

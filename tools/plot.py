@@ -58,8 +58,16 @@ def attacker_ids(traj):
 
 
 # Colour groups: attacker i in a strong colour, its team's defenders in shades of one colour map.
-GROUPS = [("red", "Blues"), ("darkorange", "Greens"), ("purple", "Greys"), ("brown", "Purples"),
+# Spare defenders are grey, so no group is: the third is teal (herd_logger's scene has the same colours).
+GROUPS = [("red", "Blues"), ("darkorange", "Greens"), ("purple", "Teals"), ("brown", "Purples"),
           ("deeppink", "Oranges")]
+
+
+def colour_map(name):
+    """matplotlib's colour map of that name, or "Teals" (matplotlib has none)."""
+    if name == "Teals":
+        return matplotlib.colors.LinearSegmentedColormap.from_list("Teals", ["#c7eae5", "#01665e"])
+    return plt.get_cmap(name)
 
 
 def agent_colours(traj, summary):
@@ -72,7 +80,7 @@ def agent_colours(traj, summary):
         strong, shades = GROUPS[i % len(GROUPS)]
         colours[attacker] = strong
         team = teams.get(attacker, [])
-        cmap = plt.get_cmap(shades)
+        cmap = colour_map(shades)
         for k, d in enumerate(team):
             colours[d] = cmap(0.45 + 0.5 * (k + 1) / (len(team) + 1))
     if teams:

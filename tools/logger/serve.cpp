@@ -91,7 +91,7 @@ class SceneWorker {
           try {
             scenario = dds::scenarioFromWire(d);
             run_id = d.run_id();
-            builder = std::make_unique<SceneBuilder>(*scenario);
+            builder = std::make_unique<SceneBuilder>(*scenario, run_id);
           } catch (const std::exception& e) {
             std::cerr << "herd_logger: the scenario on the wire is invalid, no scene: " << e.what() << std::endl;
             scenario.reset();

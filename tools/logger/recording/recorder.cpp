@@ -57,8 +57,8 @@ class SceneRecorder {
     } catch (const core::ScenarioError&) {
       return;  // export says why; the scene just has nothing to draw
     }
-    builder_ = std::make_unique<SceneBuilder>(*scenario_);
     run_id_ = d.run_id();
+    builder_ = std::make_unique<SceneBuilder>(*scenario_, run_id_);
   }
   void takeState(const RawSample& s) {
     msg::WorldState w;

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "common/io/scenario_loader.h"
 #include "common/math/super_ellipse.h"
@@ -66,11 +67,21 @@ Json text(const core::Vec2& at, double z, const std::string& s, double size, con
           {"scale_invariant", true},         {"color", c},        {"text", s}};
 }
 
-// Attacker i and its team: one strong colour and a lighter one of the same family (plot.py's groups).
-const double kAttackerColours[][3] = {
-    {0.9, 0.1, 0.1}, {1.0, 0.55, 0.0}, {0.55, 0.1, 0.65}, {0.6, 0.3, 0.1}, {1.0, 0.1, 0.6}};
-const double kTeamColours[][3] = {
-    {0.15, 0.4, 0.9}, {0.1, 0.65, 0.25}, {0.35, 0.35, 0.35}, {0.5, 0.3, 0.8}, {0.95, 0.6, 0.2}};
+// Colour group i: attacker i in a strong colour, its team in one colour of another family, the
+// colours of plot.py's GROUPS (the team's is its colour map at 0.7). Spare defenders are grey.
+struct ColourGroup {
+  double attacker[3];
+  double team[3];
+};
+const ColourGroup kColourGroups[] = {
+    {{1.0, 0.0, 0.0}, {0.179, 0.493, 0.735}},        // red, Blues
+    {{1.0, 0.549, 0.0}, {0.182, 0.593, 0.307}},      // darkorange, Greens
+    {{0.502, 0.0, 0.502}, {0.235, 0.554, 0.526}},    // purple, Teals
+    {{0.647, 0.165, 0.165}, {0.449, 0.384, 0.674}},  // brown, Purples
+    {{1.0, 0.078, 0.576}, {0.887, 0.332, 0.031}},    // deeppink, Oranges
+};
+constexpr std::size_t kGroupCount = sizeof kColourGroups / sizeof kColourGroups[0];
+const double kSpareColour[3] = {0.6, 0.6, 0.6};
 
 std::string number(double v) {
   char buffer[32];
@@ -78,10 +89,38 @@ std::string number(double v) {
   return buffer;
 }
 
+// The outline O^m an obstacle's formation keeps out of, as 72 points.
+std::vector<core::Vec2> outlineOf(const core::ObstacleModel& o) {
+  std::vector<core::Vec2> outline;
+  outline.reserve(72);
+  for (int i = 0; i < 72; ++i)
+    outline.push_back(core::levelSetBoundaryPoint(o.shape, o.formation_levels.lower, 2.0 * core::kPi * i / 72.0));
+  return outline;
+}
+
+// "x_min,y_min,x_max,y_max" (m) of what a viewer must show: the obstacles with their outlines, P, S
+// and every agent's start. The live page fits its view to it once per run, so nothing jumps.
+std::string extentText(const core::Scenario& scenario, const core::HerdingModel& model) {
+  core::Vec2 lo = core::Vec2::Constant(std::numeric_limits<double>::infinity());
+  core::Vec2 hi = -lo;
+  const auto add = [&](const core::Vec2& p, double r) {  // a disc of radius r at p
+    lo = lo.cwiseMin(p - core::Vec2::Constant(r));
+    hi = hi.cwiseMax(p + core::Vec2::Constant(r));
+  };
+  for (const core::ObstacleModel& o : model.obstacles) {
+    for (const core::Vec2& p : outlineOf(o)) add(p, 0.0);  // the outline encloses the obstacle
+  }
+  add(scenario.protected_area.center, scenario.protected_area.radius);
+  add(scenario.safe_area.center, scenario.safe_area.radius);
+  for (const core::AttackerSpec& a : scenario.attackers) add(a.position, 0.0);
+  for (const core::Vec2& p : scenario.defenders.positions) add(p, 0.0);
+  return number(lo.x()) + "," + number(lo.y()) + "," + number(hi.x()) + "," + number(hi.y());
+}
+
 }  // namespace
 
-SceneBuilder::SceneBuilder(const core::Scenario& scenario)
-    : scenario_(scenario), model_(core::buildHerdingModel(scenario_)), teams_(model_, scenario_) {
+SceneBuilder::SceneBuilder(const core::Scenario& scenario, std::uint64_t run_id)
+    : scenario_(scenario), model_(core::buildHerdingModel(scenario_)), teams_(model_, scenario_), run_id_(run_id) {
   trails_.resize(scenario_.agentCount());
   const Json epoch = timeOf(0.0);
   Json obstacles = entity("obstacles", epoch);
@@ -89,12 +128,7 @@ SceneBuilder::SceneBuilder(const core::Scenario& scenario)
     obstacles["cubes"].push_back({{"pose", pose(o.rect.center.x(), o.rect.center.y(), 0.5)},
                                   {"size", point(o.rect.width, o.rect.height, 1.0)},
                                   {"color", colour(0.35, 0.35, 0.35, 1.0)}});
-    std::vector<core::Vec2> outline;
-    outline.reserve(72);
-    for (int i = 0; i < 72; ++i) {
-      outline.push_back(core::levelSetBoundaryPoint(o.shape, o.formation_levels.lower, 2.0 * core::kPi * i / 72.0));
-    }
-    obstacles["lines"].push_back(line(1, outline, colour(0.5, 0.5, 0.5, 0.8), 0.08));
+    obstacles["lines"].push_back(line(1, outlineOf(o), colour(0.5, 0.5, 0.5, 0.8), 0.08));
   }
   Json areas = entity("areas", epoch);
   const auto disc = [&](const core::Circle& c, const Json& col, const std::string& label) {
@@ -107,6 +141,7 @@ SceneBuilder::SceneBuilder(const core::Scenario& scenario)
   };
   disc(scenario_.protected_area, colour(0.8, 0.1, 0.8, 0.35), "P");
   disc(scenario_.safe_area, colour(0.1, 0.75, 0.2, 0.35), "S");
+  areas["metadata"].push_back({{"key", "extent"}, {"value", extentText(scenario_, model_)}});
   // Each static entity is dumped once, without its leading timestamp, which update() writes in front.
   for (const Json* e : {&obstacles, &areas}) {
     Json rest = *e;
@@ -146,16 +181,20 @@ std::string SceneBuilder::update(const core::WorldState& state) {
   Json goals = entity("goals", stamp);
   const core::TeamPlan& plan = teams_.plan();
   const std::size_t m = scenario_.attackers.size();
+  Json teams = Json::array();
   for (std::size_t slot = 0; slot < state.slotCount() && slot < scenario_.agentCount(); ++slot) {
     const core::AgentState& a = state.agent(slot);
     const std::string id = scenario_.agentId(slot);
-    const double* rgb = kTeamColours[2];
+    const double* rgb = kSpareColour;
+    std::string team;  // a defender's attacker, or "spare"
     if (slot < m) {
-      rgb = kAttackerColours[slot % 5];
+      rgb = kColourGroups[slot % kGroupCount].attacker;
     } else {
-      const int team = plan.attacker_of[slot - m];
-      rgb = team < 0 ? kTeamColours[2] : kTeamColours[static_cast<std::size_t>(team) % 5];
-      if (team < 0 && m == 1) rgb = kTeamColours[0];  // one team: before it forms too
+      int attacker = plan.attacker_of[slot - m];
+      if (attacker < 0 && m == 1) attacker = 0;  // one team: before it forms too
+      if (attacker >= 0) rgb = kColourGroups[static_cast<std::size_t>(attacker) % kGroupCount].team;
+      team = attacker < 0 ? "spare" : scenario_.agentId(static_cast<std::size_t>(attacker));
+      teams.push_back({{"key", "team " + id}, {"value", team}});
     }
     const double alpha = a.alive ? 1.0 : 0.3;
     agents["spheres"].push_back({{"pose", pose(a.position.x(), a.position.y(), 0.3)},
@@ -184,8 +223,10 @@ std::string SceneBuilder::update(const core::WorldState& state) {
   status["metadata"].push_back({{"key", "step"}, {"value", std::to_string(state.step)}});
   status["metadata"].push_back({{"key", "time"}, {"value", core::formatDouble(state.time)}});
   status["metadata"].push_back({{"key", "phase"}, {"value", phase_}});
+  if (run_id_ != 0) status["metadata"].push_back({{"key", "run_id"}, {"value", std::to_string(run_id_)}});
   for (const auto& [key, value] : values)
     status["metadata"].push_back({{"key", key}, {"value", core::formatDouble(value)}});
+  for (Json& t : teams) status["metadata"].push_back(std::move(t));
   const core::Vec2 corner = scenario_.protected_area.center + core::Vec2(0.0, -scenario_.protected_area.radius - 3.0);
   status["texts"].push_back(text(corner, 2.0,
                                  "step " + std::to_string(state.step) + ", t = " + number(state.time) + " s, " +

@@ -1,8 +1,10 @@
 #pragma once
 // The run as a foxglove.SceneUpdate (JSON, Foxglove's published schema): what a recording's scene
 // channel and the live viewer show. Obstacles with their inflated outlines O^m, P and S, every agent
-// (attackers red, defenders by team), short trails, each defender's goal on the arc when
-// diagnostics come, in frame "world" at the run's simulated time. Pure: no DDS here.
+// (attacker i and its team in colour group i as in plot.py, spare defenders grey), short trails,
+// each defender's goal on the arc when diagnostics come, in frame "world" at the run's simulated
+// time. For viewers, metadata: "extent" on the areas (what to keep in view), "team dK" on the status
+// (dK's attacker, or "spare") and "run_id". Pure: no DDS here.
 #include <map>
 #include <optional>
 #include <string>
@@ -29,7 +31,9 @@ const std::string& sceneUpdateJsonSchema();
 
 class SceneBuilder {
  public:
-  explicit SceneBuilder(const core::Scenario& scenario);
+  // `run_id`: the run's id on the wire, in the status as "run_id" (0: not known, left out), so a
+  // viewer can tell a new run's scene from the last one's.
+  explicit SceneBuilder(const core::Scenario& scenario, std::uint64_t run_id = 0);
 
   // The latest goal r_gj of a defender (herding/diagnostics), drawn on its arc.
   void addDiagnostics(const core::DiagnosticsMessage& d);
@@ -52,6 +56,7 @@ class SceneBuilder {
   std::optional<std::int64_t> last_step_;
   core::SafetyRatios now_, worst_;
   std::string phase_ = "running";
+  std::uint64_t run_id_;
   // Obstacles, outlines, P, S: the same JSON every time but for the timestamp, which is first.
   std::vector<std::string> static_entities_after_timestamp_;
 };
