@@ -116,3 +116,54 @@ echo
 echo "floor: one world state of the scenario's size out, one command back from each of N+1 echo"
 echo "processes, same types, QoS and transports; discovery: world start to the last agent's join"
 echo "(the agents were started at the same moment); MB: peak resident memory (wait4)."
+echo
+echo "## option costs (the paper run in lockstep, 15,000 steps: CPU of every process per step)"
+# CPU per step: the run's processes (herd_launch --resources) plus, for the serve rows, the
+# server's own CPU over the run (/proc/PID/stat), over the run's steps. The viewers (Node clients
+# like the viewer page: world state and scene) are users' processes, not counted.
+printf "| %-26s | %9s | %12s | %9s | %9s |\n" option "steps/s" "CPU us/step" "extra" "goal"
+printf "|%s|%s|%s|%s|%s|\n" ---------------------------- ----------- -------------- ----------- -----------
+cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat" 2> /dev/null || echo 0; }
+base_cpu=""
+option_row() {  # LABEL GOAL_PERCENT SERVE_CLIENTS(-1: no serve) [herd_launch options]
+  local label="$1" goal="$2" clients="$3"; shift 3
+  local serve_pid="" port=$((18900 + domain)) before=0 client_pids=()
+  if [ "$clients" -ge 0 ]; then
+    "$bin/herd_logger" serve --domain "$domain" --port "$port" > /dev/null 2> "$tmp/serve.err" & serve_pid=$!
+    for _ in $(seq 200); do grep -q "serving on" "$tmp/serve.err" 2> /dev/null && break; sleep 0.05; done
+    for k in $(seq "$clients"); do
+      node "$root/tests/serve_client/client.mjs" watch "ws://127.0.0.1:$port/" "$tmp/client$k.json" --deadline 120 \
+        > "$tmp/client$k.log" 2>&1 & client_pids+=($!)
+    done
+    for k in $(seq "$clients"); do
+      for _ in $(seq 400); do grep -q subscribed "$tmp/client$k.log" 2> /dev/null && break; sleep 0.05; done
+    done
+    before=$(cpu_ticks "$serve_pid")
+  fi
+  local out; out=$("$bin/herd_launch" "$root/scenarios/paper.yaml" --domain "$domain" --resources "$@" 2>&1 || true)
+  local serve_s=0
+  if [ -n "$serve_pid" ]; then
+    serve_s=$(awk -v a="$before" -v b="$(cpu_ticks "$serve_pid")" -v hz="$(getconf CLK_TCK)" 'BEGIN {print (b - a) / hz}')
+    kill -INT "$serve_pid" "${client_pids[@]}" 2> /dev/null || true
+    wait "$serve_pid" "${client_pids[@]}" 2> /dev/null || true
+  fi
+  domain=$((domain + 1))
+  local steps; steps=$(echo "$out" | sed -n 's/.*(\([0-9]*\) steps); .*/\1/p' | tail -1)
+  local rate; rate=$(echo "$out" | sed -n 's/.*(\([0-9.]*\) steps\/s).*/\1/p' | tail -1)
+  local cpu; cpu=$(echo "$out" | awk -v s="$serve_s" -v n="${steps:-0}" \
+    '/herd_launch: resources/ {c += $(NF-1)} END {if (n > 0) printf "%.0f", 1e6 * (c + s) / n}')
+  if [ -z "$cpu" ] || [ -z "$steps" ]; then printf "| %-26s | failed: %s |\n" "$label" "$(echo "$out" | tail -1)"; return; fi
+  local extra="-"
+  if [ -z "$base_cpu" ]; then base_cpu="$cpu"; else extra=$(awk -v c="$cpu" -v b="$base_cpu" 'BEGIN {printf "%+.0f%%", 100 * (c - b) / b}'); fi
+  printf "| %-26s | %9.0f | %12s | %9s | %9s |\n" "$label" "$rate" "$cpu" "$extra" "$goal"
+}
+option_row "none (the baseline)" "-" -1
+option_row "standby (--standby)" "<= +10%" -1 --standby
+option_row "serve, no client" "<= +5%" 0
+if [ -d "$root/tests/serve_client/node_modules/@foxglove/ws-protocol" ]; then
+  option_row "serve, 3 viewers" "<= +25%" 3
+else
+  printf "| %-26s | skipped: tests/serve_client's npm packages are missing (tools/test.sh installs them) |\n" "serve, 3 viewers"
+fi
+"$root/tools/security/make-keys.sh" "$tmp/keys" > /dev/null 2>&1 && option_row "secured (--security)" "<= +100%" -1 --security "$tmp/keys" ||
+  printf "| %-26s | skipped: make-keys.sh failed |\n" "secured (--security)"

@@ -34,8 +34,10 @@ namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
 // The scene is built on a thread of its own: every world state is observed in order (trails and
-// teams), only the newest one drawn and sent, and only while a client subscribes (states that come
-// while it builds wait, 4,096 at most: past that the oldest go). The DDS listener only copies bytes.
+// teams), only the newest one drawn and sent, only while a client subscribes, and at most every
+// kSceneInterval of wall time (a run's end at once): a scene is 30-50 KB of JSON, and drawing one
+// per state cost serve more CPU than the whole run at 3,000 steps/s. States that come while it
+// builds wait, 4,096 at most: past that the oldest go. The DDS listener only copies bytes.
 class SceneWorker {
  public:
   SceneWorker(foxglove::Server& server, std::uint32_t channel) : server_(server), channel_(channel) {
@@ -69,17 +71,31 @@ class SceneWorker {
   }
 
  private:
+  // The newest state observed and not drawn yet (rate limit), with when serve took it from DDS.
+  struct Undrawn {
+    core::WorldState state;
+    std::uint64_t receive_ns = 0;
+    bool finished = false;
+  };
+
   void loop() {
     std::optional<core::Scenario> scenario;
     std::uint64_t run_id = 0;
     std::unique_ptr<SceneBuilder> builder;
+    std::optional<Undrawn> undrawn;
+    Clock::time_point next_scene = Clock::now();
     while (true) {
       std::deque<RawSample> states;
       std::optional<std::vector<std::uint8_t>> scenario_cdr;
       std::map<std::string, msg::Diagnostics> diagnostics;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || !states_.empty(); });
+        const auto woken = [&] { return stop_ || !states_.empty(); };
+        if (undrawn) {
+          wake_.wait_until(lock, next_scene, woken);
+        } else {
+          wake_.wait(lock, woken);
+        }
         if (stop_) return;
         states.swap(states_);
         scenario_cdr.swap(scenario_cdr_);
@@ -88,6 +104,7 @@ class SceneWorker {
       if (scenario_cdr) {
         msg::ScenarioDescription d;
         if (decode(*scenario_cdr, d) && (!scenario || d.run_id() != run_id)) {
+          undrawn.reset();
           try {
             scenario = dds::scenarioFromWire(d);
             run_id = d.run_id();
@@ -106,24 +123,31 @@ class SceneWorker {
         dds::fromWire(d, plain);
         builder->addDiagnostics(plain);
       }
-      const bool wanted = server_.hasSubscribers(channel_);
-      for (std::size_t i = 0; i < states.size(); ++i) {
+      for (const RawSample& sample : states) {
         msg::WorldState wire;
         core::WorldStateMessage plain;
-        core::WorldState world;
+        Undrawn next;
         std::string why;
-        if (!decode(states[i].cdr, wire)) continue;
+        if (!decode(sample.cdr, wire)) continue;
         dds::fromWire(wire, plain);
         if (plain.run_id != run_id || plain.phase == core::RunPhase::kJoining ||
-            !core::readWorldState(plain, *scenario, world, why)) {
+            !core::readWorldState(plain, *scenario, next.state, why)) {
           continue;
         }
-        builder->setPhase(plain.phase == core::RunPhase::kFinished ? "finished" : "running");
-        if (!wanted || i + 1 < states.size()) {
-          builder->observe(world);
-          continue;
-        }
-        server_.publish(channel_, states[i].receive_ns, builder->update(world));
+        next.finished = plain.phase == core::RunPhase::kFinished;
+        next.receive_ns = sample.receive_ns;
+        builder->setPhase(next.finished ? "finished" : "running");
+        builder->observe(next.state);
+        undrawn = std::move(next);
+      }
+      if (!server_.hasSubscribers(channel_)) {
+        undrawn.reset();
+        continue;
+      }
+      if (undrawn && (undrawn->finished || Clock::now() >= next_scene)) {
+        server_.publish(channel_, undrawn->receive_ns, builder->update(undrawn->state));
+        next_scene = Clock::now() + kSceneInterval;
+        undrawn.reset();
       }
     }
   }
@@ -134,6 +158,7 @@ class SceneWorker {
   std::condition_variable wake_;
   bool stop_ = false;
   static constexpr std::size_t kMaxPendingStates = 4096;
+  static constexpr std::chrono::milliseconds kSceneInterval{50};  // 20 scenes a second at most
   std::deque<RawSample> states_;
   std::optional<std::vector<std::uint8_t>> scenario_cdr_;
   std::map<std::string, msg::Diagnostics> diagnostics_;
@@ -142,16 +167,16 @@ class SceneWorker {
 
 // Readers, keep-last: a serve that falls behind skips samples instead of queueing them. Commands
 // are read best effort (no acknowledgments for N + M writers to handle); the world state reliably
-// (best effort lost the run's end now and then, which the world says only a few times). The scenario and the world
-// state are read from the start; commands and diagnostics (most of the samples: N + M per step each) only once a client
-// wants them (add()), and from then on. The listener copies the bytes to the server and the scene worker, and returns.
+// (best effort lost the run's end now and then, which the world says only a few times). The scenario is read from the
+// start; every other topic only once a client wants it (add(); the world state for the scene too), and from then on:
+// a serve nobody watches costs the run nothing but discovery (it cost 44% more CPU per step of the paper run when it
+// read the world state from the start). The listener copies the bytes to the server and the scene worker, and returns.
 class Feed : public fdds::DataReaderListener {
  public:
   Feed(dds::Participant& participant, foxglove::Server& server, SceneWorker& scene,
        const std::map<dds::TopicKind, std::uint32_t>& channels)
       : participant_(participant), server_(server), scene_(scene), channels_(channels) {
     add(dds::TopicKind::kScenario);
-    add(dds::TopicKind::kWorldState);
   }
   ~Feed() override {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -270,6 +295,9 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
     while (!agents::stopFlag() &&
            (options.duration <= 0 || std::chrono::duration<double>(Clock::now() - start).count() < options.duration)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (server->hasSubscribers(channels[dds::TopicKind::kWorldState]) || server->hasSubscribers(scene_channel)) {
+        feed->add(dds::TopicKind::kWorldState);
+      }
       if (server->hasSubscribers(channels[dds::TopicKind::kCommand])) feed->add(dds::TopicKind::kCommand);
       // The scene draws each defender's goal from the diagnostics.
       if (server->hasSubscribers(channels[dds::TopicKind::kDiagnostics]) || server->hasSubscribers(scene_channel)) {

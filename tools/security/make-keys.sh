@@ -85,8 +85,11 @@ sign() {  # xml in, p7s out: S/MIME signed by the permissions CA, as the access-
 
 cat > "$dir/governance.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Herding defense: only authenticated participants join; discovery, liveliness and every
-     topic are encrypted (AES-GCM); reads and writes are checked against each permissions file. -->
+<!-- Herding defense: only authenticated participants join; every RTPS message (discovery,
+     liveliness and every topic's samples in it) is encrypted once as a whole (AES-GCM), not again
+     per submessage and per payload, which cost a third of the secured run's CPU for nothing more
+     on a network without relays (docs/security.md, "Protection kinds"); reads and writes are
+     checked against each permissions file. -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
@@ -104,8 +107,8 @@ cat > "$dir/governance.xml" <<XML
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <metadata_protection_kind>NONE</metadata_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
