@@ -24,6 +24,7 @@
 #include "agents/dds/shared_memory.h"
 #include "agents/nodes/cli_options.h"
 #include "agents/nodes/launch_plan.h"
+#include "agents/nodes/process_priority.h"
 #include "agents/nodes/process_signals.h"
 #include "agents/nodes/world_node.h"
 #include "common/io/scenario_loader.h"
@@ -280,6 +281,14 @@ CLI::Option* addLaunchOptions(CLI::App& app, LaunchCommand& cli) {
                "(\"herd_launch: resources NAME RSS MB CPU s\")");
   app.add_flag("--print", cli.o.print_only,
                "print the command of each process (to start them on other machines) and exit");
+  app.add_option("--world-nice", cli.o.world_nice,
+                 "the worlds' nice value, -20..19 (herd_world --nice; default with --mode realtime: " +
+                     std::to_string(agents::kRealtimeWorldNice) + " where this user may, else unchanged)")
+      ->check(CLI::Range(-20, 19));
+  app.add_option("--agent-nice", cli.o.agent_nice, "every agent's nice value, -20..19 (herd_defender --nice)")
+      ->check(CLI::Range(-20, 19));
+  app.add_option("--world-cpus", cli.o.world_cpus, "the CPUs the worlds may run on, as \"0,2-3\" (herd_world --cpus)");
+  app.add_option("--agent-cpus", cli.o.agent_cpus, "the CPUs every agent may run on (herd_defender --cpus)");
   return reliability;
 }
 
@@ -344,6 +353,24 @@ int main(int argc, char** argv) {
   core::Scenario scenario;
   if (!core::loadScenarioOrReport(cli.o.scenario_path, scenario, std::cerr)) return core::kExitBadInput;
   cli.o.reliability_given = reliability_option->count() > 0;
+  for (const auto& [option, cpus] : {std::pair{"--world-cpus", cli.o.world_cpus}, {"--agent-cpus", cli.o.agent_cpus}}) {
+    try {
+      if (!cpus.empty()) agents::parseCpuList(cpus);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "herd_launch: " << option << std::string(e.what()).substr(6) << "\n";  // "--cpus" named it
+      return core::kExitBadInput;
+    }
+  }
+  // Real time on this host: the hub first, where this user may raise it (not for --print: the
+  // commands are for other machines).
+  if (cli.o.mode == "realtime" && !cli.o.world_nice && !cli.o.print_only) {
+    if (agents::mayUseNice(agents::kRealtimeWorldNice)) {
+      cli.o.world_nice = agents::kRealtimeWorldNice;
+    } else {
+      std::cerr << "herd_launch: real time: cannot raise the world's priority (nice " << agents::kRealtimeWorldNice
+                << " needs root or CAP_SYS_NICE); it runs at this launch's\n";
+    }
+  }
   const std::vector<agents::PlannedProcess> plan = agents::planLaunch(cli.o, scenario, binDir());
   if (cli.o.print_only) {
     std::cout << "# one process per line; each may run on its own machine of the same DDS domain\n";

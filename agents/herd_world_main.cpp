@@ -5,6 +5,7 @@
 
 #include "agents/dds/dds_entities.h"
 #include "agents/nodes/cli_options.h"
+#include "agents/nodes/process_priority.h"
 #include "agents/nodes/process_signals.h"
 #include "agents/nodes/world_node.h"
 #include "common/io/scenario_loader.h"
@@ -60,10 +61,16 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--log-json", options.log_json,
                  "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
+  agents::ProcessPriority priority;
+  agents::addPriorityOptions(app, priority);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : core::kExitBadInput;
+  }
+  if (const std::string why = agents::applyPriority(priority); !why.empty()) {
+    std::cerr << "herd_world: " << why << "\n";
+    return core::kExitBadInput;
   }
   protocol.mode = mode == "realtime" ? core::ClockMode::kRealtime : core::ClockMode::kLockstep;
   core::Scenario scenario;

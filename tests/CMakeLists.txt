@@ -73,6 +73,7 @@ herding_unit_test(roster_test herding_dds)
 herding_unit_test(translators_test herding_dds)
 herding_unit_test(node_clock_test herding_nodes)
 herding_unit_test(launch_plan_test herding_nodes)
+herding_unit_test(process_priority_test herding_nodes)
 herding_unit_test(event_log_test herding_nodes)
 
 # Distributed runs over DDS on loopback; every test uses its own domain ids (see the script).

@@ -38,6 +38,15 @@ done
 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --print --reliability best-effort > "$tmp/print_be"
 check "printed commands (for other machines) keep the reliable default" '! grep -q -- "--reliability" "$tmp/print"'
 check "unless best-effort is asked: every process but the recorder gets it" '[ "$(grep -c -- "--reliability best-effort" "$tmp/print_be")" -eq 5 ]'
+"$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --print --mode realtime > "$tmp/print_rt"
+"$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --print --world-nice -5 --agent-cpus 0 > "$tmp/print_knobs"
+check "printed real-time commands carry no nice value of this machine's" '! grep -q -- "--nice" "$tmp/print_rt"'
+check "--world-nice goes to the world, --agent-cpus to the four agents" \
+  '[ "$(grep -c -- "herd_world .*--nice -5" "$tmp/print_knobs")" -eq 1 ] && [ "$(grep -c -- "--cpus 0" "$tmp/print_knobs")" -eq 4 ]'
+"$BIN/herd_defender" --id d1 --cpus 3-1 > "$tmp/cpus" 2>&1; rc=$?
+check "a backward CPU range is refused with exit 2, saying so" '[ $rc -eq 2 ] && grep -q "the range .3-1. runs backwards" "$tmp/cpus"'
+"$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --world-cpus 0,x > "$tmp/cpus" 2>&1; rc=$?
+check "herd_launch names its own option in the error" '[ $rc -eq 2 ] && grep -q -- "--world-cpus .0,x.: .x. is not a CPU number" "$tmp/cpus"'
 for tool in herd_sim herd_field herd_metrics bench_core make_scale_scenario herd_world herd_attacker herd_defender herd_launch herd_logger bench_dds; do
   "$BIN/$tool" --help > "$tmp/help" 2>&1; rc=$?
   check "$tool --help exits 0" '[ $rc -eq 0 ] && grep -q -- "--help" "$tmp/help"'

@@ -114,5 +114,25 @@ TEST(LaunchPlan, ACommandLineQuotesWhatTheShellWouldSplit) {
   EXPECT_EQ(commandLine(p), "/bin/herd_world 'my scenario.yaml' --out 'it'\\''s' plain-word_1.0");
 }
 
+// The real-time knobs go to the worlds (the standby too) and to every agent, never to the recorder.
+TEST(LaunchPlan, NiceAndCpusGoToTheWorldsAndTheAgents) {
+  LaunchOptions o;
+  o.scenario_path = "paper.yaml";
+  o.standby = true;
+  o.record_path = "run.mcap";
+  o.world_nice = -10;
+  o.world_cpus = "0";
+  o.agent_cpus = "1";
+  const std::vector<PlannedProcess> plan = planLaunch(o, shipped("paper.yaml"), "/bin");
+  for (const PlannedProcess& p : plan) {
+    EXPECT_EQ(valueOf(p, "--nice"), p.world ? "-10" : "") << p.name;
+    EXPECT_EQ(valueOf(p, "--cpus"), p.world ? "0" : p.agent ? "1" : "") << p.name;
+  }
+  EXPECT_FALSE(has(named(plan, "recorder"), "--cpus"));
+  LaunchOptions plain;
+  plain.scenario_path = "paper.yaml";
+  EXPECT_FALSE(has(named(planLaunch(plain, shipped("paper.yaml"), "/bin"), "world"), "--nice"));
+}
+
 }  // namespace
 }  // namespace herding::agents

@@ -3,7 +3,9 @@
 #   embedded steps/s (bench_core) on the paper scenario and the scale scenario at N = 10, 30, 100;
 #   distributed lockstep steps/s and step latency beside the bare DDS floor of the same run (one
 #   state out, one reply per agent), discovery time, peak memory and CPU per process (bench_dds);
-#   real time at 100 Hz with 3 and 30 defenders: period jitter and the fraction of late commands.
+#   real time at 100 Hz with 3, 30 and 100 defenders: period jitter and the fraction of late
+#   commands; what each option (standby, serve, security) adds to the CPU per step. Every figure
+#   is printed beside its goal (issue 25, docs/performance.md).
 # Usage: tools/bench.sh [--max-n N] [--seconds S] [--security DIR] [--reliability R]
 #   --max-n N     largest defender count of the distributed rows (default 100: all four rows;
 #                 30 saves about a minute; each row stops after 15 min)
@@ -34,23 +36,23 @@ echo "# herding defense benchmarks, $(date -u +%Y-%m-%dT%H:%M:%SZ)"
 echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(awk '/MemTotal/ {printf "%.0f GiB", $2/1048576}' /proc/meminfo)"
 echo
 echo "## embedded (bench_core: best of 5 whole runs)"
-printf "| %-22s | %7s | %12s | %8s | %14s |\n" scenario steps "steps/s" "us/step" "us/defender"
-printf "|%s|%s|%s|%s|%s|\n" "------------------------" "---------" "--------------" "----------" "----------------"
+printf "| %-22s | %7s | %12s | %8s | %14s | %10s |\n" scenario steps "steps/s" "us/step" "us/defender" goal
+printf "|%s|%s|%s|%s|%s|%s|\n" "------------------------" "---------" "--------------" "----------" "----------------" "------------"
 fit_points=()
-embedded_row() {  # label, scenario file, N
+embedded_row() {  # label, scenario file, N, goal (steps/s)
   local out; out=$("$bin/bench_core" "$2" 2> /dev/null)
   local steps; steps=$(echo "$out" | sed -n 's/.*: \([0-9]*\) steps,.*/\1/p')
   local rate; rate=$(echo "$out" | sed -n 's/.*best \([0-9]*\),.*/\1/p')
   local us; us=$(awk -v r="$rate" 'BEGIN {printf "%.2f", 1e6 / r}')
   local per; per=$(awk -v u="$us" -v n="$3" 'BEGIN {printf "%.3f", u / n}')
-  printf "| %-22s | %7s | %12s | %8s | %14s |\n" "$1" "$steps" "$rate" "$us" "$per"
+  printf "| %-22s | %7s | %12s | %8s | %14s | %10s |\n" "$1" "$steps" "$rate" "$us" "$per" "${4:--}"
   fit_points+=("$3 $us")
 }
-embedded_row "paper (N=3)" "$root/scenarios/paper.yaml" 3
+embedded_row "paper (N=3)" "$root/scenarios/paper.yaml" 3 ">= 1.5M"
 fit_points=()  # the fit is over the scale family only
 for n in 10 20 30 50 100; do
   "$bin/make_scale_scenario" "$n" --out "$tmp/scale$n.yaml"
-  embedded_row "scale N=$n" "$tmp/scale$n.yaml" "$n"
+  embedded_row "scale N=$n" "$tmp/scale$n.yaml" "$n" "$([ "$n" -eq 100 ] && echo ">= 60k" || echo -)"
 done
 # Least squares of us/step = a + b N over the scale rows, and how far the largest row is off it.
 printf "%s\n" "${fit_points[@]}" | awk '
@@ -63,9 +65,9 @@ printf "%s\n" "${fit_points[@]}" | awk '
   }'
 echo
 echo "## distributed lockstep (bench_dds; ${seconds} s of each scale scenario, the whole paper run; $reliability readers)"
-printf "| %-4s | %9s | %9s | %9s | %11s | %8s | %9s | %9s | %9s | %9s |\n" \
-  N "floor/s" "floor med" "steps/s" "step med/p99" "vs floor" "discovery" "world MB" "agent MB" "agent CPU"
-printf "|%s|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n" ------ ----------- ----------- ----------- ------------- ---------- ----------- ----------- ----------- -----------
+printf "| %-4s | %9s | %9s | %9s | %11s | %8s | %9s | %9s | %9s | %9s | %-24s |\n" \
+  N "floor/s" "floor med" "steps/s" "step med/p99" "vs floor" "discovery" "world MB" "agent MB" "agent CPU" goal
+printf "|%s|%s|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n" ------ ----------- ----------- ----------- ------------- ---------- ----------- ----------- ----------- ----------- --------------------------
 domain=180
 for n in 3 10 30 100; do
   [ "$n" -le "$max_n" ] || continue
@@ -91,14 +93,15 @@ for n in 3 10 30 100; do
   read -r floor_rate floor_med <<< "$floor"
   read -r rate med p99 <<< "$run"
   read -r world_mb agent_mb agent_cpu <<< "${mem:-- - -}"
-  printf "| %-4s | %9s | %7s us | %9s | %5s/%5s us | %8s | %9s | %9s | %9s | %7s s |\n" \
-    "$n" "$floor_rate" "$floor_med" "$rate" "$med" "$p99" "$ratio" "${disc:--}" "$world_mb" "$agent_mb" "$agent_cpu"
+  goal="<= 1.0x"; [ "$n" -eq 100 ] && goal="<= 1.0x, >= 300 steps/s"
+  printf "| %-4s | %9s | %7s us | %9s | %5s/%5s us | %8s | %9s | %9s | %9s | %7s s | %-24s |\n" \
+    "$n" "$floor_rate" "$floor_med" "$rate" "$med" "$p99" "$ratio" "${disc:--}" "$world_mb" "$agent_mb" "$agent_cpu" "$goal"
 done
 echo
-echo "## real time at 100 Hz (herd_launch --mode realtime, 10 s = 1,000 periods)"
-printf "| %-4s | %9s | %14s | %14s | %10s |\n" N "steps/s" "jitter median" "jitter p99" "late"
-printf "|%s|%s|%s|%s|%s|\n" ------ ----------- ---------------- ---------------- ------------
-for n in 3 30; do
+echo "## real time at 100 Hz (herd_launch --mode realtime, 10 s = 1,000 periods; the world at nice -10 where allowed)"
+printf "| %-4s | %9s | %14s | %14s | %10s | %-22s |\n" N "steps/s" "jitter median" "jitter p99" "late" goal
+printf "|%s|%s|%s|%s|%s|%s|\n" ------ ----------- ---------------- ---------------- ------------ ------------------------
+for n in 3 30 100; do
   [ "$n" -le "$max_n" ] || continue
   if [ "$n" -eq 3 ]; then src="$root/scenarios/paper.yaml"; else src="$tmp/scale$n.yaml"; fi
   sed "s/^duration: .*/duration: 10/" "$src" > "$tmp/rt$n.yaml"
@@ -110,7 +113,8 @@ for n in 3 30; do
   med=$(echo "$line" | sed -n 's/.*jitter median \([0-9.e+]*\) us.*/\1/p')
   p99=$(echo "$line" | sed -n 's/.*jitter median [0-9.e+]* us, p99 \([0-9.e+]*\) us.*/\1/p')
   late=$(echo "$line" | sed -n 's/.*(\([0-9.e+-]*\)% late).*/\1/p')
-  printf "| %-4s | %9s | %11s us | %11s us | %9s%% |\n" "$n" "${rate:--}" "${med:--}" "${p99:--}" "${late:--}"
+  case "$n" in 3) goal="0% late, p99 <= 1 ms" ;; 30) goal="0% late, p99 <= 0.5 ms" ;; *) goal="< 0.1% late, p99 <= 1 ms" ;; esac
+  printf "| %-4s | %9s | %11s us | %11s us | %9s%% | %-22s |\n" "$n" "${rate:--}" "${med:--}" "${p99:--}" "${late:--}" "$goal"
 done
 echo
 echo "floor: one world state of the scenario's size out, one command back from each of N+1 echo"

@@ -9,5 +9,6 @@ add_library(herding_nodes STATIC
   event_log.cpp
   process_signals.cpp
   cli_options.cpp
+  process_priority.cpp
 )
 target_link_libraries(herding_nodes PUBLIC herding_dds PRIVATE CLI11::CLI11 herding_warnings)

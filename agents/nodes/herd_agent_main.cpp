@@ -6,6 +6,7 @@
 
 #include "agents/nodes/agent_node.h"
 #include "agents/nodes/cli_options.h"
+#include "agents/nodes/process_priority.h"
 #include "agents/nodes/process_signals.h"
 #include "common/scenario/scenario.h"
 
@@ -41,10 +42,16 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
                "when the world vanishes, wait for a new world and join it instead of exiting");
   app.add_option("--log-json", options.log_json,
                  "append this process's run events to FILE, one JSON object a line (docs/architecture.md, \"Events\")");
+  ProcessPriority priority;
+  addPriorityOptions(app, priority);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : core::kAgentExitBadInput;
+  }
+  if (const std::string why = applyPriority(priority); !why.empty()) {
+    std::cerr << program << ": " << why << "\n";
+    return core::kAgentExitBadInput;
   }
   const bool defender_like = core::looksLikeDefenderId(options.id);
   if (defender && !defender_like) {

@@ -93,6 +93,16 @@ std::vector<PlannedProcess> planLaunch(const LaunchOptions& o, const core::Scena
   // lockstep's re-publish repairs them for less than the middleware's acknowledgments
   // (docs/performance.md, "Best-effort readers"). Printed commands are for other machines, whose
   // losses are real: reliable unless asked.
+  const auto knobs = [](const std::optional<int>& nice, const std::string& cpus) {
+    Words words;
+    if (nice) append(words, {"--nice", std::to_string(*nice)});
+    if (!cpus.empty()) append(words, {"--cpus", cpus});
+    return words;
+  };
+  for (PlannedProcess& p : plan) {
+    if (p.world) append(p.argv, knobs(o.world_nice, o.world_cpus));
+    if (p.agent) append(p.argv, knobs(o.agent_nice, o.agent_cpus));
+  }
   dds::Reliability reliability = o.reliability;
   if (o.print_only && !o.reliability_given) reliability = dds::Reliability::kReliable;
   if (reliability != dds::Reliability::kReliable) {

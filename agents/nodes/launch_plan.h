@@ -3,6 +3,7 @@
 // maybe its standby, one herd_attacker per attacker, one herd_defender per defender, maybe a
 // recorder), as pure data. `herd_launch --print` prints it; a launch spawns it and, with
 // --respawn, starts a dead agent's line again.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,14 @@ struct LaunchOptions {
   bool print_only = false;  // commands for other machines: reliable unless reliability_given
   dds::Reliability reliability = dds::Reliability::kBestEffort;
   bool reliability_given = false;
+  // Real-time knobs (process_priority.h), passed as --nice and --cpus: the worlds' and the agents'.
+  std::optional<int> world_nice, agent_nice;
+  std::string world_cpus, agent_cpus;
 };
+
+// herd_launch --mode realtime runs the worlds at this nice value when it may (and nothing says
+// otherwise): the hub then keeps its period while the agents fill every core.
+inline constexpr int kRealtimeWorldNice = -10;
 
 struct PlannedProcess {
   std::string name;               // "world", "standby", an agent's id, "recorder"
