@@ -1,8 +1,8 @@
 #pragma once
 // The real-time knobs of a node process: its nice value and the CPUs it may run on. Applied at the
 // start of main, before the middleware makes its threads, which inherit both (on Linux a nice value
-// set later would hold for the calling thread only). docs/performance.md, "Real time", says what
-// they buy: a world at nice -10 keeps its period while 101 agents fill both cores.
+// set later would hold for the calling thread only). What they buy: docs/performance.md, "Where
+// the time goes".
 #include <CLI/CLI.hpp>
 
 #include <optional>

@@ -35,9 +35,9 @@ using Clock = std::chrono::steady_clock;
 
 // The scene is built on a thread of its own: every world state is observed in order (trails and
 // teams), only the newest one drawn and sent, only while a client subscribes, and at most every
-// kSceneInterval of wall time (a run's end at once): a scene is 30-50 KB of JSON, and drawing one
-// per state cost serve more CPU than the whole run at 3,000 steps/s. States that come while it
-// builds wait, 4,096 at most: past that the oldest go. The DDS listener only copies bytes.
+// kSceneInterval of wall time (a run's end at once), since a scene is 30-50 KB of JSON
+// (docs/architecture.md, "Scenes at most 20 a second"). States that come while it builds wait,
+// 4,096 at most: past that the oldest go. The DDS listener only copies bytes.
 class SceneWorker {
  public:
   SceneWorker(foxglove::Server& server, std::uint32_t channel) : server_(server), channel_(channel) {
@@ -169,8 +169,8 @@ class SceneWorker {
 // are read best effort (no acknowledgments for N + M writers to handle); the world state reliably
 // (best effort lost the run's end now and then, which the world says only a few times). The scenario is read from the
 // start; every other topic only once a client wants it (add(); the world state for the scene too), and from then on:
-// a serve nobody watches costs the run nothing but discovery (it cost 44% more CPU per step of the paper run when it
-// read the world state from the start). The listener copies the bytes to the server and the scene worker, and returns.
+// a serve nobody watches costs the run nothing but discovery (docs/architecture.md, "Its DDS side"). The listener
+// copies the bytes to the server and the scene worker, and returns.
 class Feed : public fdds::DataReaderListener {
  public:
   Feed(dds::Participant& participant, foxglove::Server& server, SceneWorker& scene,

@@ -87,9 +87,9 @@ cat > "$dir/governance.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Herding defense: only authenticated participants join; every RTPS message (discovery,
      liveliness and every topic's samples in it) is encrypted once as a whole (AES-GCM), not again
-     per submessage and per payload, which cost a third of the secured run's CPU for nothing more
-     on a network without relays (docs/security.md, "Protection kinds"); reads and writes are
-     checked against each permissions file. -->
+     per submessage and per payload, which hides nothing more between peers with no relay
+     (docs/security.md, "Protection kinds"); reads and writes are checked against each
+     permissions file. -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
