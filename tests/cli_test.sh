@@ -104,16 +104,18 @@ done < "$SRC/tests/data/one_attacker_sha256.txt"
 "$BIN/herd_sim" "$SRC/scenarios/two_attackers.yaml" --out "$tmp/two" > "$tmp/two.out"; rc=$?
 check "two_attackers.yaml succeeds (exit $rc)" '[ $rc -eq 0 ] && grep -q "SUCCESS (2/2 attackers herded)" "$tmp/two.out"'
 check "trajectory rows: 8 agents x 15001 states, a1 first" '[ "$(wc -l < "$tmp/two/trajectory.csv")" -eq 120009 ] && [ "$(sed -n 2p "$tmp/two/trajectory.csv" | cut -d, -f2)" = a1 ] && [ "$(sed -n 4p "$tmp/two/trajectory.csv" | cut -d, -f2)" = d1 ]'
-check "summary.json lists both attackers with their teams" \
-  "python3 -c 'import json,sys; a=json.load(open(\"$tmp/two/summary.json\"))[\"attackers\"]; sys.exit(not ([x[\"id\"] for x in a]==[\"a1\",\"a2\"] and all(x[\"herded\"] and not x[\"breached\"] and len(x[\"team\"])==3 and x[\"t_safe\"] for x in a) and sorted(sum([x[\"team\"] for x in a],[]))==sorted([\"d%d\"%i for i in range(1,7)])))'"
+# Both end trapped in S, close enough to be one group (a1's) with one team of all six.
+check "summary.json lists both attackers with their group and its team" \
+  "python3 -c 'import json,sys; a=json.load(open(\"$tmp/two/summary.json\"))[\"attackers\"]; sys.exit(not ([x[\"id\"] for x in a]==[\"a1\",\"a2\"] and all(x[\"herded\"] and not x[\"breached\"] and x[\"group\"]==\"a1\" and x[\"t_safe\"] for x in a) and sorted(set(sum([x[\"team\"] for x in a],[])))==sorted([\"d%d\"%i for i in range(1,7)])))'"
 "$BIN/herd_metrics" "$SRC/scenarios/two_attackers.yaml" "$tmp/two/trajectory.csv" > "$tmp/two_metrics"; rc=$?
 check "herd_metrics reads a two-attacker trajectory (exit $rc, 15001 rows)" '[ $rc -eq 0 ] && [ "$(wc -l < "$tmp/two_metrics")" -eq 15002 ]'
 "$BIN/herd_batch" --attackers 2 --count 100 --seed 1 --jobs 2 --approach safe --out "$tmp/batch2" > "$tmp/table2"
 check "herd_batch --attackers 2 says so and counts every attacker" 'grep -q "2 attackers" "$tmp/table2" && grep -q "^attackers herded (of every one)" "$tmp/table2" && awk -F, "NR>1 && \$13!=2 {exit 1}" "$tmp/batch2/batch.csv"'
-# The goal for two attackers (docs/evaluation.md): at least 90% success with the safe approach, no
-# breach; 100 layouts of seed 1 here (the 500 in the doc).
+# The goal for two attackers (docs/evaluation.md): at least 95% success with the safe approach, no
+# breach, a third of the layouts with the attackers starting together; 100 layouts of seed 1 here
+# (the 500 in the doc).
 rate=$(sed -n 's/^success (herded, safe, in bounds) *\([0-9.]*\)%.*/\1/p' "$tmp/table2")
-check "two attackers: the safe approach succeeds in >= 90% of 100 random layouts ($rate%)" 'awk -v r="$rate" "BEGIN{exit !(r >= 90)}"'
+check "two attackers: the safe approach succeeds in >= 95% of 100 random layouts ($rate%)" 'awk -v r="$rate" "BEGIN{exit !(r >= 95)}"'
 check "two attackers: no breach of P on them" 'grep -q "^breach of P *0.0%" "$tmp/table2"'
 
 # The animation (tools/plot.py --animate): run.gif with one frame per speedup/fps seconds of the run.

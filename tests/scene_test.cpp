@@ -177,7 +177,7 @@ TEST(Scene, EveryEntityIsStampedWithTheStatesTime) {
       EXPECT_EQ(e["timestamp"]["sec"], k / 2) << e["id"] << " in scene " << k;
       EXPECT_EQ(e["timestamp"]["nsec"], k % 2 == 0 ? 0 : 500000000) << e["id"] << " in scene " << k;
     }
-    EXPECT_EQ(ids, (std::vector<std::string>{"obstacles", "areas", "agents", "trails", "goals", "status"}));
+    EXPECT_EQ(ids, (std::vector<std::string>{"obstacles", "areas", "agents", "trails", "goals", "groups", "status"}));
     // The static entities are the same every time but for their timestamp.
     Json obstacles = entityOf(scenes[k], "obstacles"), first = entityOf(scenes[0], "obstacles");
     obstacles.erase("timestamp");

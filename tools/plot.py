@@ -74,7 +74,9 @@ def agent_colours(traj, summary):
     """{agent: colour}: one group per attacker and its team (summary.json "attackers"), spares grey;
     a one-attacker run keeps matplotlib's cycle for its defenders."""
     attackers = attacker_ids(traj)
-    teams = {a["id"]: a.get("team", []) for a in summary.get("attackers") or []}
+    # A group's team is listed under each member; it takes its lead's colours.
+    teams = {a["id"]: a.get("team", []) for a in summary.get("attackers") or []
+             if a.get("group", a["id"]) == a["id"]}
     colours = {}
     for i, attacker in enumerate(attackers):
         strong, shades = GROUPS[i % len(GROUPS)]
@@ -87,6 +89,14 @@ def agent_colours(traj, summary):
         for d in defender_ids(traj):
             colours.setdefault(d, "0.6")
     return colours
+
+
+def attacker_groups(summary):
+    """{attacker: [the members of its group at the end]} from summary.json's "group" (its lead's id)."""
+    by_lead = {}
+    for a in summary.get("attackers") or []:
+        by_lead.setdefault(a.get("group", a["id"]), []).append(a["id"])
+    return {a: members for members in by_lead.values() for a in members}
 
 
 def draw_world(ax, scenario, outlines):
@@ -111,12 +121,22 @@ def plot_trajectories(run_dir, scenario, outlines, traj, out):
     draw_world(ax, scenario, outlines)
     colours = agent_colours(traj, summary)
     attackers = attacker_ids(traj)
+    groups = attacker_groups(summary)
     for agent in attackers + defender_ids(traj):
         s = traj[agent]
         colour = colours.get(agent)
-        line, = ax.plot(s["x"], s["y"], color=colour, lw=1.4 if agent in attackers else 1.0, label=agent)
+        label = agent
+        if agent in groups and len(groups[agent]) > 1:
+            label = f"{agent} (group {', '.join(groups[agent])})"
+        line, = ax.plot(s["x"], s["y"], color=colour, lw=1.4 if agent in attackers else 1.0, label=label)
         ax.plot(s["x"][0], s["y"][0], "o", color=line.get_color(), ms=4)
         ax.plot(s["x"][-1], s["y"][-1], "s", color=line.get_color(), ms=4)
+    # Each group of several attackers at the end: a dashed circle round its members, in its lead's colour.
+    for members in {tuple(m) for m in groups.values() if len(m) > 1}:
+        xy = np.array([[traj[a]["x"][-1], traj[a]["y"][-1]] for a in members])
+        centre = xy.mean(axis=0)
+        radius = np.max(np.hypot(*(xy - centre).T)) + 1.0
+        ax.add_patch(plt.Circle(centre, radius, fill=False, ls="--", lw=1.0, color=colours.get(members[0]), zorder=3))
     t_safe = summary.get("t_safe")
     outcome = "success" if summary.get("success") else "not a success"
     when = f"T_s = {t_safe:.1f} s" if t_safe is not None else "never herded"

@@ -5,6 +5,7 @@ add_library(herding_control STATIC
   formation_field.cpp
   attacker_controller.cpp
   arc_formation.cpp
+  attacker_groups.cpp
   finite_time_control.cpp
   defender_controller.cpp
   herding_model.cpp

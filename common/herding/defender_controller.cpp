@@ -44,6 +44,27 @@ double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time
   return solvePsiPrime(psi, magnitude, std::atan2(push.y(), push.x()), arcMagnitude(count, model.defender.spread));
 }
 
+// Eq. (desired_psi_dash), docs/paper.md E2, at the target's centre.
+double targetPsiPrime(const HerdingModel& model, const HerdTarget& target, double time, int count, double shift,
+                      double* psi_out) {
+  const bool now = shift == 0.0;  // the exact arithmetic of formationPsiPrime: one-attacker runs keep their bytes
+  const Vec2 r_a = now ? target.position : Vec2(target.position + shift * target.velocity);
+  const double psi = formationHeading(model, r_a, now ? time : time + shift, target.safe_entry_time);
+  if (psi_out) *psi_out = psi;
+  const Vec2 push = attackerObstaclePush(model.obstacles, r_a, model.attacker.sensing_radius).sum;
+  const double magnitude = push.norm();
+  if (magnitude == 0.0) return psi;
+  return solvePsiPrime(psi, magnitude, std::atan2(push.y(), push.x()), arcMagnitude(count, target.spread));
+}
+
+Vec2 targetGoal(const HerdingModel& model, const HerdTarget& target, double psi_prime, int rank, int count) {
+  if (target.members > 1) {
+    return groupSlotGoal(model.defender, target.member_positions, psi_prime, target.spread, rank, count, target.front);
+  }
+  return goalPosition(target.position, model.defender.formation_radius,
+                      arcAngle(psi_prime, arcOffset(rank, count, target.spread)));
+}
+
 // Eq. (defendCombVectField1), docs/paper.md E4.
 DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const Vec2& r_gj,
                             const std::vector<Vec2>& defenders, const std::vector<bool>& alive, int self,
@@ -108,14 +129,18 @@ Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optio
                       arcAngle(psi_prime, arcOffset(rank, count, model.defender.spread)));
 }
 
+Vec2 arcGoal(const HerdingModel& model, const HerdTarget& target, double time, int rank, int count) {
+  return targetGoal(model, target, targetPsiPrime(model, target, time, count, 0.0, nullptr), rank, count);
+}
+
 // Several attackers (not in the paper): a defender keeps clear of every attacker but its own, as
 // it does of other defenders (a blend to a unit push away inside the detour zone), so a team that
 // passes another team's attacker, or shares S with it, does not touch it (R_ad) nor herd it.
 static DefenderField withOtherAttackers(const HerdingModel& model, DefenderField f, const Vec2& r_dj,
-                                        const DefenderObservation& obs, std::size_t own) {
+                                        const DefenderObservation& obs, const TeamPlan& plan, int own) {
   const Triplet& t = model.defender.attacker_avoidance;
   for (std::size_t b = 0; b < obs.attacker_positions.size(); ++b) {
-    if (b == own || !obs.attacker_alive[b]) continue;
+    if (static_cast<int>(b) == own || plan.group_of[b] == own || !obs.attacker_alive[b]) continue;
     const Vec2 away = r_dj - obs.attacker_positions[b];
     const double distance = away.norm();
     if (distance >= t.upper) continue;
@@ -142,16 +167,16 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   const std::size_t a = static_cast<std::size_t>(attacker);
   const int count = plan.team_size[a];
   const int rank = plan.rank[static_cast<std::size_t>(index_)];
-  const Vec2& r_a = obs.attacker_positions[a];
-  const Vec2& v_a = obs.attacker_velocities[a];
-  const std::optional<double>& safe_entry_time = plan.safe_entry_time[a];
+  // The team's attacker, or its group as one attacker (attacker_groups.h).
+  const HerdTarget& target = plan.target[a];
+  const Vec2& r_a = target.position;
+  const Vec2& v_a = target.velocity;
 
   // psi' and its rate: a central difference of psi' along the attacker's motion (docs/paper.md E2).
-  out.psi_prime = formationPsiPrime(m, r_a, obs.time, safe_entry_time, count, &out.psi);
+  out.psi_prime = targetPsiPrime(m, target, obs.time, count, 0.0, &out.psi);
   const double h = d.rate_step;
-  const Vec2 shift = h * v_a;
-  const double ahead = formationPsiPrime(m, r_a + shift, obs.time + h, safe_entry_time, count);
-  const double behind = formationPsiPrime(m, r_a - shift, obs.time - h, safe_entry_time, count);
+  const double ahead = targetPsiPrime(m, target, obs.time, count, h, nullptr);
+  const double behind = targetPsiPrime(m, target, obs.time, count, -h, nullptr);
   out.psi_prime_rate = wrapPi(ahead - behind) / (2.0 * h);
   // Several attackers (not in the paper): |psi'_dot| <= psi'_dot_max, the bound Sec. VI's k_d0
   // assumes. Teams that jostle can push an attacker through r_s before its T_s, where F^f turns
@@ -162,9 +187,27 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
     out.psi_prime_rate = std::clamp(out.psi_prime_rate, -d.psi_prime_rate_max, d.psi_prime_rate_max);
   }
 
-  const double alpha = arcAngle(out.psi_prime, arcOffset(rank, count, d.spread));
-  out.goal = goalPosition(r_a, d.formation_radius, alpha);
-  const Vec2 goal_velocity = goalVelocity(v_a, d.formation_radius, alpha, out.psi_prime_rate);
+  Vec2 goal_velocity;
+  if (target.members == 1) {
+    const double alpha = arcAngle(out.psi_prime, arcOffset(rank, count, target.spread));
+    out.goal = goalPosition(r_a, d.formation_radius, alpha);
+    goal_velocity = goalVelocity(v_a, d.formation_radius, alpha, out.psi_prime_rate);  // Eq. (desiredDefVel)
+  } else {
+    // A group's slot moves with its members and psi': a central difference of the slot (Eq. desiredDefVel
+    // in closed form holds for one attacker only), bounded by the paper's bound on |r_g_dot|,
+    // v_a + R_ad psi'_dot_max = v_max_d - k_d0, so that with |v^0| <= k_d0 the command stays in v_max_d.
+    out.goal = groupSlotGoal(d, target.member_positions, out.psi_prime, target.spread, rank, count, target.front);
+    moved_.resize(target.member_positions.size());
+    for (std::size_t k = 0; k < moved_.size(); ++k)
+      moved_[k] = target.member_positions[k] + h * target.member_velocities[k];
+    const Vec2 goal_ahead = groupSlotGoal(d, moved_, ahead, target.spread, rank, count, target.front);
+    for (std::size_t k = 0; k < moved_.size(); ++k)
+      moved_[k] = target.member_positions[k] - h * target.member_velocities[k];
+    const Vec2 goal_behind = groupSlotGoal(d, moved_, behind, target.spread, rank, count, target.front);
+    goal_velocity = (goal_ahead - goal_behind) / (2.0 * h);
+    const double bound = d.max_speed - d.gains.k_d0;
+    if (goal_velocity.norm() > bound) goal_velocity *= bound / goal_velocity.norm();
+  }
 
   const std::vector<int>* nearby = nullptr;
   if (neighbours && neighbours->cell() >= d.defender_triplet.upper) {
@@ -173,8 +216,17 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   }
   // Every defender, of every team, is avoided (Eq. defendCombVectField1 over all of them).
   DefenderField field = defenderField(m, self, out.goal, obs.defender_positions, obs.defender_alive, index_, nearby);
-  if (d.approach == Approach::kSafe) field = withAttackerDetour(m, field, self, out.goal, r_a);
-  if (obs.attacker_positions.size() > 1) field = withOtherAttackers(m, field, self, obs, a);
+  if (d.approach == Approach::kSafe) {
+    if (target.members == 1) {
+      field = withAttackerDetour(m, field, self, out.goal, obs.attacker_positions[a]);
+    } else {  // round every member of the group
+      for (std::size_t b = 0; b < obs.attacker_positions.size(); ++b) {
+        if (plan.group_of[b] == attacker)
+          field = withAttackerDetour(m, field, self, out.goal, obs.attacker_positions[b]);
+      }
+    }
+  }
+  if (obs.attacker_positions.size() > 1) field = withOtherAttackers(m, field, self, obs, plan, attacker);
   const Vec2 v0 = finiteTimeVelocity(self - out.goal, field.field, d.gains);
   // Eq. (defendCont1).
   if (field.conflict) {

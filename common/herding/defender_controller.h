@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/herding/attacker_groups.h"
 #include "common/herding/herding_model.h"
 #include "common/math/neighbour_grid.h"
 #include "common/math/types.h"
@@ -21,14 +22,17 @@ struct DefenderObservation {
   std::vector<bool> defender_alive;      // the arc is formed by the live ones only
 };
 
-// The defenders' split into teams at one state, one team per attacker it herds (TeamCoordinator).
-// With one attacker the team is every live defender, ranked in index order: the paper's arc.
+// The defenders' split into teams at one state, one team per group of attackers (TeamCoordinator),
+// named by its lead (its lowest index). With one attacker the team is every live defender, ranked in
+// index order: the paper's arc.
 struct TeamPlan {
-  std::vector<int> attacker_of;  // per defender: the attacker its team herds, -1 none (dead, spare,
-                                 // or no attacker sensed yet: it holds, docs/paper.md G2)
+  std::vector<int> attacker_of;  // per defender: the lead of the group its team herds, -1 none (dead,
+                                 // spare, or no attacker sensed yet: it holds, docs/paper.md G2)
   std::vector<int> rank;         // per defender: its slot j = 1..N_team on the team's arc, 0 none
-  std::vector<int> team_size;    // per attacker: N_team, 0 without a team
-  std::vector<std::optional<double>> safe_entry_time;  // per attacker: T_s of its team (E6, G9)
+  std::vector<int> team_size;    // per attacker: N_team of the group it leads, 0 without a team
+  std::vector<std::optional<double>> safe_entry_time;  // per attacker: its T_s (E6, G9)
+  std::vector<int> group_of;       // per attacker: its group's lead (attacker_groups.h), -1 not in play
+  std::vector<HerdTarget> target;  // per lead with a team: what the team herds, at this state
 };
 
 enum class DefenderMode {
@@ -58,6 +62,14 @@ double formationHeading(const HerdingModel& model, const Vec2& r_a, double time,
 // F_o and gamma from the attacker's own obstacle model (Eq. attackVectField3).
 double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time,
                          int count, double* psi = nullptr);
+// The same for a team's target (attacker_groups.h): at its centre, with its arc's count, spread and
+// T_s, the target moved by `shift` seconds along its velocity (for the rate).
+double targetPsiPrime(const HerdingModel& model, const HerdTarget& target, double time, int count, double shift,
+                      double* psi);
+
+// Slot `rank` of `count` round a target at psi': the paper's arc (Eq. desiredDefPos) for one
+// attacker, the group's arc (groupArcGoal) for several.
+Vec2 targetGoal(const HerdingModel& model, const HerdTarget& target, double psi_prime, int rank, int count);
 
 struct DefenderField {
   Vec2 field{0.0, 0.0};
@@ -79,6 +91,8 @@ DefenderField defenderField(const HerdingModel& model, const Vec2& r_dj, const V
 // (desiredDefPos).
 Vec2 arcGoal(const HerdingModel& model, const Vec2& r_a, double time, std::optional<double> safe_entry_time, int rank,
              int count);
+// The same round a target.
+Vec2 arcGoal(const HerdingModel& model, const HerdTarget& target, double time, int rank, int count);
 
 class DefenderController {
  public:
@@ -94,6 +108,7 @@ class DefenderController {
   const HerdingModel* model_;
   int index_;
   std::vector<int> nearby_;  // scratch for the grid's candidates
+  std::vector<Vec2> moved_;  // scratch: a group's members a rate step ahead or behind
 };
 
 }  // namespace herding::core

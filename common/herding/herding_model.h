@@ -9,6 +9,16 @@
 
 namespace herding::core {
 
+// How attackers are grouped and a group's arc sized (common/herding/attacker_groups.h).
+struct AttackerGrouping {
+  double join_distance = 3.0;             // m: attackers closer than this join one group
+  double split_distance = 4.0;            // m: a group's members stay together while closer than this
+  double group_spread = 4.0 * kPi / 3.0;  // rad: a group's arc spans at least this (the scenario's Delta if more)
+  double chord_target = 0.55;             // m: a group arc's neighbour chord when its slots are (re)counted
+  double chord_max = 1.0;                 // m: and the most it may grow to, below 2 R_bar_d^a = 1.2
+  double second_row_gap = 0.8;            // m: a group's second row beyond its arc (> R_d^{a,u} - R_ad + R_d^{d,u})
+};
+
 struct DefenderModel {
   double max_speed = 3.0;
   double radius = 0.1;
@@ -24,6 +34,7 @@ struct DefenderModel {
   Approach approach = Approach::kPaper;
   Triplet attacker_avoidance;         // safe approach: defenders flow round the attacker inside this
   double formation_tolerance = 0.05;  // safe approach: T_s counts once every |e_j| is below this
+  AttackerGrouping grouping;          // several attackers
 };
 
 // Safe approach: P as an obstacle of the formation field (this project's remedy for docs/paper.md G8), in distance from

@@ -31,14 +31,23 @@ Scenario randomScenario(std::uint64_t seed, int index, int attackers) {
   s.safe_area = {uniform(45, 70) * unitFromAngle(safe_angle), 5.0 * std::sqrt(static_cast<double>(attackers))};
   s.attackers[0].position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
   if (attackers > 1) {
-    // Listed attackers a1..aM on the same ring, at least 10 m apart.
+    // Listed attackers a1..aM on the same ring, at least 10 m apart; in a third of the layouts
+    // (drawn apart from the main sequence, so that the others stay what they were) a2 starts
+    // together with a1, 3-10 m from it.
     s.attackers[0].id = listedAttackerId(0);
+    const bool together = mix(seed ^ mix(static_cast<std::uint64_t>(index) ^ 0x746F676574686572ull)) % 3 == 0;
     while (static_cast<int>(s.attackers.size()) < attackers) {
       AttackerSpec a = s.attackers[0];
       a.id = listedAttackerId(static_cast<int>(s.attackers.size()));
-      a.position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
-      bool apart = true;
-      for (const AttackerSpec& b : s.attackers) apart &= (a.position - b.position).norm() > 10.0;
+      const bool second_together = together && s.attackers.size() == 1;
+      if (second_together) {
+        a.position = s.attackers[0].position + uniform(3, 10) * unitFromAngle(uniform(0, 2 * kPi));
+      } else {
+        a.position = uniform(45, 60) * unitFromAngle(uniform(0, 2 * kPi));
+      }
+      const double ring = a.position.norm();
+      bool apart = ring >= 45.0 && ring <= 60.0;
+      for (const AttackerSpec& b : s.attackers) apart &= second_together || (a.position - b.position).norm() > 10.0;
       if (apart) s.attackers.push_back(a);
     }
   }

@@ -100,6 +100,7 @@ std::string summaryJson(const RunSummary& s) {
                            {"t_safe", optional(a.t_safe)},
                            {"breached", a.breached},
                            {"team", a.team},
+                           {"group", a.group},
                            {"t_first_entry", optional(a.t_first_entry)},
                            {"t_breach", optional(a.t_breach)},
                            {"max_ratio_E_ao", a.max_ratio.e_ao},

@@ -145,16 +145,22 @@ void RunMonitor::observeTeams(const WorldState& state) {
   }
   for (std::size_t j = 0; j < n; ++j) {
     const AgentState& dj = state.defenders[j];
-    const int a = plan.attacker_of[j];
-    if (!dj.alive || a < 0) continue;
-    SafetyRatios& worst = summary_.attackers[static_cast<std::size_t>(a)].max_ratio;
+    const int lead = plan.attacker_of[j];
+    if (!dj.alive || lead < 0) continue;
+    double e_do = 0.0;
+    double r_dd = 0.0;
     for (const ObstacleModel& o : model_->obstacles) {
-      worst.e_do =
-          std::max(worst.e_do, criticalRatio(o.defender_levels.lower, superEllipticDistance(o.shape, dj.position)));
+      e_do = std::max(e_do, criticalRatio(o.defender_levels.lower, superEllipticDistance(o.shape, dj.position)));
     }
     for (std::size_t l = 0; l < n; ++l) {
       if (l == j || !state.defenders[l].alive) continue;
-      worst.r_dd = std::max(worst.r_dd, criticalRatio(r_dd_min, (dj.position - state.defenders[l].position).norm()));
+      r_dd = std::max(r_dd, criticalRatio(r_dd_min, (dj.position - state.defenders[l].position).norm()));
+    }
+    for (std::size_t a = 0; a < state.attackers.size(); ++a) {
+      if (static_cast<int>(a) != lead && plan.group_of[a] != lead) continue;
+      SafetyRatios& worst = summary_.attackers[a].max_ratio;
+      worst.e_do = std::max(worst.e_do, e_do);
+      worst.r_dd = std::max(worst.r_dd, r_dd);
     }
   }
 }
@@ -174,9 +180,11 @@ RunSummary RunMonitor::summary() const {
     s.breached = s.breached || out.breached;
     out.team.clear();
     const TeamPlan& plan = teams_.plan();
-    for (int rank = 1; rank <= plan.team_size[a]; ++rank) {
+    const int lead = plan.group_of[a] >= 0 ? plan.group_of[a] : static_cast<int>(a);
+    out.group = summary_.attackers[static_cast<std::size_t>(lead)].id;
+    for (int rank = 1; rank <= plan.team_size[static_cast<std::size_t>(lead)]; ++rank) {
       for (std::size_t j = 0; j < plan.rank.size(); ++j) {
-        if (plan.attacker_of[j] == static_cast<int>(a) && plan.rank[j] == rank) out.team.push_back(defender_ids_[j]);
+        if (plan.attacker_of[j] == lead && plan.rank[j] == rank) out.team.push_back(defender_ids_[j]);
       }
     }
   }

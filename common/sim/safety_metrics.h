@@ -48,7 +48,7 @@ struct WorldTakeover {
 // One attacker's outcome in a scenario with `attackers:`. Its ratios are its team's (Sec. VII's
 // four, per team): E_ao of the attacker, R_ad of the attacker to every live defender, E_do of the
 // team's defenders, R_dd of the team's defenders to every other live defender; maxima over the run,
-// a defender counting for the team it was on at each state.
+// a defender counting for the team it was on at each state (a group's team for every member).
 struct AttackerOutcome {
   std::string id;
   bool herded = false;
@@ -57,7 +57,8 @@ struct AttackerOutcome {
   bool breached = false;
   std::optional<double> t_breach;
   SafetyRatios max_ratio;
-  std::vector<std::string> team;  // the defenders on its arc at the end, by rank
+  std::vector<std::string> team;  // the defenders on its group's arc at the end, by rank
+  std::string group;              // its group at the end, by its lead's id (attacker_groups.h)
 };
 
 struct RunSummary {

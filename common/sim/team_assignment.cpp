@@ -71,12 +71,23 @@ TeamCoordinator::TeamCoordinator(const HerdingModel& model, int attackers, int d
   plan_.rank.assign(n, 0);
   plan_.team_size.assign(m, 0);
   plan_.safe_entry_time.assign(m, std::nullopt);
+  plan_.group_of.assign(m, -1);
+
+  plan_.target.assign(m, HerdTarget{});
   sensed_.assign(m, false);
 }
 
 TeamCoordinator::TeamCoordinator(const HerdingModel& model, const Scenario& scenario)
     : TeamCoordinator(model, scenario.attackerCount(), scenario.defenderCount(),
                       balancedTeamSizes(scenario.defenderCount(), scenario.attackerCount()).back()) {}
+
+// A lone attacker in S; a group with the circle round its centroid through its farthest member in
+// S, so that the trap's orbit round r_s (which keeps the centroid's distance) keeps every member in.
+static bool insideSafeArea(const HerdingModel& m, const HerdTarget& target) {
+  double extent = 0.0;
+  for (const Vec2& p : target.member_positions) extent = std::max(extent, (p - target.position).norm());
+  return (target.position - m.safe_area.center).norm() + extent <= m.safe_area.radius;
+}
 
 const TeamPlan& TeamCoordinator::update(const DefenderObservation& obs) {
   const HerdingModel& m = *model_;
@@ -89,24 +100,57 @@ const TeamPlan& TeamCoordinator::update(const DefenderObservation& obs) {
   }
   if (attackers == 1) {
     assignOne(obs);
+    plan_.group_of[0] = sensed_[0] ? 0 : -1;
   } else {
+    in_play_.resize(attackers);
+    for (std::size_t a = 0; a < attackers; ++a) in_play_[a] = sensed_[a] && obs.attacker_alive[a];
+    plan_.group_of = groupAttackers(obs.attacker_positions, in_play_, plan_.group_of, m.defender.grouping);
     scratch_key_.assign(obs.defender_alive.begin(), obs.defender_alive.end());
-    for (std::size_t a = 0; a < attackers; ++a) scratch_key_.push_back(sensed_[a] && obs.attacker_alive[a]);
+    scratch_key_.insert(scratch_key_.end(), plan_.group_of.begin(), plan_.group_of.end());
     if (scratch_key_ != live_key_) {
       live_key_.swap(scratch_key_);
       assignTeams(obs);
+    } else {
+      updateTargets(obs);
+      if (countFronts(obs)) assignTeams(obs);  // a group's arc grew or shrank past its slots
     }
   }
-  // T_s: the first time the attacker is in S (docs/paper.md E6: latched); with the safe approach
-  // only once its team's formation holds (docs/paper.md G9).
+  updateTargets(obs);
+  // T_s: the first time the attacker (a group: its centroid) is in S (docs/paper.md E6: latched);
+  // with the safe approach only once its team's formation holds (docs/paper.md G9). A group's
+  // members all take it then (a member that had one before starts its trap again with the group).
   for (std::size_t a = 0; a < attackers; ++a) {
-    if (plan_.team_size[a] == 0 || plan_.safe_entry_time[a]) continue;
-    if ((obs.attacker_positions[a] - m.safe_area.center).norm() <= m.safe_area.radius &&
-        (m.defender.approach == Approach::kPaper || formationHolds(obs, a))) {
-      plan_.safe_entry_time[a] = obs.time;
+    if (plan_.team_size[a] == 0 || plan_.target[a].safe_entry_time) continue;
+    if (insideSafeArea(m, plan_.target[a]) && (m.defender.approach == Approach::kPaper || formationHolds(obs, a))) {
+      for (std::size_t b = 0; b < attackers; ++b) {
+        if (b == a || plan_.group_of[b] == static_cast<int>(a)) plan_.safe_entry_time[b] = obs.time;
+      }
+      plan_.target[a].safe_entry_time = obs.time;
     }
   }
   return plan_;
+}
+
+void TeamCoordinator::updateTargets(const DefenderObservation& obs) {
+  for (std::size_t a = 0; a < plan_.target.size(); ++a) {
+    if (plan_.group_of[a] != static_cast<int>(a)) continue;
+    updateHerdTarget(model_->defender, obs.attacker_positions, obs.attacker_velocities, plan_.safe_entry_time,
+                     plan_.group_of, static_cast<int>(a), plan_.target[a]);
+  }
+}
+
+bool TeamCoordinator::countFronts(const DefenderObservation& obs) {
+  bool changed = false;
+  for (std::size_t a = 0; a < plan_.target.size(); ++a) {
+    HerdTarget& t = plan_.target[a];
+    if (plan_.group_of[a] != static_cast<int>(a) || t.members < 2 || plan_.team_size[a] < 2) continue;
+    const double psi_prime = targetPsiPrime(*model_, t, obs.time, plan_.team_size[a], 0.0, nullptr);
+    const double length = groupArcLength(t.member_positions, model_->defender.formation_radius, psi_prime, t.spread);
+    const int front = groupFront(model_->defender, length, plan_.team_size[a], t.front);
+    changed = changed || front != t.front;
+    t.front = front;
+  }
+  return changed;
 }
 
 // The paper's one arc: every live defender, ranked in index order, once the attacker is sensed.
@@ -131,6 +175,17 @@ void TeamCoordinator::assignTeams(const DefenderObservation& obs) {
   }
   plan_.team_size = teamSizes(*model_, obs.attacker_positions, in_play, plan_.safe_entry_time,
                               static_cast<int>(live.size()), max_team_size_);
+  // A group's team is its members' teams together (its lead's).
+  for (std::size_t a = 0; a < plan_.team_size.size(); ++a) {
+    const int lead = plan_.group_of[a];
+    if (lead < 0 || lead == static_cast<int>(a)) continue;
+    int& team = plan_.team_size[static_cast<std::size_t>(lead)];
+    team += plan_.team_size[a];
+    plan_.team_size[a] = 0;
+  }
+  updateTargets(obs);  // the slots are placed round the new groups
+  for (HerdTarget& t : plan_.target) t.front = 0;
+  countFronts(obs);
   std::fill(plan_.attacker_of.begin(), plan_.attacker_of.end(), -1);
   std::fill(plan_.rank.begin(), plan_.rank.end(), 0);
   std::vector<TeamSlots> teams;
@@ -141,7 +196,7 @@ void TeamCoordinator::assignTeams(const DefenderObservation& obs) {
     TeamSlots team;
     team.attacker = static_cast<int>(a);
     for (int k = 1; k <= size; ++k) {
-      team.goals.push_back(arcGoal(*model_, obs.attacker_positions[a], obs.time, plan_.safe_entry_time[a], k, size));
+      team.goals.push_back(arcGoal(*model_, plan_.target[a], obs.time, k, size));
     }
     placed += size;
     teams.push_back(std::move(team));
@@ -171,12 +226,11 @@ void TeamCoordinator::assignTeams(const DefenderObservation& obs) {
 bool TeamCoordinator::formationHolds(const DefenderObservation& obs, std::size_t a) const {
   const HerdingModel& m = *model_;
   const int count = plan_.team_size[a];
-  const Vec2& r_a = obs.attacker_positions[a];
-  const double psi_prime = formationPsiPrime(m, r_a, obs.time, std::nullopt, count);
+  const HerdTarget& target = plan_.target[a];
+  const double psi_prime = targetPsiPrime(m, target, obs.time, count, 0.0, nullptr);  // no T_s yet
   for (std::size_t j = 0; j < plan_.attacker_of.size(); ++j) {
     if (plan_.attacker_of[j] != static_cast<int>(a)) continue;
-    const Vec2 goal = goalPosition(r_a, m.defender.formation_radius,
-                                   arcAngle(psi_prime, arcOffset(plan_.rank[j], count, m.defender.spread)));
+    const Vec2 goal = targetGoal(m, target, psi_prime, plan_.rank[j], count);
     if ((obs.defender_positions[j] - goal).norm() > m.defender.formation_tolerance) return false;
   }
   return true;

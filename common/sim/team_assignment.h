@@ -46,9 +46,10 @@ class TeamCoordinator {
 
   // The plan for this state. Latches, per attacker, "sensed" (inside rho_d^s round r_p, G2) and
   // T_s (E6; with the safe approach once its team holds the formation, G9); with several attackers
-  // re-assigns every team whenever the live defenders or the attackers in play (sensed, alive)
-  // change, and keeps the plan otherwise. One attacker: its team is every live defender in index
-  // order, the paper's arc, exactly as with one controller.
+  // groups the attackers in play (sensed, alive; groupAttackers), one team per group, and
+  // re-assigns every team whenever the live defenders, the attackers in play or the groups change,
+  // keeping the plan otherwise; the targets follow their members at every state. One attacker: its
+  // team is every live defender in index order, the paper's arc, exactly as with one controller.
   const TeamPlan& update(const DefenderObservation& observation);
   const TeamPlan& plan() const { return plan_; }
   // How many times the teams were (re)assigned, and at which time the last one was.
@@ -58,15 +59,19 @@ class TeamCoordinator {
  private:
   void assignOne(const DefenderObservation& obs);
   void assignTeams(const DefenderObservation& obs);
-  // Every member of attacker a's team within formation_tolerance of its slot (safe approach, G9).
+  // Every member of lead a's team within formation_tolerance of its slot (safe approach, G9).
   bool formationHolds(const DefenderObservation& obs, std::size_t a) const;
+  void updateTargets(const DefenderObservation& obs);
+  // Recounts the slots on each group's arc (groupFront); true if any count changed.
+  bool countFronts(const DefenderObservation& obs);
 
   const HerdingModel* model_;
   int max_team_size_;
   TeamPlan plan_;
   std::vector<bool> sensed_;
-  std::vector<bool> live_key_;  // the live defenders, then the attackers in play, at the last assignment
-  std::vector<bool> scratch_key_;
+  std::vector<int> live_key_;  // the live defenders, then the attackers' groups, at the last assignment
+  std::vector<int> scratch_key_;
+  std::vector<bool> in_play_;
   int assignments_ = 0;
   double last_assignment_time_ = 0.0;
 };

@@ -216,6 +216,30 @@ std::string SceneBuilder::update(const core::WorldState& state) {
       }
     }
   }
+  // Groups of attackers herded by one team (attacker_groups.h): "group aK" is the lead's id, and a
+  // circle round each group of several (1 m outside its members), in its lead's colour.
+  Json groups = entity("groups", stamp);
+  for (std::size_t a = 0; a < m && a < state.attackers.size(); ++a) {
+    const int lead = plan.group_of[a] >= 0 ? plan.group_of[a] : static_cast<int>(a);
+    teams.push_back(
+        {{"key", "group " + scenario_.agentId(a)}, {"value", scenario_.agentId(static_cast<std::size_t>(lead))}});
+    if (lead != static_cast<int>(a)) continue;
+    std::vector<core::Vec2> members;
+    for (std::size_t b = 0; b < m; ++b) {
+      if (plan.group_of[b] == static_cast<int>(a)) members.push_back(state.attackers[b].position);
+    }
+    if (members.size() < 2) continue;
+    core::Vec2 centre = core::Vec2::Zero();
+    for (const core::Vec2& p : members) centre += p;
+    centre /= static_cast<double>(members.size());
+    double radius = 0.0;
+    for (const core::Vec2& p : members) radius = std::max(radius, (p - centre).norm());
+    radius += 1.0;
+    std::vector<core::Vec2> circle;
+    for (int k = 0; k < 48; ++k) circle.push_back(centre + radius * core::unitFromAngle(2.0 * core::kPi * k / 48.0));
+    const double* rgb = kColourGroups[a % kGroupCount].attacker;
+    groups["lines"].push_back(line(1, circle, colour(rgb[0], rgb[1], rgb[2], 0.8), 0.08));
+  }
   Json status = entity("status", stamp);
   const std::pair<const char*, double> values[] = {
       {"E_ao", now_.e_ao},       {"E_do", now_.e_do},       {"R_dd", now_.r_dd},       {"R_ad", now_.r_ad},
@@ -233,13 +257,13 @@ std::string SceneBuilder::update(const core::WorldState& state) {
                                      phase_ + "  E_ao " + number(now_.e_ao) + "  E_do " + number(now_.e_do) +
                                      "  R_dd " + number(now_.r_dd) + "  R_ad " + number(now_.r_ad),
                                  12.0, colour(1, 1, 1, 1)));
-  // The JSON of {"deletions": [], "entities": [static..., agents, trails, goals, status]}, written
+  // The JSON of {"deletions": [], "entities": [static..., agents, trails, goals, groups, status]}, written
   // directly: parsing and copying the static part each time was most of a scene's cost.
   const std::string stamp_text = stamp.dump();
   std::string out = R"({"deletions":[],"entities":[)";
   for (const std::string& rest : static_entities_after_timestamp_)
     out.append(R"({"timestamp":)").append(stamp_text).append(",").append(rest).append(",");
-  for (const Json* e : {&agents, &trails, &goals, &status}) out += e->dump() + ",";
+  for (const Json* e : {&agents, &trails, &goals, &groups, &status}) out += e->dump() + ",";
   out.back() = ']';
   return out + "}";
 }
