@@ -156,7 +156,7 @@ Vec2 groupSlotGoal(const DefenderModel& model, const std::vector<Vec2>& members,
 }
 
 double groupArcLength(const std::vector<Vec2>& members, double formation_radius, double psi_prime, double spread) {
-  std::vector<Vec2> curve;
+  thread_local std::vector<Vec2> curve;  // no allocation per step
   offsetCurve(members, formation_radius, psi_prime, spread, curve);
   return polylineLength(curve);
 }

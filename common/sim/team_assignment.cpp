@@ -101,6 +101,7 @@ const TeamPlan& TeamCoordinator::update(const DefenderObservation& obs) {
   if (attackers == 1) {
     assignOne(obs);
     plan_.group_of[0] = sensed_[0] ? 0 : -1;
+    updateTargets(obs);
   } else {
     in_play_.resize(attackers);
     for (std::size_t a = 0; a < attackers; ++a) in_play_[a] = sensed_[a] && obs.attacker_alive[a];
@@ -115,7 +116,6 @@ const TeamPlan& TeamCoordinator::update(const DefenderObservation& obs) {
       if (countFronts(obs)) assignTeams(obs);  // a group's arc grew or shrank past its slots
     }
   }
-  updateTargets(obs);
   // T_s: the first time the attacker (a group: its centroid) is in S (docs/paper.md E6: latched);
   // with the safe approach only once its team's formation holds (docs/paper.md G9). A group's
   // members all take it then (a member that had one before starts its trap again with the group).
@@ -179,8 +179,7 @@ void TeamCoordinator::assignTeams(const DefenderObservation& obs) {
   for (std::size_t a = 0; a < plan_.team_size.size(); ++a) {
     const int lead = plan_.group_of[a];
     if (lead < 0 || lead == static_cast<int>(a)) continue;
-    int& team = plan_.team_size[static_cast<std::size_t>(lead)];
-    team += plan_.team_size[a];
+    plan_.team_size[static_cast<std::size_t>(lead)] += plan_.team_size[a];
     plan_.team_size[a] = 0;
   }
   updateTargets(obs);  // the slots are placed round the new groups
