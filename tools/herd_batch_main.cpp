@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "common/io/random_scenario.h"
 #include "common/io/run_output.h"
 #include "common/io/scenario_loader.h"
+#include "common/math/split_mix.h"
 #include "common/sim/embedded_simulator.h"
 
 namespace {
@@ -40,13 +42,62 @@ struct BatchOptions {
   std::string out_dir;
   std::string approach = "paper";
   int attackers = 1;
+  std::string dynamics = "single_integrator";  // of the defenders: MODEL[:BOUND]
+  DynamicsSpec defender_dynamics;
+  SensingSpec sensing;
 };
 
-// Scenario `index` of the batch: the seed's random layout, with the batch's approach.
+// --dynamics MODEL[:BOUND]: unicycle:OMEGA_MAX (rad/s), double_integrator:A_MAX (m/s^2), or
+// single_integrator. Empty when it parses, else what is wrong.
+std::string parseDynamics(const std::string& text, DynamicsSpec& out) {
+  const std::size_t colon = text.find(':');
+  const std::string model = text.substr(0, colon);
+  const std::string bound = colon == std::string::npos ? "" : text.substr(colon + 1);
+  out = DynamicsSpec{};
+  if (model == "single_integrator") {
+    return bound.empty() ? "" : "single_integrator takes no bound";
+  }
+  if (model != "unicycle" && model != "double_integrator") {
+    return "the model must be single_integrator, unicycle[:OMEGA_MAX] or double_integrator[:A_MAX]";
+  }
+  out.model = model == "unicycle" ? DynamicsModel::kUnicycle : DynamicsModel::kDoubleIntegrator;
+  if (bound.empty()) return "";
+  double value = 0.0;
+  try {
+    std::size_t used = 0;
+    value = std::stod(bound, &used);
+    if (used != bound.size()) throw std::invalid_argument(bound);
+  } catch (const std::exception&) {
+    return "the bound (" + bound + ") must be a number";
+  }
+  if (!(value > 0.0) || !std::isfinite(value)) return "the bound (" + bound + ") must be positive";
+  (out.model == DynamicsModel::kUnicycle ? out.max_turn_rate : out.max_acceleration) = value;
+  return "";
+}
+
+// Scenario `index` of the batch: the seed's random layout, with the batch's approach, the
+// defenders' dynamics and the sensing (its draws seeded by the batch's seed and the index).
 Scenario batchScenario(const BatchOptions& o, int index) {
   Scenario s = randomScenario(o.seed, index, o.attackers);
   s.herding.approach = o.approach == "safe" ? Approach::kSafe : Approach::kPaper;
+  s.defender_dynamics = o.defender_dynamics;
+  s.sensing = o.sensing;
+  s.sensing.seed = splitMix64(o.seed ^ splitMix64(static_cast<std::uint64_t>(index)));
   return s;
+}
+
+// "unicycle 2 rad/s, noise 0.1 m, delay 5 steps" for the table's title; empty for ideal agents.
+std::string conditions(const BatchOptions& o) {
+  std::string text;
+  const auto add = [&](const std::string& item) { text += (text.empty() ? "" : ", ") + item; };
+  const DynamicsSpec& d = o.defender_dynamics;
+  if (d.model == DynamicsModel::kUnicycle) add("unicycle defenders " + formatDouble(d.max_turn_rate) + " rad/s");
+  if (d.model == DynamicsModel::kDoubleIntegrator)
+    add("double-integrator defenders " + formatDouble(d.max_acceleration) + " m/s^2");
+  if (o.sensing.position_sigma > 0.0) add("noise " + formatDouble(o.sensing.position_sigma) + " m");
+  if (o.sensing.delay_steps > 0) add("delay " + std::to_string(o.sensing.delay_steps) + " steps");
+  if (o.sensing.state_loss > 0.0) add("state loss " + formatDouble(o.sensing.state_loss));
+  return text;
 }
 
 // Every scenario of the batch, run on o.jobs threads; a progress bar on a terminal.
@@ -107,8 +158,11 @@ Tally tally(const std::vector<Row>& rows) {
 
 void printTable(const BatchOptions& o, const Tally& t) {
   const auto pct = [&](int k) { return 100.0 * k / o.count; };
-  std::printf("herd_batch: %d scenarios, seed %llu, approach %s%s\n", o.count, static_cast<unsigned long long>(o.seed),
-              o.approach.c_str(), o.attackers > 1 ? (", " + std::to_string(o.attackers) + " attackers").c_str() : "");
+  const std::string extra = conditions(o);
+  std::printf("herd_batch: %d scenarios, seed %llu, approach %s%s%s\n", o.count,
+              static_cast<unsigned long long>(o.seed), o.approach.c_str(),
+              o.attackers > 1 ? (", " + std::to_string(o.attackers) + " attackers").c_str() : "",
+              extra.empty() ? "" : (", " + extra).c_str());
   std::printf("%-34s %7s\n", "", "rate");
   std::printf("%-34s %6.1f%%\n", "success (herded, safe, in bounds)", pct(t.success));
   std::printf("%-34s %6.1f%%\n", "herded into S and kept there", pct(t.herded));
@@ -169,11 +223,23 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the batch");
   app.add_option("--jobs", o.jobs, "threads")->check(CLI::Range(1, 256));
   app.add_option("--out", o.out_dir, "folder for batch.csv and the failing scenarios");
+  app.add_option("--dynamics", o.dynamics,
+                 "the defenders' dynamics: single_integrator (default), unicycle[:OMEGA_MAX rad/s, default 2] or "
+                 "double_integrator[:A_MAX m/s^2, default 2]")
+      ->check([&o](const std::string& text) { return parseDynamics(text, o.defender_dynamics); });
+  app.add_option("--noise", o.sensing.position_sigma, "sensing: Gaussian position noise sigma, m (default 0)")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--delay", o.sensing.delay_steps, "sensing: delay of what agents see, steps (default 0)")
+      ->check(CLI::Range(0, 100000));
+  app.add_option("--state-loss", o.sensing.state_loss,
+                 "sensing: probability that a state never reaches an agent (default 0)")
+      ->check(CLI::Range(0.0, 0.999));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  parseDynamics(o.dynamics, o.defender_dynamics);
   const std::vector<Row> rows = runBatch(o);
   printTable(o, tally(rows));
   if (!o.out_dir.empty()) writeOutFolder(o, rows);

@@ -30,8 +30,11 @@ int main(int argc, char** argv) {
   const HerdingModel model = buildHerdingModel(scenario);
   std::ifstream in(trajectory_path);
   std::string line;
-  if (!in || !std::getline(in, line) || line != "t,id,x,y,vx,vy") {
-    std::cerr << trajectory_path << ": not a trajectory.csv (header t,id,x,y,vx,vy)\n";
+  // A scenario with unicycles adds the column heading (common/io/run_output.h).
+  const bool with_heading = scenario.hasUnicycles();
+  const char* header = with_heading ? "t,id,x,y,vx,vy,heading" : "t,id,x,y,vx,vy";
+  if (!in || !std::getline(in, line) || line != header) {
+    std::cerr << trajectory_path << ": not a trajectory.csv of this scenario (header " << header << ")\n";
     return 2;
   }
   WorldState state = initialState(scenario);
@@ -42,9 +45,11 @@ int main(int argc, char** argv) {
   while (std::getline(in, line)) {
     ++line_number;
     std::istringstream row(line);
-    std::string t, id, x, y, vx, vy;
+    std::string t, id, x, y, vx, vy, heading = "0";
     if (!std::getline(row, t, ',') || !std::getline(row, id, ',') || !std::getline(row, x, ',') ||
-        !std::getline(row, y, ',') || !std::getline(row, vx, ',') || !std::getline(row, vy) || !scenario.slotOf(id)) {
+        !std::getline(row, y, ',') || !std::getline(row, vx, ',') ||
+        !std::getline(row, vy, with_heading ? ',' : '\n') || (with_heading && !std::getline(row, heading)) ||
+        !scenario.slotOf(id)) {
       std::cerr << trajectory_path << ":" << line_number << ": malformed row\n";
       return 2;
     }
@@ -52,6 +57,7 @@ int main(int argc, char** argv) {
     try {
       agent.position = {std::stod(x), std::stod(y)};
       agent.velocity = {std::stod(vx), std::stod(vy)};
+      agent.heading = std::stod(heading);
       state.time = std::stod(t);
     } catch (const std::exception&) {
       std::cerr << trajectory_path << ":" << line_number << ": malformed number\n";

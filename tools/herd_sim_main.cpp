@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
     std::unique_ptr<TrajectoryWriter> trajectory;
     if (!out_dir.empty()) {
       makeDirectories(out_dir);
-      trajectory = std::make_unique<TrajectoryWriter>(out_dir + "/trajectory.csv", agentIds(scenario));
+      trajectory =
+          std::make_unique<TrajectoryWriter>(out_dir + "/trajectory.csv", agentIds(scenario), scenario.hasUnicycles());
     }
     const std::int64_t steps = scenario.stepCount();
     ProgressBar progress(steps, isatty(STDERR_FILENO) != 0);

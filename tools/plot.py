@@ -38,7 +38,9 @@ def read_trajectory(path):
     series = {}
     with open(path) as f:
         for row in csv.DictReader(f):
-            s = series.setdefault(row["id"], {k: [] for k in ("t", "x", "y", "vx", "vy")})
+            # "heading": runs with unicycles (common/io/run_output.h).
+            keys = ("t", "x", "y", "vx", "vy") + (("heading",) if "heading" in row else ())
+            s = series.setdefault(row["id"], {k: [] for k in keys})
             for k in s:
                 s[k].append(float(row[k]))
     return {agent: {k: np.array(v) for k, v in s.items()} for agent, s in series.items()}
@@ -99,6 +101,23 @@ def attacker_groups(summary):
     return {a: members for members in by_lead.values() for a in members}
 
 
+def unicycle_ids(scenario, traj):
+    """The agents the scenario's `dynamics` block makes unicycles."""
+    dynamics = scenario.get("dynamics") or {}
+    kinds = {kind for kind in ("defenders", "attackers")
+             if (dynamics.get(kind) or {}).get("model") == "unicycle"}
+    return [a for a in traj if "heading" in traj[a] and ("defenders" if is_defender(a) else "attackers") in kinds]
+
+
+def draw_headings(ax, s, colour, every_s=5.0):
+    """A unicycle's heading as an arrow every `every_s` seconds of its path, and at its end."""
+    t = s["t"]
+    marks = np.searchsorted(t, np.arange(t[0], t[-1], every_s))
+    marks = np.unique(np.append(marks, len(t) - 1))
+    ax.quiver(s["x"][marks], s["y"][marks], np.cos(s["heading"][marks]), np.sin(s["heading"][marks]),
+              color=colour, angles="xy", scale_units="xy", scale=0.6, width=0.004, headwidth=4, zorder=4)
+
+
 def draw_world(ax, scenario, outlines):
     for o in scenario.get("obstacles") or []:
         (cx, cy), (w, h) = o["center"], o["size"]
@@ -122,6 +141,7 @@ def plot_trajectories(run_dir, scenario, outlines, traj, out):
     colours = agent_colours(traj, summary)
     attackers = attacker_ids(traj)
     groups = attacker_groups(summary)
+    unicycles = unicycle_ids(scenario, traj)
     for agent in attackers + defender_ids(traj):
         s = traj[agent]
         colour = colours.get(agent)
@@ -131,6 +151,8 @@ def plot_trajectories(run_dir, scenario, outlines, traj, out):
         line, = ax.plot(s["x"], s["y"], color=colour, lw=1.4 if agent in attackers else 1.0, label=label)
         ax.plot(s["x"][0], s["y"][0], "o", color=line.get_color(), ms=4)
         ax.plot(s["x"][-1], s["y"][-1], "s", color=line.get_color(), ms=4)
+        if agent in unicycles:
+            draw_headings(ax, s, line.get_color())
     # Each group of several attackers at the end: a dashed circle round its members, in its lead's colour.
     for members in {tuple(m) for m in groups.values() if len(m) > 1}:
         xy = np.array([[traj[a]["x"][-1], traj[a]["y"][-1]] for a in members])

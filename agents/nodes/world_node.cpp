@@ -72,7 +72,7 @@ class WorldNode : public fdds::DataReaderListener {
     if (!options_.out_dir.empty()) {
       core::makeDirectories(options_.out_dir);
       trajectory_path_ = options_.out_dir + "/" + (standby_ ? kStandbyTrajectoryFile : kTrajectoryFile);
-      trajectory_ = std::make_unique<core::TrajectoryWriter>(trajectory_path_, ids_);
+      trajectory_ = std::make_unique<core::TrajectoryWriter>(trajectory_path_, ids_, scenario.hasUnicycles());
     }
     core::WorldProtocolConfig config = options_.protocol;
     config.where = "on domain " + std::to_string(options_.domain);

@@ -8,6 +8,7 @@ add_library(herding_control STATIC
   attacker_groups.cpp
   finite_time_control.cpp
   defender_controller.cpp
+  dynamics_governor.cpp
   herding_model.cpp
   scenario_checks.cpp
 )

@@ -1,4 +1,5 @@
 #include "common/herding/defender_controller.h"
+#include "common/herding/dynamics_governor.h"
 
 #include <algorithm>
 #include <cmath>
@@ -183,7 +184,9 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   // arbitrarily fast: the goal's speed R_ad psi'_dot then reached 38 m/s (3.2% / 7.2% of layouts
   // with 2 / 3 attackers saturated v_max_d). One attacker keeps the paper's unbounded rate, so its
   // runs stay what they were, to the byte.
-  if (obs.attacker_positions.size() > 1) {
+  // So do robots that see through noise or delay or move other than as single integrators: their
+  // trap orbit wanders near r_s, where F^f turns arbitrarily fast (the bound they are held to).
+  if (obs.attacker_positions.size() > 1 || d.bound_psi_prime_rate) {
     out.psi_prime_rate = std::clamp(out.psi_prime_rate, -d.psi_prime_rate_max, d.psi_prime_rate_max);
   }
 
@@ -241,6 +244,21 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   } else {
     out.mode = DefenderMode::kTrack;
     out.velocity = goal_velocity + v0;
+  }
+  // Robots that cannot turn or brake at once (not in the paper): what they can clear of obstacles.
+  if (!d.dynamics.isSingleIntegrator()) {
+    out.velocity = boundApproachSpeed(out.velocity, self, m.obstacles, d.obstacle_clear_reach, d.dynamics);
+  }
+  // A double integrator brakes for the other defenders too (off R_bar_d^d, where Eq.
+  // (defendRepulsField2) is in full) and for the attackers (off R_d^{a,m} + 0.1 m, short of R_ad).
+  // Unicycles brake at once: bounding them there cost 4.5 points of success (docs/evaluation.md).
+  if (d.dynamics.model == DynamicsModel::kDoubleIntegrator) {
+    out.velocity =
+        boundRelativeApproach(out.velocity, self, obs.defender_positions, obs.defender_velocities, obs.defender_alive,
+                              index_, d.defender_triplet.bar, d.obstacle_clear_reach, d.dynamics);
+    out.velocity =
+        boundRelativeApproach(out.velocity, self, obs.attacker_positions, obs.attacker_velocities, obs.attacker_alive,
+                              -1, d.attacker_keep_off, d.obstacle_clear_reach, d.dynamics);
   }
   return out;
 }

@@ -18,8 +18,9 @@ struct DefenderObservation {
   std::vector<Vec2> attacker_positions;   // every attacker, by index
   std::vector<Vec2> attacker_velocities;  // each attacker's last applied velocity
   std::vector<bool> attacker_alive;
-  std::vector<Vec2> defender_positions;  // every defender, by index
-  std::vector<bool> defender_alive;      // the arc is formed by the live ones only
+  std::vector<Vec2> defender_positions;   // every defender, by index
+  std::vector<Vec2> defender_velocities;  // each defender's last applied velocity (dynamics_governor.h)
+  std::vector<bool> defender_alive;       // the arc is formed by the live ones only
 };
 
 // The defenders' split into teams at one state, one team per group of attackers (TeamCoordinator),

@@ -56,6 +56,9 @@ HerdingModel buildHerdingModel(const Scenario& s) {
     z.shape.center = s.protected_area.center;  // a unit circle: only its tangents are used
     z.safe_bearing = targetBearing(z.shape, s.safe_area.center);
   }
+  d.dynamics = s.defender_dynamics;
+  d.attacker_keep_off = h.attacker_defender.lower + 0.1;
+  d.bound_psi_prime_rate = s.hasDynamics() || !s.sensing.ideal();
   d.gains = finiteTimeGains(s.defenders.max_speed, s.attackerModel().max_speed, h.formation_radius,
                             h.psi_prime_rate_max, h.k_d2);
   return m;

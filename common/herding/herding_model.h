@@ -35,6 +35,10 @@ struct DefenderModel {
   Triplet attacker_avoidance;         // safe approach: defenders flow round the attacker inside this
   double formation_tolerance = 0.05;  // safe approach: T_s counts once every |e_j| is below this
   AttackerGrouping grouping;          // several attackers
+  DynamicsSpec dynamics;              // the scenario's dynamics.defenders
+  bool bound_psi_prime_rate = false;  // |psi'_dot| <= psi'_dot_max with one attacker too (defender_controller.cpp)
+  double obstacle_clear_reach = 5.0;  // m off a rectangle: farther obstacles bound nothing (dynamics_governor.h)
+  double attacker_keep_off = 0.4;     // m: R_d^{a,m} + 0.1, what dynamics_governor.h keeps off an attacker
 };
 
 // Safe approach: P as an obstacle of the formation field (this project's remedy for docs/paper.md G8), in distance from

@@ -180,6 +180,38 @@ bool defenderModelIsPositive(const Scenario& s, std::vector<Violation>& out) {
   return holds;
 }
 
+// The bounds of each model (only those of the kind's model are read).
+bool dynamicsArePositive(const Scenario& s, std::vector<Violation>& out) {
+  bool holds = true;
+  const auto kind = [&](const std::string& name, const DynamicsSpec& d) {
+    const std::string p = "dynamics." + name + ".";
+    if (d.model == DynamicsModel::kUnicycle) {
+      holds &= positive(p + "max_turn_rate", d.max_turn_rate, out);
+      holds &= positive(p + "offset", d.offset, out);
+    } else if (d.model == DynamicsModel::kDoubleIntegrator) {
+      holds &= positive(p + "max_acceleration", d.max_acceleration, out);
+    }
+  };
+  kind("defenders", s.defender_dynamics);
+  kind("attackers", s.attacker_dynamics);
+  return holds;
+}
+
+bool sensingIsAProbabilityModel(const SensingSpec& sensing, std::vector<Violation>& out) {
+  bool holds = true;
+  if (!(sensing.position_sigma >= 0.0)) {
+    out.push_back({"sensing.position_sigma",
+                   "sensing.position_sigma (" + num(sensing.position_sigma) + ") must not be negative"});
+    holds = false;
+  }
+  if (!(sensing.state_loss >= 0.0 && sensing.state_loss < 1.0)) {
+    out.push_back({"sensing.state_loss", "sensing.state_loss (" + num(sensing.state_loss) +
+                                             ") must be a probability in [0, 1): some states must arrive"});
+    holds = false;
+  }
+  return holds;
+}
+
 bool obstacleSizesArePositive(const Scenario& s, std::vector<Violation>& out) {
   bool holds = true;
   for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
@@ -275,6 +307,8 @@ bool sanityRulesHold(const Scenario& s, std::vector<Violation>& out) {
   sane &= attackerModelIsPositive(s, out);
   sane &= attackersAreWellFormed(s, out);
   sane &= defenderModelIsPositive(s, out);
+  sane &= dynamicsArePositive(s, out);
+  sane &= sensingIsAProbabilityModel(s.sensing, out);
   sane &= obstacleSizesArePositive(s, out);
   sane &= herdingScalarsArePositive(s.herding, out);
   sane &= trapEpsIsBelowRightAngle(s.herding, out);

@@ -4,18 +4,13 @@
 #include <cmath>
 #include <random>
 
+#include "common/math/split_mix.h"
+
 namespace herding::core {
 
 namespace {
-
-// SplitMix64: decorrelates (seed, index) into one generator seed.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
+// Decorrelates (seed, index) into one generator seed.
+std::uint64_t mix(std::uint64_t x) { return splitMix64(x); }
 }  // namespace
 
 Scenario randomScenario(std::uint64_t seed, int index, int attackers) {

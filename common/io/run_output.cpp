@@ -19,13 +19,13 @@ std::vector<std::string> agentIds(const Scenario& scenario) {
   return ids;
 }
 
-TrajectoryWriter::TrajectoryWriter(const std::string& path, std::vector<std::string> ids)
-    : path_(path), ids_(std::move(ids)) {
+TrajectoryWriter::TrajectoryWriter(const std::string& path, std::vector<std::string> ids, bool with_heading)
+    : path_(path), ids_(std::move(ids)), with_heading_(with_heading) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
   buffer_.resize(1 << 16);
   std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
-  std::fputs("t,id,x,y,vx,vy\n", file_);
+  std::fputs(with_heading_ ? "t,id,x,y,vx,vy,heading\n" : "t,id,x,y,vx,vy\n", file_);
 }
 
 TrajectoryWriter::~TrajectoryWriter() {
@@ -42,6 +42,10 @@ void TrajectoryWriter::write(const WorldState& state) {
     for (double v : {a.position.x(), a.position.y(), a.velocity.x(), a.velocity.y()}) {
       line_ += ',';
       line_ += formatDouble(v);
+    }
+    if (with_heading_) {
+      line_ += ',';
+      line_ += formatDouble(a.heading);
     }
     line_ += '\n';
     std::fwrite(line_.data(), 1, line_.size(), file_);
@@ -89,6 +93,10 @@ std::string summaryJson(const RunSummary& s) {
     takeovers.push_back({{"t", w.time}, {"step", w.step}, {"wall_s", w.wall_s}});
   }
   j["world_takeovers"] = takeovers;
+  if (s.has_dynamics) {
+    j["clamped_inputs"] = {
+        {"speed", s.clamps.speed}, {"turn_rate", s.clamps.turn_rate}, {"acceleration", s.clamps.acceleration}};
+  }
   if (s.lists_attackers) {
     const auto optional = [](const std::optional<double>& v) {
       return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);

@@ -10,12 +10,13 @@
 namespace herding::core {
 
 // trajectory.csv: header `t,id,x,y,vx,vy`; one row per agent per state in slot order (the
-// attackers, then d1..dN), from t = 0 on; v is the velocity applied over the step that ended at t.
-// Numbers in shortest round-trip form, so equal runs give equal bytes.
+// attackers, then d1..dN), from t = 0 on; v is the velocity applied over the step that ended at t
+// (AgentState::velocity). A scenario with unicycles adds the column `heading` (rad; 0 for the
+// agents of other models). Numbers in shortest round-trip form, so equal runs give equal bytes.
 class TrajectoryWriter {
  public:
   // `ids`: the agents by slot (Scenario::agentId). Throws std::runtime_error.
-  TrajectoryWriter(const std::string& path, std::vector<std::string> ids);
+  TrajectoryWriter(const std::string& path, std::vector<std::string> ids, bool with_heading = false);
   ~TrajectoryWriter();
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
@@ -27,6 +28,7 @@ class TrajectoryWriter {
   std::FILE* file_ = nullptr;
   std::string path_;
   std::vector<std::string> ids_;
+  bool with_heading_;
   std::string line_;
   std::vector<char> buffer_;
 };

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -309,6 +310,86 @@ void readDefenders(Reader& reader, const YAML::Node& root, DefenderTeamSpec& out
   }
 }
 
+const char* modelName(DynamicsModel model) {
+  switch (model) {
+    case DynamicsModel::kUnicycle: return "unicycle";
+    case DynamicsModel::kDoubleIntegrator: return "double_integrator";
+    case DynamicsModel::kSingleIntegrator: break;
+  }
+  return "single_integrator";
+}
+
+// `dynamics.<kind>`: a model and the keys of that model only.
+void readKindDynamics(Reader& reader, const YAML::Node& parent, const std::string& kind, DynamicsSpec& d) {
+  const std::string p = "dynamics." + kind;
+  const YAML::Node node = reader.child(parent, kind, "dynamics", false);
+  if (!node.IsDefined() ||
+      !reader.map(node, p, {"model", "max_turn_rate", "offset", "initial_heading", "max_acceleration"})) {
+    return;
+  }
+  const YAML::Node model = reader.child(node, "model", p, true);
+  if (!model.IsDefined()) return;
+  const std::string name = model.IsScalar() ? model.Scalar() : std::string("?");
+  if (name == "single_integrator")
+    d.model = DynamicsModel::kSingleIntegrator;
+  else if (name == "unicycle")
+    d.model = DynamicsModel::kUnicycle;
+  else if (name == "double_integrator")
+    d.model = DynamicsModel::kDoubleIntegrator;
+  else {
+    reader.error(Reader::lineOf(model),
+                 p + ".model (" + name + ") must be single_integrator, unicycle or double_integrator");
+    return;
+  }
+  const auto key = [&](const std::string& k, DynamicsModel of, double& out) {
+    const YAML::Node value = reader.child(node, k, p, false);
+    if (!value.IsDefined()) return;
+    if (d.model != of) {
+      reader.error(Reader::lineOf(value),
+                   p + "." + k + " is a key of the " + modelName(of) + " model, not of " + modelName(d.model));
+      return;
+    }
+    reader.number(value, p + "." + k, out);
+  };
+  key("max_turn_rate", DynamicsModel::kUnicycle, d.max_turn_rate);
+  key("offset", DynamicsModel::kUnicycle, d.offset);
+  key("initial_heading", DynamicsModel::kUnicycle, d.initial_heading);
+  key("max_acceleration", DynamicsModel::kDoubleIntegrator, d.max_acceleration);
+}
+
+void readDynamics(Reader& reader, const YAML::Node& root, Scenario& s) {
+  const YAML::Node node = reader.child(root, "dynamics", "", false);
+  if (!node.IsDefined() || !reader.map(node, "dynamics", {"defenders", "attackers"})) return;
+  readKindDynamics(reader, node, "defenders", s.defender_dynamics);
+  readKindDynamics(reader, node, "attackers", s.attacker_dynamics);
+}
+
+void readSensing(Reader& reader, const YAML::Node& root, SensingSpec& out) {
+  const YAML::Node node = reader.child(root, "sensing", "", false);
+  if (!node.IsDefined() || !reader.map(node, "sensing", {"position_sigma", "delay_steps", "state_loss", "seed"})) {
+    return;
+  }
+  reader.number(node, "position_sigma", "sensing", out.position_sigma, false);
+  reader.number(node, "state_loss", "sensing", out.state_loss, false);
+  const auto whole = [&](const std::string& key, std::uint64_t max, std::uint64_t& value) {
+    const YAML::Node v = reader.child(node, key, "sensing", false);
+    if (!v.IsDefined()) return false;
+    const std::string text = v.IsScalar() ? v.Scalar() : std::string("?");
+    std::uint64_t parsed = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), parsed);
+    if (ec != std::errc() || end != text.data() + text.size() || parsed > max) {
+      reader.error(Reader::lineOf(v),
+                   "sensing." + key + " (" + text + ") must be a whole number from 0 to " + std::to_string(max));
+      return false;
+    }
+    value = parsed;
+    return true;
+  };
+  std::uint64_t delay = 0;
+  if (whole("delay_steps", 100000, delay)) out.delay_steps = static_cast<int>(delay);
+  whole("seed", std::numeric_limits<std::uint64_t>::max(), out.seed);
+}
+
 }  // namespace
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& origin) {
@@ -324,7 +405,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin) 
   Scenario s;
   reader.map(root, "",
              {"name", "dt", "duration", "protected_area", "safe_area", "obstacles", "attacker", "attackers",
-              "defenders", "herding"});
+              "defenders", "herding", "dynamics", "sensing"});
   const YAML::Node name = reader.child(root, "name", "", true);
   if (name.IsDefined()) {
     if (name.IsScalar())
@@ -341,6 +422,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin) 
   readAttackers(reader, root, s);
   readDefenders(reader, root, s.defenders);
   readHerding(reader, root, s.herding);
+  readDynamics(reader, root, s);
+  readSensing(reader, root, s.sensing);
 
   if (!reader.errors().empty()) throw ScenarioError(reader.errors());
   std::vector<std::string> messages;
@@ -430,6 +513,27 @@ std::string toYaml(const Scenario& s) {
     << "  defender_obstacle_margins: " << t3(h.defender_obstacle) << "\n"
     << "  attacker_obstacle_margins: [" << formatDouble(h.attacker_obstacle_bar_extra) << ", "
     << formatDouble(h.attacker_obstacle_upper_extra) << "]\n";
+  // Written only when not the paper's ideal agents, so that those scenarios keep their bytes.
+  if (s.hasDynamics()) {
+    o << "dynamics:\n";
+    const auto kind = [&](const char* name, const DynamicsSpec& d) {
+      o << "  " << name << ": {model: " << modelName(d.model);
+      if (d.model == DynamicsModel::kUnicycle) {
+        o << ", max_turn_rate: " << formatDouble(d.max_turn_rate) << ", offset: " << formatDouble(d.offset)
+          << ", initial_heading: " << formatDouble(d.initial_heading);
+      } else if (d.model == DynamicsModel::kDoubleIntegrator) {
+        o << ", max_acceleration: " << formatDouble(d.max_acceleration);
+      }
+      o << "}\n";
+    };
+    kind("defenders", s.defender_dynamics);
+    kind("attackers", s.attacker_dynamics);
+  }
+  if (!s.sensing.ideal()) {
+    o << "sensing: {position_sigma: " << formatDouble(s.sensing.position_sigma)
+      << ", delay_steps: " << s.sensing.delay_steps << ", state_loss: " << formatDouble(s.sensing.state_loss)
+      << ", seed: " << s.sensing.seed << "}\n";
+  }
   return o.str();
 }
 

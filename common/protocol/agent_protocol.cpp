@@ -81,7 +81,7 @@ void AgentProtocol::onScenario(const ScenarioAnnouncement& announcement, double 
   model_ = std::make_unique<HerdingModel>(buildHerdingModel(*scenario_));
   const std::size_t m = scenario_->attackers.size();
   if (slot_ < m)
-    attacker_ = std::make_unique<AttackerBrain>(*model_, static_cast<int>(slot_));
+    attacker_ = std::make_unique<AttackerBrain>(*model_, *scenario_, static_cast<int>(slot_));
   else
     defender_ = std::make_unique<DefenderBrain>(*model_, *scenario_, static_cast<int>(slot_ - m));
   run_id_ = announcement.run_id;

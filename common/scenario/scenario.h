@@ -51,6 +51,37 @@ struct HerdingParams {
   double attacker_obstacle_upper_extra = 1.5;   // R^{a,u}_ok = R^{a,m}_ok + this (<= rho_a^s)
 };
 
+// How an agent kind moves (docs/architecture.md "Dynamics"). The agents command the paper's
+// velocity; the robot's own tracking law (common/sim/agent_dynamics.h) turns it into the model's
+// input, and the world integrates the model.
+enum class DynamicsModel {
+  kSingleIntegrator,  // r' = v, |v| <= max_speed: the paper's Eqs. (attackDyn1), (defendDyn1)
+  kUnicycle,          // x' = v cos(theta), y' = v sin(theta), theta' = omega; |v|, |omega| bounded
+  kDoubleIntegrator,  // r'' = a, |a| <= max_acceleration, |r'| <= max_speed
+};
+
+struct DynamicsSpec {
+  DynamicsModel model = DynamicsModel::kSingleIntegrator;
+  double max_turn_rate = 2.0;     // unicycle: |omega| bound, rad/s
+  double offset = 0.05;           // unicycle: the point ahead of the axle the tracking law steers, m
+  double initial_heading = 0.0;   // unicycle: theta at t = 0, rad (every agent of the kind)
+  double max_acceleration = 2.0;  // double integrator: |a| bound, m/s^2
+
+  bool isSingleIntegrator() const { return model == DynamicsModel::kSingleIntegrator; }
+};
+
+// What each agent sees of the others (never of itself, never the truth the world keeps): Gaussian
+// position noise, a delay in steps and lost states, all drawn from `seed`, the agent and the step
+// (common/sim/sensing.h).
+struct SensingSpec {
+  double position_sigma = 0.0;  // m, per axis
+  int delay_steps = 0;
+  double state_loss = 0.0;  // probability that a state never reaches an agent
+  std::uint64_t seed = 1;
+
+  bool ideal() const { return position_sigma == 0.0 && delay_steps == 0 && state_loss == 0.0; }
+};
+
 struct Scenario {
   std::string name;
   double dt = 0.01;
@@ -63,8 +94,18 @@ struct Scenario {
   std::vector<AttackerSpec> attackers{AttackerSpec{}};
   DefenderTeamSpec defenders;
   HerdingParams herding;
+  DynamicsSpec defender_dynamics;  // `dynamics.defenders`
+  DynamicsSpec attacker_dynamics;  // `dynamics.attackers`: every attacker
+  SensingSpec sensing;
 
   std::int64_t stepCount() const;
+  // Some kind moves other than as the paper's single integrator.
+  bool hasDynamics() const {
+    return !defender_dynamics.isSingleIntegrator() || !attacker_dynamics.isSingleIntegrator();
+  }
+  bool hasUnicycles() const {
+    return defender_dynamics.model == DynamicsModel::kUnicycle || attacker_dynamics.model == DynamicsModel::kUnicycle;
+  }
   int defenderCount() const { return static_cast<int>(defenders.positions.size()); }
   int attackerCount() const { return static_cast<int>(attackers.size()); }
   // The attacker parameters every attacker shares.

@@ -2,6 +2,8 @@
 # and the safety metrics.
 add_library(herding_sim STATIC
   world.cpp
+  agent_dynamics.cpp
+  sensing.cpp
   safety_metrics.cpp
   team_assignment.cpp
   agent_brains.cpp

@@ -1,12 +1,14 @@
 #pragma once
 // One agent's whole decision from a world state: what the embedded simulator runs for each agent
 // and what each agent process runs for itself, so both give the same commands to the last bit.
+#include <optional>
 #include <vector>
 
 #include "common/herding/attacker_controller.h"
 #include "common/herding/defender_controller.h"
 #include "common/herding/herding_model.h"
 #include "common/scenario/scenario.h"
+#include "common/sim/sensing.h"
 #include "common/sim/team_assignment.h"
 #include "common/sim/world.h"
 
@@ -15,13 +17,14 @@ namespace herding::core {
 class AttackerBrain {
  public:
   // Attacker `index` of the scenario's list (0 for the one of `attacker:`).
-  AttackerBrain(const HerdingModel& model, int index);
-  // Senses the live defenders and answers Eq. (attack_control).
+  AttackerBrain(const HerdingModel& model, const Scenario& scenario, int index);
+  // Senses the live defenders (scenario.sensing) and answers Eq. (attack_control).
   Vec2 command(const WorldState& state);
 
  private:
   AttackerController controller_;
   std::size_t index_;
+  std::optional<SensedWorld> sensing_;  // unless the scenario's sensing is ideal
   std::vector<Vec2> live_defenders_;
 };
 
@@ -30,12 +33,14 @@ class AttackerBrain {
 class DefenderBrain {
  public:
   DefenderBrain(const HerdingModel& model, const Scenario& scenario, int index);
+  // Senses the world (scenario.sensing), plans with its team and answers its controller.
   DefenderCommand command(const WorldState& state);
   const TeamPlan& plan() const { return coordinator_.plan(); }
 
  private:
   DefenderController controller_;
   TeamCoordinator coordinator_;
+  std::optional<SensedWorld> sensing_;
   DefenderObservation observation_;
 };
 

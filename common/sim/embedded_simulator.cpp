@@ -4,8 +4,11 @@ namespace herding::core {
 
 AgentTeam::AgentTeam(const Scenario& scenario, const HerdingModel& model)
     : model_(&model), coordinator_(model, scenario) {
-  for (int i = 0; i < scenario.attackerCount(); ++i) attackers_.emplace_back(model, i);
-  for (int j = 0; j < scenario.defenderCount(); ++j) defenders_.emplace_back(model, j);
+  for (int i = 0; i < scenario.attackerCount(); ++i) attackers_.emplace_back(model, scenario, i);
+  for (int j = 0; j < scenario.defenderCount(); ++j) {
+    defenders_.emplace_back(model, j);
+    if (!scenario.sensing.ideal()) sensing_defenders_.emplace_back(model, scenario, j);
+  }
   defender_commands_.resize(defenders_.size());
 }
 
@@ -13,6 +16,13 @@ void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands)
   commands.attackers.resize(attackers_.size());
   for (std::size_t i = 0; i < attackers_.size(); ++i) commands.attackers[i] = attackers_[i].command(state);
   commands.defenders.resize(defenders_.size());
+  if (!sensing_defenders_.empty()) {
+    for (std::size_t j = 0; j < sensing_defenders_.size(); ++j) {
+      defender_commands_[j] = sensing_defenders_[j].command(state);
+      commands.defenders[j] = defender_commands_[j].velocity;
+    }
+    return;
+  }
   observeForDefender(state, observation_);
   const TeamPlan& plan = coordinator_.update(observation_);
   const bool use_grid = defenders_.size() >= NeighbourGrid::kWorthFrom;

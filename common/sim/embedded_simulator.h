@@ -21,14 +21,19 @@ class AgentTeam {
   void computeCommands(const WorldState& state, StepCommands& commands);
 
   const std::vector<DefenderCommand>& defenderCommands() const { return defender_commands_; }
-  const TeamPlan& plan() const { return coordinator_.plan(); }
+  // The team plan: the shared one, or with sensing d1's.
+  const TeamPlan& plan() const {
+    return sensing_defenders_.empty() ? coordinator_.plan() : sensing_defenders_.front().plan();
+  }
 
  private:
   const HerdingModel* model_;
   std::vector<AttackerBrain> attackers_;
   // One coordinator for all: each defender process runs its own on the same states, with the
-  // same plan.
+  // same plan. With sensing that is not ideal every defender sees its own world, so each has its
+  // own brain, as in its process.
   TeamCoordinator coordinator_;
+  std::vector<DefenderBrain> sensing_defenders_;
   std::vector<DefenderController> defenders_;
   std::vector<DefenderCommand> defender_commands_;
   // Built once per step for the whole team: each defender's step is then O(1) in the team size

@@ -62,6 +62,7 @@ RunMonitor::RunMonitor(const Scenario& scenario, const HerdingModel& model)
       teams_(model, scenario) {
   summary_.name = scenario.name;
   summary_.lists_attackers = scenario.listsAttackers();
+  summary_.has_dynamics = scenario.hasDynamics();
   for (const AttackerSpec& a : scenario.attackers) {
     AttackerOutcome outcome;
     outcome.id = a.id;
@@ -205,7 +206,7 @@ RunSummary RunMonitor::summary() const {
 
 void stepWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario, RunMonitor& monitor) {
   monitor.observeCommands(state, commands);
-  advanceWorld(state, commands, scenario);
+  advanceWorld(state, commands, scenario, &monitor.clamps());
   monitor.observeState(state);
 }
 

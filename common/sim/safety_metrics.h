@@ -84,6 +84,8 @@ struct RunSummary {
   std::vector<AgentEvent> lost_agents;         // agents that died during the run, in order
   std::vector<AgentEvent> rejoined_agents;     // agents that came back with the same id
   std::vector<WorldTakeover> world_takeovers;  // standby worlds that took the run over, in order
+  bool has_dynamics = false;                   // some kind is not a single integrator (Scenario::hasDynamics)
+  DynamicsClamps clamps;                       // then: the inputs the world bounded
 };
 
 // Accumulates the metrics over a run. Feed it every state, from the initial one on, and before
@@ -104,6 +106,7 @@ class RunMonitor {
   void loseAgent(const std::string& id, double time) { summary_.lost_agents.push_back({id, time}); }
   void rejoinAgent(const std::string& id, double time) { summary_.rejoined_agents.push_back({id, time}); }
   void takeOver(const WorldTakeover& takeover) { summary_.world_takeovers.push_back(takeover); }
+  DynamicsClamps& clamps() { return summary_.clamps; }
 
   // The summary so far, with success decided on what was seen.
   RunSummary summary() const;

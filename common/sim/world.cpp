@@ -2,18 +2,25 @@
 
 #include <cmath>
 
+#include "common/math/angles.h"
+
 namespace herding::core {
 
 WorldState initialState(const Scenario& scenario) {
   WorldState state;
+  const auto heading = [](const DynamicsSpec& d) {
+    return d.model == DynamicsModel::kUnicycle ? wrapPi(d.initial_heading) : 0.0;
+  };
   for (const AttackerSpec& a : scenario.attackers) {
     AgentState attacker;
     attacker.position = a.position;
+    attacker.heading = heading(scenario.attacker_dynamics);
     state.attackers.push_back(attacker);
   }
   for (const Vec2& p : scenario.defenders.positions) {
     AgentState defender;
     defender.position = p;
+    defender.heading = heading(scenario.defender_dynamics);
     state.defenders.push_back(defender);
   }
   return state;
@@ -70,19 +77,49 @@ void applyCommand(AgentState& agent, const Vec2& command, double max_speed, doub
   agent.velocity = (agent.alive && isFinite(command)) ? clampSpeed(command, max_speed) : Vec2::Zero();
   agent.position += agent.velocity * dt;
 }
+
+// The other models: the command is the robot's velocity setpoint, tracked under its bounds.
+void applyModel(AgentState& agent, const Vec2& command, double max_speed, const DynamicsSpec& dynamics, double dt,
+                DynamicsClamps* clamps) {
+  const bool applies = agent.alive && isFinite(command);
+  if (dynamics.model == DynamicsModel::kUnicycle) {
+    const UnicycleInput input =
+        applies ? unicycleTracking(agent.heading, command, max_speed, dynamics, clamps) : UnicycleInput{};
+    const Vec2 displacement = integrateUnicycle(agent.heading, input, dt);
+    agent.velocity = displacement / dt;
+    agent.position += displacement;
+    return;
+  }
+  // Double integrator, exact at constant acceleration: r += v dt + a dt^2 / 2, v += a dt. Holding
+  // still is braking towards zero velocity.
+  const Vec2 acceleration = doubleIntegratorTracking(agent.velocity, applies ? command : Vec2::Zero(), max_speed,
+                                                     dynamics, dt, applies ? clamps : nullptr);
+  agent.position += agent.velocity * dt + 0.5 * dt * dt * acceleration;
+  agent.velocity += acceleration * dt;
+}
+
+void moveAgent(AgentState& agent, const Vec2& command, double max_speed, const DynamicsSpec& dynamics, double dt,
+               DynamicsClamps* clamps) {
+  if (dynamics.isSingleIntegrator())
+    applyCommand(agent, command, max_speed, dt);
+  else
+    applyModel(agent, command, max_speed, dynamics, dt, clamps);
+}
 }  // namespace
 
 bool rejectedCommand(const WorldState& state, const StepCommands& commands, std::size_t slot) {
   return state.agent(slot).alive && !isFinite(commandOf(state, commands, slot));
 }
 
-void advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario) {
+void advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario, DynamicsClamps* clamps) {
   const std::size_t m = state.attackers.size();
   for (std::size_t i = 0; i < m; ++i) {
-    applyCommand(state.attackers[i], commandOf(state, commands, i), scenario.attackers[i].max_speed, scenario.dt);
+    moveAgent(state.attackers[i], commandOf(state, commands, i), scenario.attackers[i].max_speed,
+              scenario.attacker_dynamics, scenario.dt, clamps);
   }
   for (std::size_t j = 0; j < state.defenders.size(); ++j) {
-    applyCommand(state.defenders[j], commandOf(state, commands, m + j), scenario.defenders.max_speed, scenario.dt);
+    moveAgent(state.defenders[j], commandOf(state, commands, m + j), scenario.defenders.max_speed,
+              scenario.defender_dynamics, scenario.dt, clamps);
   }
   ++state.step;
   // Time from the step count, not by accumulation, so every process agrees to the last bit.
@@ -102,9 +139,11 @@ void observeForDefender(const WorldState& state, DefenderObservation& observatio
   }
   const std::size_t n = state.defenders.size();
   observation.defender_positions.resize(n);
+  observation.defender_velocities.resize(n);
   observation.defender_alive.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     observation.defender_positions[j] = state.defenders[j].position;
+    observation.defender_velocities[j] = state.defenders[j].velocity;
     observation.defender_alive[j] = state.defenders[j].alive;
   }
 }

@@ -7,12 +7,16 @@
 #include "common/herding/defender_controller.h"
 #include "common/math/types.h"
 #include "common/scenario/scenario.h"
+#include "common/sim/agent_dynamics.h"
 
 namespace herding::core {
 
 struct AgentState {
   Vec2 position{0.0, 0.0};
-  Vec2 velocity{0.0, 0.0};  // the velocity applied over the last step (zero at t = 0)
+  // The velocity applied over the last step (zero at t = 0): the displacement over dt; for a
+  // double integrator its velocity at the state's time (the model's state).
+  Vec2 velocity{0.0, 0.0};
+  double heading = 0.0;  // unicycles: theta, in [-pi, pi); 0 for the other models
   bool alive = true;
 };
 
@@ -53,8 +57,11 @@ Vec2 clampSpeed(const Vec2& v, double max_speed);
 double stepTime(std::int64_t step, double dt);
 
 // Applies one step: each command is clamped to its agent's max speed; a non-finite command is
-// rejected and that agent holds still. Dead agents hold still.
-void advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario);
+// rejected and that agent holds still (a single integrator stops, a unicycle's inputs are zero, a
+// double integrator brakes at its bound), and so do dead agents. Kinds with other dynamics track
+// their command under the model's bounds (agent_dynamics.h), each bounding counted in `clamps`.
+void advanceWorld(WorldState& state, const StepCommands& commands, const Scenario& scenario,
+                  DynamicsClamps* clamps = nullptr);
 
 // Whether agent `slot`'s command (WorldState::agent) is one the world rejects: a
 // non-finite velocity from a live agent. A dead agent's command is not applied, nor counted.
