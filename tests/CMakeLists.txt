@@ -20,6 +20,9 @@ herding_core_test(finite_time_control_test)
 herding_core_test(scenario_loader_test)
 herding_core_test(scenario_test)
 herding_core_test(world_test)
+herding_core_test(agent_dynamics_test)
+herding_core_test(sensing_test)
+herding_core_test(dynamics_governor_test)
 herding_core_test(safety_metrics_test)
 herding_core_test(defender_controller_test)
 herding_core_test(min_cost_assignment_test)
@@ -85,7 +88,7 @@ add_executable(intruder intruder_main.cpp)
 target_link_libraries(intruder PRIVATE herding_dds herding_fastdds_race_fix herding_warnings)  # secured
 set_target_properties(intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-foreach(case launch_matches_sim by_hand_matches_sim ids several_attackers join_timeout no_world silent_agent
+foreach(case launch_matches_sim dynamics_and_sensing_match_sim by_hand_matches_sim ids several_attackers join_timeout no_world silent_agent
              realtime interrupt hostile_commands print)
   add_test(NAME distributed_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

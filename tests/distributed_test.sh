@@ -23,6 +23,20 @@ launch_matches_sim)
   check "no child left" '! pgrep -f "herd_.*--domain 41( |$)" > /dev/null'
   grep "steps/s" "$tmp/log"
   ;;
+dynamics_and_sensing_match_sim)
+  # Unicycle and double-integrator defenders, noisy, late and lossy sensing: each agent process
+  # draws what it sees and the world tracks and integrates each model as herd_sim does.
+  for name in paper_unicycle paper_double_integrator paper_noisy; do
+    "$BIN/herd_sim" "$SRC/scenarios/$name.yaml" --out "$tmp/sim_$name" > /dev/null
+    timeout 150 "$BIN/herd_launch" "$SRC/scenarios/$name.yaml" --domain 205 --out "$tmp/dist_$name" > "$tmp/log_$name" 2>&1; rc=$?
+    check "$name: herd_launch exits 0 (rc $rc)" '[ $rc -eq 0 ]'
+    check "$name: trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim_$name/trajectory.csv" "$tmp/dist_$name/trajectory.csv"'
+    check "$name: summary.json identical to herd_sim" 'cmp -s "$tmp/sim_$name/summary.json" "$tmp/dist_$name/summary.json"'
+  done
+  check "unicycle runs write headings" 'head -1 "$tmp/dist_paper_unicycle/trajectory.csv" | grep -qx "t,id,x,y,vx,vy,heading"'
+  check "the world counts clamped inputs" 'grep -q "\"turn_rate\": [1-9]" "$tmp/dist_paper_unicycle/summary.json"'
+  check "no child left" '! pgrep -f "herd_.*--domain 205( |$)" > /dev/null'
+  ;;
 by_hand_matches_sim)
   # Every process started by hand, as on separate machines: world last, agents first. Two agents
   # read best effort, the others and the world reliably: each reader chooses, all still talk.

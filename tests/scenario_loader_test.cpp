@@ -46,6 +46,35 @@ TEST(ScenarioLoader, CanonicalYamlRoundTripsExactly) {
   EXPECT_EQ(back.herding.spread_deg, s.herding.spread_deg);
 }
 
+// The dynamics and sensing blocks read back to the last bit, and a scenario of ideal agents writes
+// neither (so that its canonical text, and every hash of it, stays what it was).
+TEST(ScenarioLoader, DynamicsAndSensingRoundTripAndStayOutOfIdealScenarios) {
+  EXPECT_EQ(toYaml(testing::paperScenario()).find("\ndynamics:"), std::string::npos);
+  EXPECT_EQ(toYaml(testing::paperScenario()).find("\nsensing:"), std::string::npos);
+  Scenario s = testing::paperScenario();
+  s.defender_dynamics.model = DynamicsModel::kUnicycle;
+  s.defender_dynamics.max_turn_rate = 1.25;
+  s.defender_dynamics.initial_heading = -0.5;
+  s.attacker_dynamics.model = DynamicsModel::kDoubleIntegrator;
+  s.attacker_dynamics.max_acceleration = 0.7;
+  s.sensing.position_sigma = 0.05;
+  s.sensing.delay_steps = 3;
+  s.sensing.state_loss = 0.125;
+  s.sensing.seed = 18446744073709551615ull;
+  const std::string text = toYaml(s);
+  const Scenario back = parseScenario(text, "round-trip");
+  EXPECT_EQ(toYaml(back), text);
+  EXPECT_EQ(back.defender_dynamics.model, DynamicsModel::kUnicycle);
+  EXPECT_EQ(back.defender_dynamics.max_turn_rate, 1.25);
+  EXPECT_EQ(back.defender_dynamics.offset, 0.05);
+  EXPECT_EQ(back.defender_dynamics.initial_heading, -0.5);
+  EXPECT_EQ(back.attacker_dynamics.model, DynamicsModel::kDoubleIntegrator);
+  EXPECT_EQ(back.attacker_dynamics.max_acceleration, 0.7);
+  EXPECT_EQ(back.sensing.delay_steps, 3);
+  EXPECT_EQ(back.sensing.state_loss, 0.125);
+  EXPECT_EQ(back.sensing.seed, 18446744073709551615ull);
+}
+
 // Every file in tests/data/invalid/ starts with `# expect: MESSAGE`; loading it must fail with a
 // message containing MESSAGE (file, line, key and numbers).
 TEST(ScenarioLoader, RejectsEveryInvalidFileWithItsMessage) {

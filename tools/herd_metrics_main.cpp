@@ -30,13 +30,13 @@ int main(int argc, char** argv) {
   const HerdingModel model = buildHerdingModel(scenario);
   std::ifstream in(trajectory_path);
   std::string line;
-  // A scenario with unicycles adds the column heading (common/io/run_output.h).
-  const bool with_heading = scenario.hasUnicycles();
-  const char* header = with_heading ? "t,id,x,y,vx,vy,heading" : "t,id,x,y,vx,vy";
-  if (!in || !std::getline(in, line) || line != header) {
-    std::cerr << trajectory_path << ": not a trajectory.csv of this scenario (header " << header << ")\n";
+  // Runs with unicycles add the column heading (common/io/run_output.h); a recording exported from
+  // the wire has none (the wire does not carry it).
+  if (!in || !std::getline(in, line) || (line != "t,id,x,y,vx,vy" && line != "t,id,x,y,vx,vy,heading")) {
+    std::cerr << trajectory_path << ": not a trajectory.csv (header t,id,x,y,vx,vy[,heading])\n";
     return 2;
   }
+  const bool with_heading = line.size() > std::string("t,id,x,y,vx,vy").size();
   WorldState state = initialState(scenario);
   const std::size_t agents = state.slotCount();
   std::size_t seen = 0;
