@@ -89,6 +89,29 @@ rate=$(sed -n 's/^success (herded, safe, in bounds) *\([0-9.]*\)%.*/\1/p' "$tmp/
 check "safe approach succeeds in >= 95% of 100 random layouts ($rate%)" 'awk -v r="$rate" "BEGIN{exit !(r >= 95)}"'
 check "safe approach never breaches P on them" 'grep -q "^breach of P *0.0%" "$tmp/table_safe"'
 
+# Robots as they are (docs/evaluation.md): with the safe approach on the same 100 layouts, unicycle
+# defenders at 2 rad/s, double integrators at 2 m/s^2, and noise 0.1 m with a 5-step delay each
+# succeed within 5 points of single integrators, and never breach P; a failing layout replays in
+# herd_sim with its dynamics and sensing; a malformed --dynamics is refused.
+for robots in "--dynamics unicycle:2" "--dynamics double_integrator:2" "--noise 0.1 --delay 5"; do
+  # shellcheck disable=SC2086
+  "$BIN/herd_batch" --count 100 --seed 1 --jobs 2 --approach safe $robots --out "$tmp/robots" > "$tmp/table_robots"
+  robots_rate=$(sed -n 's/^success (herded, safe, in bounds) *\([0-9.]*\)%.*/\1/p' "$tmp/table_robots")
+  check "$robots: >= $rate - 5% of 100 random layouts ($robots_rate%), no breach" \
+    'awk -v r="$robots_rate" -v b="$rate" "BEGIN{exit !(r >= b - 5)}" && grep -q "^breach of P *0.0%" "$tmp/table_robots"'
+done
+check "the table names the sensing" 'head -1 "$tmp/table_robots" | grep -q "noise 0.1 m, delay 5 steps"'
+failed=$(ls "$tmp/robots"/failed_*.yaml 2>/dev/null | head -1)
+if [ -n "$failed" ]; then
+  idx=$(basename "$failed" .yaml | cut -d_ -f2)
+  "$BIN/herd_sim" "$failed" --out "$tmp/replay_robots" > /dev/null
+  want=$(awk -F, -v i="$idx" '$1==i {print $11}' "$tmp/robots/batch.csv")
+  got=$(grep -o '"max_ratio_R_ad": [0-9.e+-]*' "$tmp/replay_robots/summary.json" | awk '{print $2}')
+  check "a failing noisy layout replays exactly (R_ad $want vs $got)" 'grep -q "^sensing:" "$failed" && awk -v a="$want" -v b="$got" "BEGIN{exit !(a==b)}"'
+fi
+"$BIN/herd_batch" --count 1 --dynamics tank:3 > /dev/null 2> "$tmp/bad_dynamics"; rc=$?
+check "herd_batch refuses --dynamics tank:3 (exit $rc)" '[ $rc -eq 2 ] && grep -q "single_integrator, unicycle" "$tmp/bad_dynamics"'
+
 # Several attackers (docs/evaluation.md): a scenario with `attacker:` gives the bytes it gave
 # before them, trajectory and summary, for every shipped one-attacker layout.
 while read -r trajectory_sha summary_sha name; do
