@@ -94,6 +94,7 @@ check "safe approach never breaches P on them" 'grep -q "^breach of P *0.0%" "$t
 # succeed within 5 points of single integrators, and never breach P; a failing layout replays in
 # herd_sim with its dynamics and sensing; a malformed --dynamics is refused.
 for robots in "--dynamics unicycle:2" "--dynamics double_integrator:2" "--noise 0.1 --delay 5"; do
+  rm -rf "$tmp/robots"  # each batch's own failing layouts
   # shellcheck disable=SC2086
   "$BIN/herd_batch" --count 100 --seed 1 --jobs 2 --approach safe $robots --out "$tmp/robots" > "$tmp/table_robots"
   robots_rate=$(sed -n 's/^success (herded, safe, in bounds) *\([0-9.]*\)%.*/\1/p' "$tmp/table_robots")
@@ -101,11 +102,15 @@ for robots in "--dynamics unicycle:2" "--dynamics double_integrator:2" "--noise 
     'awk -v r="$robots_rate" -v b="$rate" "BEGIN{exit !(r >= b - 5)}" && grep -q "^breach of P *0.0%" "$tmp/table_robots"'
 done
 check "the table names the sensing" 'head -1 "$tmp/table_robots" | grep -q "noise 0.1 m, delay 5 steps"'
-failed=$(ls "$tmp/robots"/failed_*.yaml 2>/dev/null | head -1)
+# Layouts that fail with noise and delay are rare (none of these 100): those of a wider noise.
+"$BIN/herd_batch" --count 30 --seed 1 --jobs 2 --approach safe --noise 0.4 --delay 5 --out "$tmp/noisy" > /dev/null
+failed=$(ls "$tmp/noisy"/failed_*.yaml 2>/dev/null | head -1)
+check "some layouts fail with 0.4 m of noise" '[ -n "$failed" ]'
+
 if [ -n "$failed" ]; then
   idx=$(basename "$failed" .yaml | cut -d_ -f2)
   "$BIN/herd_sim" "$failed" --out "$tmp/replay_robots" > /dev/null
-  want=$(awk -F, -v i="$idx" '$1==i {print $11}' "$tmp/robots/batch.csv")
+  want=$(awk -F, -v i="$idx" '$1==i {print $11}' "$tmp/noisy/batch.csv")
   got=$(grep -o '"max_ratio_R_ad": [0-9.e+-]*' "$tmp/replay_robots/summary.json" | awk '{print $2}')
   check "a failing noisy layout replays exactly (R_ad $want vs $got)" 'grep -q "^sensing:" "$failed" && awk -v a="$want" -v b="$got" "BEGIN{exit !(a==b)}"'
 fi
