@@ -28,10 +28,15 @@ dynamics_and_sensing_match_sim)
   # draws what it sees and the world tracks and integrates each model as herd_sim does.
   for name in paper_unicycle paper_double_integrator paper_noisy; do
     "$BIN/herd_sim" "$SRC/scenarios/$name.yaml" --out "$tmp/sim_$name" > /dev/null
-    timeout 150 "$BIN/herd_launch" "$SRC/scenarios/$name.yaml" --domain 205 --out "$tmp/dist_$name" > "$tmp/log_$name" 2>&1; rc=$?
+    timeout 150 "$BIN/herd_launch" "$SRC/scenarios/$name.yaml" --domain 205 --out "$tmp/dist_$name" \
+      --record "$tmp/$name.mcap" > "$tmp/log_$name" 2>&1; rc=$?
     check "$name: herd_launch exits 0 (rc $rc)" '[ $rc -eq 0 ]'
     check "$name: trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim_$name/trajectory.csv" "$tmp/dist_$name/trajectory.csv"'
     check "$name: summary.json identical to herd_sim" 'cmp -s "$tmp/sim_$name/summary.json" "$tmp/dist_$name/summary.json"'
+    # The recording has no heading nor clamp count: the export replays the world's step for them.
+    "$BIN/herd_logger" export "$tmp/$name.mcap" --out "$tmp/exported_$name" > /dev/null 2>&1; rc=$?
+    check "$name: the recording exports to herd_sim's folder (rc $rc)" \
+      '[ $rc -eq 0 ] && cmp -s "$tmp/sim_$name/trajectory.csv" "$tmp/exported_$name/trajectory.csv" && cmp -s "$tmp/sim_$name/summary.json" "$tmp/exported_$name/summary.json"'
   done
   check "unicycle runs write headings" 'head -1 "$tmp/dist_paper_unicycle/trajectory.csv" | grep -qx "t,id,x,y,vx,vy,heading"'
   check "the world counts clamped inputs" 'grep -q "\"turn_rate\": [1-9]" "$tmp/dist_paper_unicycle/summary.json"'

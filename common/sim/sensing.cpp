@@ -98,7 +98,7 @@ const WorldState& SensedWorld::view(const WorldState& truth) {
   if (!have_view_ || truth.step > view_.step || arrived) estimate(truth.step, arrived);
   WorldState& out = view_;
   out.time = truth.time;
-  // Its own state is the truth (kept apart from the estimate's bookkeeping by being rewritten each call).
+  // Its own state is the truth.
   if (self_ < truth.slotCount()) out.agent(self_) = truth.agent(self_);
   return out;
 }

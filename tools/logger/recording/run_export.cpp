@@ -45,20 +45,44 @@ ExportReport exportRecordedRun(const RecordedRun& run, const std::string& out_di
   const core::HerdingModel model = core::buildHerdingModel(run.scenario);
   core::RunMonitor monitor(run.scenario, model);
   core::makeDirectories(out_dir);
-  core::TrajectoryWriter trajectory(out_dir + "/trajectory.csv", core::agentIds(run.scenario));
+  core::TrajectoryWriter trajectory(out_dir + "/trajectory.csv", core::agentIds(run.scenario),
+                                    run.scenario.hasUnicycles());
   std::map<std::string, std::int64_t> unanswered;  // steps an agent was alive with no command recorded
   std::set<std::string> answering;
   static const std::map<std::string, core::Vec2> kNone;
+  // With dynamics, what the wire does not carry (a unicycle's heading, the inputs the world
+  // bounded) is the world's own step of the recorded state with the recorded commands, replayed.
+  const bool replay = run.scenario.hasDynamics();
+  core::WorldState previous;  // replay: the last state written, its headings included
+  core::WorldState with_heading;
   for (const auto& [step, state] : run.states) {
-    if (step > 0) {
-      const core::WorldState& before = run.states.at(step - 1);
-      const auto recorded = run.commands.find(step - 1);
-      monitor.observeCommands(
-          before, appliedCommands(run.scenario, before, recorded == run.commands.end() ? kNone : recorded->second,
-                                  unanswered, answering));
+    const core::WorldState* written = &state;
+    if (replay) {
+      with_heading = state;
+      written = &with_heading;
     }
-    monitor.observeState(state);
-    trajectory.write(state);
+    if (step > 0) {
+      const core::WorldState& before = replay ? previous : run.states.at(step - 1);
+      const auto recorded = run.commands.find(step - 1);
+      const core::StepCommands applied = appliedCommands(
+          run.scenario, before, recorded == run.commands.end() ? kNone : recorded->second, unanswered, answering);
+      monitor.observeCommands(before, applied);
+      if (replay) {
+        core::WorldState next = before;
+        core::advanceWorld(next, applied, run.scenario, &monitor.clamps());
+        for (std::size_t slot = 0; slot < next.slotCount(); ++slot) {
+          with_heading.agent(slot).heading = next.agent(slot).heading;
+        }
+      }
+    } else if (replay) {
+      const core::WorldState start = core::initialState(run.scenario);
+      for (std::size_t slot = 0; slot < start.slotCount(); ++slot) {
+        with_heading.agent(slot).heading = start.agent(slot).heading;
+      }
+    }
+    monitor.observeState(*written);
+    trajectory.write(*written);
+    if (replay) previous = with_heading;
   }
   trajectory.close();
   ExportReport report{monitor.summary(), {}};
