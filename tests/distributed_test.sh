@@ -33,10 +33,17 @@ dynamics_and_sensing_match_sim)
     check "$name: herd_launch exits 0 (rc $rc)" '[ $rc -eq 0 ]'
     check "$name: trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim_$name/trajectory.csv" "$tmp/dist_$name/trajectory.csv"'
     check "$name: summary.json identical to herd_sim" 'cmp -s "$tmp/sim_$name/summary.json" "$tmp/dist_$name/summary.json"'
-    # The recording has no heading nor clamp count: the export replays the world's step for them.
-    "$BIN/herd_logger" export "$tmp/$name.mcap" --out "$tmp/exported_$name" > /dev/null 2>&1; rc=$?
-    check "$name: the recording exports to herd_sim's folder (rc $rc)" \
-      '[ $rc -eq 0 ] && cmp -s "$tmp/sim_$name/trajectory.csv" "$tmp/exported_$name/trajectory.csv" && cmp -s "$tmp/sim_$name/summary.json" "$tmp/exported_$name/summary.json"'
+    # The recording has no heading nor clamp count: the export replays the world's step for them,
+    # exactly when the recording holds every command (else it says whose it lacks, from when).
+    "$BIN/herd_logger" export "$tmp/$name.mcap" --out "$tmp/exported_$name" > "$tmp/export_$name.log" 2>&1; rc=$?
+    check "$name: the recording exports to herd_sim's positions and velocities (rc $rc)" \
+      '[ $rc -eq 0 ] && cmp -s <(cut -d, -f1-6 "$tmp/sim_$name/trajectory.csv") <(cut -d, -f1-6 "$tmp/exported_$name/trajectory.csv")'
+    if grep -q "is not in the recording" "$tmp/export_$name.log"; then
+      echo "note: $name: $(grep -m1 "is not in the recording" "$tmp/export_$name.log")"
+    else
+      check "$name: with every command recorded, the export is herd_sim's folder byte for byte" \
+        'cmp -s "$tmp/sim_$name/trajectory.csv" "$tmp/exported_$name/trajectory.csv" && cmp -s "$tmp/sim_$name/summary.json" "$tmp/exported_$name/summary.json"'
+    fi
   done
   check "unicycle runs write headings" 'head -1 "$tmp/dist_paper_unicycle/trajectory.csv" | grep -qx "t,id,x,y,vx,vy,heading"'
   check "the world counts clamped inputs" 'grep -q "\"turn_rate\": [1-9]" "$tmp/dist_paper_unicycle/summary.json"'

@@ -152,6 +152,23 @@ static DefenderField withOtherAttackers(const HerdingModel& model, DefenderField
   return f;
 }
 
+// Robots that cannot turn or brake at once (not in the paper, docs/architecture.md "Dynamics and
+// sensing"): `velocity` cut to what the model can clear of obstacles. A double integrator brakes
+// for the other defenders too (off R_bar_d^d, where Eq. (defendRepulsField2) is in full) and for
+// the attackers (off R_d^{a,m} + 0.1 m, short of R_ad). Unicycles brake at once: bounding them
+// there cost 4.5 points of success (docs/evaluation.md). Single integrators are never bounded.
+static Vec2 withinWhatTheModelClears(const HerdingModel& m, const DefenderObservation& obs, int index, Vec2 velocity) {
+  const DefenderModel& d = m.defender;
+  if (d.dynamics.isSingleIntegrator()) return velocity;
+  const Vec2& self = obs.defender_positions[static_cast<std::size_t>(index)];
+  velocity = boundApproachSpeed(velocity, self, m.obstacles, d.obstacle_clear_reach, d.dynamics);
+  if (d.dynamics.model != DynamicsModel::kDoubleIntegrator) return velocity;
+  velocity = boundRelativeApproach(velocity, self, obs.defender_positions, obs.defender_velocities, obs.defender_alive,
+                                   index, d.defender_triplet.bar, d.obstacle_clear_reach, d.dynamics);
+  return boundRelativeApproach(velocity, self, obs.attacker_positions, obs.attacker_velocities, obs.attacker_alive, -1,
+                               d.attacker_keep_off, d.obstacle_clear_reach, d.dynamics);
+}
+
 DefenderController::DefenderController(const HerdingModel& model, int index) : model_(&model), index_(index) {}
 
 DefenderCommand DefenderController::command(const DefenderObservation& obs, const TeamPlan& plan,
@@ -245,21 +262,7 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
     out.mode = DefenderMode::kTrack;
     out.velocity = goal_velocity + v0;
   }
-  // Robots that cannot turn or brake at once (not in the paper): what they can clear of obstacles.
-  if (!d.dynamics.isSingleIntegrator()) {
-    out.velocity = boundApproachSpeed(out.velocity, self, m.obstacles, d.obstacle_clear_reach, d.dynamics);
-  }
-  // A double integrator brakes for the other defenders too (off R_bar_d^d, where Eq.
-  // (defendRepulsField2) is in full) and for the attackers (off R_d^{a,m} + 0.1 m, short of R_ad).
-  // Unicycles brake at once: bounding them there cost 4.5 points of success (docs/evaluation.md).
-  if (d.dynamics.model == DynamicsModel::kDoubleIntegrator) {
-    out.velocity =
-        boundRelativeApproach(out.velocity, self, obs.defender_positions, obs.defender_velocities, obs.defender_alive,
-                              index_, d.defender_triplet.bar, d.obstacle_clear_reach, d.dynamics);
-    out.velocity =
-        boundRelativeApproach(out.velocity, self, obs.attacker_positions, obs.attacker_velocities, obs.attacker_alive,
-                              -1, d.attacker_keep_off, d.obstacle_clear_reach, d.dynamics);
-  }
+  out.velocity = withinWhatTheModelClears(m, obs, index_, out.velocity);
   return out;
 }
 

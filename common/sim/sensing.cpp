@@ -86,13 +86,26 @@ void SensedWorld::estimate(std::int64_t now, bool arrived) {
 }
 
 const WorldState& SensedWorld::view(const WorldState& truth) {
-  if (history_.empty() || history_.back().step < truth.step) history_.push_back(truth);
-  while (history_.size() > static_cast<std::size_t>(spec_.delay_steps) + 1) history_.pop_front();
-  // The state sent delay_steps ago (the oldest kept, should this agent have missed states).
-  const WorldState* sent = &history_.front();
-  for (const WorldState& s : history_) {
-    if (s.step <= truth.step - spec_.delay_steps) sent = &s;
+  // The truth of each of the last delay_steps + 1 steps fed, in its ring slot (assignment keeps
+  // the slot's buffers: nothing is allocated from step to step).
+  const std::size_t size = static_cast<std::size_t>(spec_.delay_steps) + 1;
+  if (ring_.empty()) {
+    ring_.resize(size);
+    for (WorldState& s : ring_) s.step = -1;  // empty
   }
+  WorldState& slot = ring_[static_cast<std::size_t>(truth.step) % size];
+  if (slot.step != truth.step) slot = truth;
+  // The state sent delay_steps ago; should this agent have missed it, the newest before it, else
+  // the oldest kept.
+  const std::int64_t wanted = truth.step - spec_.delay_steps;
+  const WorldState* sent = nullptr;
+  const WorldState* oldest = nullptr;
+  for (const WorldState& s : ring_) {
+    if (s.step < 0) continue;
+    if (s.step <= wanted && (!sent || s.step > sent->step)) sent = &s;
+    if (!oldest || s.step < oldest->step) oldest = &s;
+  }
+  if (!sent) sent = oldest;
   const bool arrived = !have_snapshot_ || (sent->step > snapshot_.step && !lost(spec_, self_, sent->step));
   if (arrived) takeSnapshot(*sent);
   if (!have_view_ || truth.step > view_.step || arrived) estimate(truth.step, arrived);

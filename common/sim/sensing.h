@@ -12,7 +12,7 @@
 // control rate.
 #include <cstddef>
 #include <cstdint>
-#include <deque>
+#include <vector>
 
 #include "common/scenario/scenario.h"
 #include "common/sim/world.h"
@@ -43,8 +43,8 @@ class SensedWorld {
   SensingSpec spec_;
   std::size_t self_;
   double dt_;
-  std::deque<WorldState> history_;  // the truths of the last delay_steps + 1 steps
-  WorldState snapshot_;             // the newest state that arrived, with its noise
+  std::vector<WorldState> ring_;  // the truths of the last delay_steps + 1 steps, by step modulo
+  WorldState snapshot_;           // the newest state that arrived, with its noise
   bool have_snapshot_ = false;
   WorldState filtered_;  // the estimate at the newest arrival's step
   WorldState view_;      // the estimate, carried to view_.step

@@ -53,7 +53,8 @@ ExportReport exportRecordedRun(const RecordedRun& run, const std::string& out_di
   // With dynamics, what the wire does not carry (a unicycle's heading, the inputs the world
   // bounded) is the world's own step of the recorded state with the recorded commands, replayed.
   const bool replay = run.scenario.hasDynamics();
-  core::WorldState previous;  // replay: the last state written, its headings included
+  core::WorldState previous;                     // replay: the last state written, its headings included
+  std::map<std::string, std::int64_t> diverged;  // replay: the first step it missed an agent's command
   core::WorldState with_heading;
   for (const auto& [step, state] : run.states) {
     const core::WorldState* written = &state;
@@ -72,6 +73,10 @@ ExportReport exportRecordedRun(const RecordedRun& run, const std::string& out_di
         core::advanceWorld(next, applied, run.scenario, &monitor.clamps());
         for (std::size_t slot = 0; slot < next.slotCount(); ++slot) {
           with_heading.agent(slot).heading = next.agent(slot).heading;
+          // The world's step lands where the world said, unless a command it applied is not in
+          // the recording (a recorder that matched an agent's writer late).
+          const std::string& id = run.scenario.agentId(slot);
+          if (next.agent(slot).position != state.agent(slot).position && !diverged.count(id)) diverged[id] = step;
         }
       }
     } else if (replay) {
@@ -87,6 +92,12 @@ ExportReport exportRecordedRun(const RecordedRun& run, const std::string& out_di
   trajectory.close();
   ExportReport report{monitor.summary(), {}};
   core::writeSummaryFile(out_dir + "/summary.json", report.summary);
+  for (const auto& [id, step] : diverged) {
+    report.warnings.push_back("a command of " + id + " for step " + std::to_string(step - 1) +
+                              " is not in the recording: its heading and summary.json's clamped_inputs are not "
+                              "the world's from step " +
+                              std::to_string(step) + " on");
+  }
   // An agent with no command at all was never heard by the recorder: say so, not silently.
   for (const auto& [id, steps] : unanswered) {
     if (answering.count(id)) continue;
