@@ -155,8 +155,8 @@ static DefenderField withOtherAttackers(const HerdingModel& model, DefenderField
 // Robots that cannot turn or brake at once (not in the paper, docs/architecture.md "Dynamics and
 // sensing"): `velocity` cut to what the model can clear of obstacles. A double integrator brakes
 // for the other defenders too (off R_bar_d^d, where Eq. (defendRepulsField2) is in full) and for
-// the attackers (off R_d^{a,m} + 0.1 m, short of R_ad). Unicycles brake at once: bounding them
-// there cost 4.5 points of success (docs/evaluation.md). Single integrators are never bounded.
+// the attackers (off R_d^{a,m} + 0.1 m, short of R_ad). Unicycles brake at once, so only obstacles
+// bound them (docs/evaluation.md has why). Single integrators are never bounded.
 static Vec2 withinWhatTheModelClears(const HerdingModel& m, const DefenderObservation& obs, int index, Vec2 velocity) {
   const DefenderModel& d = m.defender;
   if (d.dynamics.isSingleIntegrator()) return velocity;

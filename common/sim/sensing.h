@@ -21,9 +21,9 @@ namespace herding::core {
 
 class SensedWorld {
  public:
-  // Steady-state noise of the estimate: sigma sqrt(g / (2 - g)) = 0.022 sigma. Gains of 0.1 and
-  // 0.01 (0.23 and 0.07 sigma) left the attacker's heading, the direction of a field that nearly
-  // vanishes in a formed trap, swinging: 25% and 76% success at sigma 0.1 m (docs/evaluation.md).
+  // Steady-state noise of the estimate: sigma sqrt(g / (2 - g)) = 0.022 sigma. So quiet because the
+  // attacker's heading is the direction of a field that nearly vanishes in a formed trap
+  // (docs/evaluation.md, "Robots as they are", has the gains tried).
   static constexpr double kNoiseGain = 0.001;
 
   SensedWorld(const SensingSpec& spec, std::size_t self_slot, double dt);
