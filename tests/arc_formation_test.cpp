@@ -80,5 +80,22 @@ TEST(ArcFormation, PsiPrimeSatisfiesEqDesiredPsiDash) {
   }
 }
 
+// The slot in one call (one sine and cosine) is Eqs. (desiredDefPos) and (desiredDefVel) to the
+// bit: the embedded and distributed runs' bytes rest on it.
+TEST(ArcFormation, ArcSlotIsGoalPositionAndGoalVelocityToTheBit) {
+  const Vec2 r_a(1.25, -3.5), v_a(-0.3, 0.7);
+  for (int k = -400; k <= 400; ++k) {
+    const double alpha = 0.0173 * k;
+    const double rate = 0.01 * (k % 17);
+    const ArcSlot slot = arcSlot(r_a, v_a, 13.87, alpha, rate);
+    const Vec2 position = goalPosition(r_a, 13.87, alpha);
+    const Vec2 velocity = goalVelocity(v_a, 13.87, alpha, rate);
+    EXPECT_EQ(slot.position.x(), position.x());
+    EXPECT_EQ(slot.position.y(), position.y());
+    EXPECT_EQ(slot.velocity.x(), velocity.x());
+    EXPECT_EQ(slot.velocity.y(), velocity.y());
+  }
+}
+
 }  // namespace
 }  // namespace herding::core

@@ -6,7 +6,9 @@
 #include <optional>
 
 #include "common/herding/arc_formation.h"
+#include "common/io/scenario_loader.h"
 #include "common/math/angles.h"
+#include "common/sim/embedded_simulator.h"
 #include "common/sim/team_assignment.h"
 #include "common/sim/world.h"
 #include "test_support.h"
@@ -155,6 +157,43 @@ TEST(DefenderController, TheArcReformsAmongTheLiveDefenders) {
     EXPECT_NEAR(std::abs(wrapPi(bearingOf(c3) - bearingOf(c2))), spread, 1e-12) << "Delta apart";
     EXPECT_EQ(c2.psi_prime, formationPsiPrime(m, r_a, 0.0, std::nullopt, 2)) << "psi' of an arc of two";
   }
+}
+
+// The team's heading computed once and shared (TeamHeadings, as AgentTeam steps a team) gives
+// every defender the command it computes on its own, to the bit, with several teams in play.
+TEST(DefenderController, SharedTeamHeadingsGiveEachDefenderItsOwnCommand) {
+  const Scenario s = loadScenarioFile(testing::sourcePath("scenarios/three_attackers.yaml"));
+  const HerdingModel m = buildHerdingModel(s);
+  EmbeddedSimulator sim(s);
+  TeamCoordinator coordinator(m, s);
+  std::vector<DefenderController> shared, own;
+  for (int j = 0; j < s.defenderCount(); ++j) {
+    shared.emplace_back(m, j);
+    own.emplace_back(m, j);
+  }
+  int compared = 0;
+  DefenderObservation o;
+  for (int round = 0; round < 60; ++round) {
+    sim.run(250);
+    observeForDefender(sim.state(), o);
+    const TeamPlan& plan = coordinator.update(o);
+    TeamHeadings headings;
+    headings.reset(plan.team_size.size());
+    for (std::size_t j = 0; j < shared.size(); ++j) {
+      const DefenderCommand a = shared[j].command(o, plan, nullptr, &headings);
+      const DefenderCommand b = own[j].command(o, plan);
+      EXPECT_EQ(a.velocity.x(), b.velocity.x());
+      EXPECT_EQ(a.velocity.y(), b.velocity.y());
+      EXPECT_EQ(a.psi_prime, b.psi_prime);
+      EXPECT_EQ(a.psi_prime_rate, b.psi_prime_rate);
+      const int team = plan.attacker_of[j];
+      if (team < 0) continue;
+      const std::size_t t = static_cast<std::size_t>(team);
+      EXPECT_EQ(a.psi_prime, targetPsiPrime(m, plan.target[t], o.time, plan.team_size[t], 0.0, nullptr));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);  // defenders in teams, not only holding
 }
 
 }  // namespace

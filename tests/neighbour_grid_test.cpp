@@ -74,6 +74,31 @@ TEST(NeighbourGrid, ClosestPairIsExactAlsoWhenEveryPairIsFartherThanACell) {
   EXPECT_TRUE(std::isinf(lonely.closestPairDistance()));
 }
 
+// Two tight clusters far apart, and a query far outside them: the cells grow so the grid stays
+// within its budget, and every answer stays exact.
+TEST(NeighbourGrid, CellsGrowWhereThePointsSpreadFarAndAnswersStayExact) {
+  std::mt19937 rng(5);
+  std::vector<Vec2> points = randomPoints(rng, 40, 1.0);
+  for (Vec2 p : randomPoints(rng, 40, 1.0)) points.push_back(p + Vec2(5000.0, -3000.0));
+  const std::vector<bool> alive(points.size(), true);
+  NeighbourGrid grid;
+  grid.build(points, alive, 0.3);
+  EXPECT_GT(grid.cell(), 0.3);
+  EXPECT_EQ(grid.closestPairDistance(), bruteClosest(points, alive));
+  std::vector<int> near;
+  for (const Vec2& p : {points[3], points[50], Vec2(-1e6, 2e6), Vec2(2500.0, -1500.0)}) {
+    grid.candidates(p, near);
+    EXPECT_TRUE(std::is_sorted(near.begin(), near.end()));
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      if ((p - points[j]).norm() < grid.cell()) {
+        EXPECT_NE(std::find(near.begin(), near.end(), static_cast<int>(j)), near.end()) << j;
+      }
+    }
+  }
+  grid.build(points, alive, 2.0);  // the same points with cells as asked: exact as well
+  EXPECT_EQ(grid.closestPairDistance(), bruteClosest(points, alive));
+}
+
 TEST(NeighbourGrid, DefenderFieldFromTheGridIsBitIdenticalToAllPairs) {
   const Scenario scenario = loadScenarioFile(std::string(HERDING_SOURCE_DIR) + "/scenarios/paper.yaml");
   const HerdingModel model = buildHerdingModel(scenario);

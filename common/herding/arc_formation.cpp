@@ -46,4 +46,10 @@ Vec2 goalVelocity(const Vec2& v_a, double formation_radius, double alpha, double
   return v_a + formation_radius * psi_prime_rate * Vec2(-std::sin(alpha), std::cos(alpha));
 }
 
+// Eqs. (desiredDefPos), (desiredDefVel).
+ArcSlot arcSlot(const Vec2& r_a, const Vec2& v_a, double formation_radius, double alpha, double psi_prime_rate) {
+  const Vec2 radial = unitFromAngle(alpha);
+  return {r_a + formation_radius * radial, v_a + formation_radius * psi_prime_rate * Vec2(-radial.y(), radial.x())};
+}
+
 }  // namespace herding::core

@@ -33,4 +33,11 @@ Vec2 goalPosition(const Vec2& r_a, double formation_radius, double alpha);
 // Eq. (desiredDefVel).
 Vec2 goalVelocity(const Vec2& v_a, double formation_radius, double alpha, double psi_prime_rate);
 
+// Both at once, with one sine and cosine of alpha: the same bits as the two calls above.
+struct ArcSlot {
+  Vec2 position;
+  Vec2 velocity;
+};
+ArcSlot arcSlot(const Vec2& r_a, const Vec2& v_a, double formation_radius, double alpha, double psi_prime_rate);
+
 }  // namespace herding::core

@@ -58,6 +58,43 @@ double targetPsiPrime(const HerdingModel& model, const HerdTarget& target, doubl
   return solvePsiPrime(psi, magnitude, std::atan2(push.y(), push.x()), arcMagnitude(count, target.spread));
 }
 
+// psi' and its rate: a central difference of psi' along the target's motion (docs/paper.md E2).
+TargetHeading targetHeading(const HerdingModel& model, const HerdTarget& target, double time, int count,
+                            bool bound_rate) {
+  TargetHeading out;
+  const DefenderModel& d = model.defender;
+  out.psi_prime = targetPsiPrime(model, target, time, count, 0.0, &out.psi);
+  const double h = d.rate_step;
+  out.psi_prime_ahead = targetPsiPrime(model, target, time, count, h, nullptr);
+  out.psi_prime_behind = targetPsiPrime(model, target, time, count, -h, nullptr);
+  out.psi_prime_rate = wrapPi(out.psi_prime_ahead - out.psi_prime_behind) / (2.0 * h);
+  if (bound_rate) out.psi_prime_rate = std::clamp(out.psi_prime_rate, -d.psi_prime_rate_max, d.psi_prime_rate_max);
+  return out;
+}
+
+void TeamHeadings::reset(std::size_t teams) {
+  headings_.resize(teams);
+  known_.assign(teams, false);
+}
+
+const TargetHeading& TeamHeadings::of(const HerdingModel& model, const DefenderObservation& obs, const TeamPlan& plan,
+                                      int attacker) {
+  const std::size_t a = static_cast<std::size_t>(attacker);
+  if (!known_[a]) {
+    // Several attackers (not in the paper): |psi'_dot| <= psi'_dot_max, the bound Sec. VI's k_d0
+    // assumes. Teams that jostle can push an attacker through r_s before its T_s, where F^f turns
+    // arbitrarily fast: the goal's speed R_ad psi'_dot then reached 38 m/s (3.2% / 7.2% of layouts
+    // with 2 / 3 attackers saturated v_max_d). One attacker keeps the paper's unbounded rate, so its
+    // runs stay what they were, to the byte.
+    // So do robots that see through noise or delay or move other than as single integrators: their
+    // trap orbit wanders near r_s, where F^f turns arbitrarily fast (the bound they are held to).
+    const bool bound_rate = obs.attacker_positions.size() > 1 || model.defender.bound_psi_prime_rate;
+    headings_[a] = targetHeading(model, plan.target[a], obs.time, plan.team_size[a], bound_rate);
+    known_[a] = true;
+  }
+  return headings_[a];
+}
+
 Vec2 targetGoal(const HerdingModel& model, const HerdTarget& target, double psi_prime, int rank, int count) {
   if (target.members > 1) {
     return groupSlotGoal(model.defender, target.member_positions, psi_prime, target.spread, rank, count, target.front);
@@ -172,7 +209,7 @@ static Vec2 withinWhatTheModelClears(const HerdingModel& m, const DefenderObserv
 DefenderController::DefenderController(const HerdingModel& model, int index) : model_(&model), index_(index) {}
 
 DefenderCommand DefenderController::command(const DefenderObservation& obs, const TeamPlan& plan,
-                                            const NeighbourGrid* neighbours) {
+                                            const NeighbourGrid* neighbours, TeamHeadings* headings) {
   const HerdingModel& m = *model_;
   const DefenderModel& d = m.defender;
   DefenderCommand out;
@@ -190,28 +227,24 @@ DefenderCommand DefenderController::command(const DefenderObservation& obs, cons
   const Vec2& r_a = target.position;
   const Vec2& v_a = target.velocity;
 
-  // psi' and its rate: a central difference of psi' along the attacker's motion (docs/paper.md E2).
-  out.psi_prime = targetPsiPrime(m, target, obs.time, count, 0.0, &out.psi);
-  const double h = d.rate_step;
-  const double ahead = targetPsiPrime(m, target, obs.time, count, h, nullptr);
-  const double behind = targetPsiPrime(m, target, obs.time, count, -h, nullptr);
-  out.psi_prime_rate = wrapPi(ahead - behind) / (2.0 * h);
-  // Several attackers (not in the paper): |psi'_dot| <= psi'_dot_max, the bound Sec. VI's k_d0
-  // assumes. Teams that jostle can push an attacker through r_s before its T_s, where F^f turns
-  // arbitrarily fast: the goal's speed R_ad psi'_dot then reached 38 m/s (3.2% / 7.2% of layouts
-  // with 2 / 3 attackers saturated v_max_d). One attacker keeps the paper's unbounded rate, so its
-  // runs stay what they were, to the byte.
-  // So do robots that see through noise or delay or move other than as single integrators: their
-  // trap orbit wanders near r_s, where F^f turns arbitrarily fast (the bound they are held to).
-  if (obs.attacker_positions.size() > 1 || d.bound_psi_prime_rate) {
-    out.psi_prime_rate = std::clamp(out.psi_prime_rate, -d.psi_prime_rate_max, d.psi_prime_rate_max);
+  if (!headings) {
+    own_headings_.reset(plan.team_size.size());
+    headings = &own_headings_;
   }
+  const TargetHeading& heading = headings->of(m, obs, plan, attacker);
+  out.psi = heading.psi;
+  out.psi_prime = heading.psi_prime;
+  out.psi_prime_rate = heading.psi_prime_rate;
+  const double h = d.rate_step;
+  const double ahead = heading.psi_prime_ahead;
+  const double behind = heading.psi_prime_behind;
 
   Vec2 goal_velocity;
   if (target.members == 1) {
     const double alpha = arcAngle(out.psi_prime, arcOffset(rank, count, target.spread));
-    out.goal = goalPosition(r_a, d.formation_radius, alpha);
-    goal_velocity = goalVelocity(v_a, d.formation_radius, alpha, out.psi_prime_rate);  // Eq. (desiredDefVel)
+    const ArcSlot slot = arcSlot(r_a, v_a, d.formation_radius, alpha, out.psi_prime_rate);
+    out.goal = slot.position;
+    goal_velocity = slot.velocity;
   } else {
     // A group's slot moves with its members and psi': a central difference of the slot (Eq. desiredDefVel
     // in closed form holds for one attacker only), bounded by the paper's bound on |r_g_dot|,

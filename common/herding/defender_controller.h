@@ -68,6 +68,33 @@ double formationPsiPrime(const HerdingModel& model, const Vec2& r_a, double time
 double targetPsiPrime(const HerdingModel& model, const HerdTarget& target, double time, int count, double shift,
                       double* psi);
 
+// psi, psi' and the rate of psi' of a team's target at one step (Eq. desired_psi_dash and its
+// central difference, docs/paper.md E2): the same for every member of the team, so a process that
+// steps a whole team computes it once per team (TeamHeadings).
+struct TargetHeading {
+  double psi = 0.0;
+  double psi_prime = 0.0;
+  double psi_prime_ahead = 0.0;   // psi' with the target a rate step ahead along its velocity
+  double psi_prime_behind = 0.0;  // and behind
+  double psi_prime_rate = 0.0;    // bounded by psi'_dot_max where `bound_rate`
+};
+TargetHeading targetHeading(const HerdingModel& model, const HerdTarget& target, double time, int count,
+                            bool bound_rate);
+
+// The TargetHeading of each team of one plan, computed on first use: the defenders of one
+// observation share it (AgentTeam steps them all; a defender's own process asks for its team's).
+class TeamHeadings {
+ public:
+  // Forgets the last step's: `teams` is the plan's attacker count.
+  void reset(std::size_t teams);
+  const TargetHeading& of(const HerdingModel& model, const DefenderObservation& observation, const TeamPlan& plan,
+                          int attacker);
+
+ private:
+  std::vector<TargetHeading> headings_;
+  std::vector<bool> known_;
+};
+
 // Slot `rank` of `count` round a target at psi': the paper's arc (Eq. desiredDefPos) for one
 // attacker, the group's arc (groupArcGoal) for several.
 Vec2 targetGoal(const HerdingModel& model, const HerdTarget& target, double psi_prime, int rank, int count);
@@ -102,14 +129,16 @@ class DefenderController {
   // Herds the attacker `plan` gives this defender's team (holds without one). `neighbours`: a grid
   // of the live defenders with cells of at least delta^u (optional; the embedded simulator builds
   // one per step for all defenders, so a step is O(N)).
+  // `headings`: the plan's, shared with the team's other defenders of this observation (optional).
   DefenderCommand command(const DefenderObservation& observation, const TeamPlan& plan,
-                          const NeighbourGrid* neighbours = nullptr);
+                          const NeighbourGrid* neighbours = nullptr, TeamHeadings* headings = nullptr);
 
  private:
   const HerdingModel* model_;
   int index_;
-  std::vector<int> nearby_;  // scratch for the grid's candidates
-  std::vector<Vec2> moved_;  // scratch: a group's members a rate step ahead or behind
+  std::vector<int> nearby_;    // scratch for the grid's candidates
+  std::vector<Vec2> moved_;    // scratch: a group's members a rate step ahead or behind
+  TeamHeadings own_headings_;  // when not given any
 };
 
 }  // namespace herding::core

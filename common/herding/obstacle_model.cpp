@@ -25,8 +25,10 @@ ObstacleModel makeObstacleModel(const Rectangle& rect, const ObstacleMargins& m,
   o.formation_reach = levelSetHalfExtent(o.shape, o.formation_levels.upper);
   o.defender_reach = levelSetHalfExtent(o.shape, o.defender_levels.upper);
   o.safe_bearing = targetBearing(o.shape, safe_center);
-  o.attacker_metric_reach = levelSetHalfExtent(o.shape, o.formation_levels.lower / kFarRatio);
-  o.defender_metric_reach = levelSetHalfExtent(o.shape, o.defender_levels.lower / kFarRatio);
+  for (std::size_t k = 0; k < kMetricRatioLadder.size(); ++k) {
+    o.attacker_metric_reach[k] = levelSetHalfExtent(o.shape, o.formation_levels.lower / kMetricRatioLadder[k]);
+    o.defender_metric_reach[k] = levelSetHalfExtent(o.shape, o.defender_levels.lower / kMetricRatioLadder[k]);
+  }
   return o;
 }
 

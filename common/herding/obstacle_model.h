@@ -1,6 +1,8 @@
 #pragma once
 // One model per rectangular obstacle, shared by the formation field, the defenders, the attacker
 // model and the safety metrics (docs/paper.md G3: one super-elliptic distance per obstacle).
+#include <array>
+
 #include "common/math/blending.h"
 #include "common/math/super_ellipse.h"
 #include "common/math/types.h"
@@ -22,13 +24,15 @@ struct ObstacleModel {
   Vec2 formation_reach;        // half extent of O^u = {E <= xi^u}: outside it sigma^f = 0
   Vec2 defender_reach;         // half extent of {E <= xi^{d,u}}: outside it sigma^dj = 0
   TargetBearing safe_bearing;  // the bearing of r_s, fixed for the whole run
-  // Outside these boxes the metric ratios xi^m/E (attacker) and xi^{d,m}/E (defenders) are below
-  // kFarRatio, so the metrics may skip the pow() calls there.
-  Vec2 attacker_metric_reach;
-  Vec2 defender_metric_reach;
+  // Outside box k the metric ratios xi^m/E (attacker) and xi^{d,m}/E (defenders) are below
+  // kMetricRatioLadder[k], so a running maximum above it may skip the pow() calls there.
+  std::array<Vec2, 4> attacker_metric_reach;
+  std::array<Vec2, 4> defender_metric_reach;
 };
 
-inline constexpr double kFarRatio = 0.01;
+// The ratios of the metric boxes above, ascending; the first is the smallest ratio ever skipped.
+inline constexpr std::array<double, 4> kMetricRatioLadder = {0.01, 0.03, 0.1, 0.3};
+inline constexpr double kFarRatio = kMetricRatioLadder[0];
 
 // Margins of the rectangle edge used to build the E-unit triplets (docs/paper.md G3).
 struct ObstacleMargins {

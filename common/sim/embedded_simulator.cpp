@@ -25,12 +25,13 @@ void AgentTeam::computeCommands(const WorldState& state, StepCommands& commands)
   }
   observeForDefender(state, observation_);
   const TeamPlan& plan = coordinator_.update(observation_);
+  headings_.reset(plan.team_size.size());
   const bool use_grid = defenders_.size() >= NeighbourGrid::kWorthFrom;
   if (use_grid) {
     grid_.build(observation_.defender_positions, observation_.defender_alive, model_->defender.defender_triplet.upper);
   }
   for (std::size_t j = 0; j < defenders_.size(); ++j) {
-    defender_commands_[j] = defenders_[j].command(observation_, plan, use_grid ? &grid_ : nullptr);
+    defender_commands_[j] = defenders_[j].command(observation_, plan, use_grid ? &grid_ : nullptr, &headings_);
     commands.defenders[j] = defender_commands_[j].velocity;
   }
 }

@@ -40,6 +40,7 @@ class AgentTeam {
   // for the repulsions (docs/performance.md has the fit).
   DefenderObservation observation_;
   NeighbourGrid grid_;
+  TeamHeadings headings_;  // each team's psi' once per step, not once per defender
 };
 
 class EmbeddedSimulator {

@@ -15,17 +15,30 @@ double criticalRatio(double minimum, double actual) {
 SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state, const SafetyRatios& known,
                           const NeighbourGrid* grid) {
   SafetyRatios r;
-  const bool skip_far_attacker = known.e_ao >= kFarRatio;
-  const bool skip_far_defender = known.e_do >= kFarRatio;
+  // The metric box of the largest ladder ratio safely below the known maximum (-1: none).
+  auto rung = [](double known_max) {
+    int k = -1;
+    for (std::size_t i = 0; i < kMetricRatioLadder.size(); ++i) {
+      if (kMetricRatioLadder[i] * (1.0 + 1e-9) <= known_max) k = static_cast<int>(i);
+    }
+    return k;
+  };
+  const int attacker_rung = rung(known.e_ao);
+  const int defender_rung = rung(known.e_do);
+  const bool skip_far_attacker = attacker_rung >= 0;
+  const bool skip_far_defender = defender_rung >= 0;
   for (const ObstacleModel& o : model.obstacles) {
     for (const AgentState& a : state.attackers) {
-      if (!skip_far_attacker || withinReach(o, o.attacker_metric_reach, a.position)) {
+      if (!skip_far_attacker ||
+          withinReach(o, o.attacker_metric_reach[static_cast<std::size_t>(attacker_rung)], a.position)) {
         r.e_ao = std::max(r.e_ao, criticalRatio(o.formation_levels.lower, superEllipticDistance(o.shape, a.position)));
       }
     }
     for (const AgentState& d : state.defenders) {
       if (!d.alive) continue;
-      if (skip_far_defender && !withinReach(o, o.defender_metric_reach, d.position)) continue;
+      if (skip_far_defender &&
+          !withinReach(o, o.defender_metric_reach[static_cast<std::size_t>(defender_rung)], d.position))
+        continue;
       r.e_do = std::max(r.e_do, criticalRatio(o.defender_levels.lower, superEllipticDistance(o.shape, d.position)));
     }
   }

@@ -25,9 +25,9 @@ struct SafetyRatios {
   double r_ad = 0.0;  // max_j R_d^{a,m} / R_dj^a
 };
 
-// The ratios of one state (live defenders only). An obstacle ratio that is certainly below both
-// kFarRatio and the matching entry of `known` is not computed (it cannot raise a running maximum
-// of at least kFarRatio); with the default `known` every ratio is exact. `grid`, a grid of this
+// The ratios of one state (live defenders only). An obstacle ratio that is certainly below a rung
+// of kMetricRatioLadder under the matching entry of `known` is not computed (it cannot raise that
+// running maximum); with the default `known` every ratio is exact. `grid`, a grid of this
 // state's live defenders, finds R_dd's closest pair in O(N) instead of looking at every pair.
 SafetyRatios safetyRatios(const HerdingModel& model, const WorldState& state, const SafetyRatios& known = {},
                           const NeighbourGrid* grid = nullptr);
