@@ -2,7 +2,7 @@
 # Several hosts on one machine: one network namespace per process (world, attacker, d1..d3),
 # joined by a bridge in a hub namespace, UDP only (docker/fastdds_udp.xml). Checks that the
 # paper scenario gives the same trajectory as herd_sim, byte for byte:
-#   multicast          multicast discovery
+#   multicast          multicast discovery, and the world state sent once a step to all agents
 #   discovery_server   multicast off on every link, a `fastdds discovery` server in its own host
 #   loss10 / loss30    multicast discovery, 10% / 30% of packets dropped on every host (iptables)
 #   standby_partition  a standby world in a host of its own; the two worlds cannot reach each other
@@ -174,8 +174,19 @@ if [ "${case_name#standby}" != "$case_name" ]; then
   for k in $(seq "$repeats"); do standby_once "$k"; done
   finish
 fi
+udp_out() { ip netns exec "${tag}_$1" awk '/^Udp:/ && $2 ~ /^[0-9]/ {print $5}' /proc/net/snmp; }
+sent_before=$(udp_out world)
 run_once
+sent=$(( $(udp_out world) - sent_before ))
+steps=$(grep -o '[0-9]* steps in' "$tmp/world.log" | tail -1 | cut -d' ' -f1)
 check "the world in its own host exits like herd_sim (rc $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
+if [ "$case_name" = multicast ]; then
+  # One send per state (a reader multicast locator, docs/architecture.md "Topics and QoS"): over
+  # unicast the world's host sends each state to each of the 4 agents, 4 datagrams a step and
+  # more with acknowledgments (4.4 measured); one send a step and the rest comes to 2.3.
+  check "one send per state: the world's host sent under 3 UDP datagrams a step ($sent for ${steps:-?} steps)" \
+    '[ -n "$steps" ] && [ "$sent" -lt $((3 * steps)) ]'
+fi
 check "trajectory.csv across hosts equals herd_sim's, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
 check "no agent was lost" '! has_event "$tmp/events" agent_lost'
 echo "  $case_name: $(grep -o '[0-9]* steps in [0-9.]* s ([0-9.]* steps/s)' "$tmp/world.log"); wall ${secs} s with discovery"

@@ -156,8 +156,11 @@ Stats floorRoundTrip(int domain, const herding::core::Scenario& scenario, int it
   std::vector<double> rtt;
   {
     const dds::Roster roster(security_dir);
+    // UDP only, as every herd_world (docs/architecture.md, "Topics and QoS"): a floor over shared
+    // memory would time a path the world never takes.
     dds::Participant participant(domain, roster.secured() ? roster.participantNameOf("world") : "bench_ping",
-                                 roster.securityFilesOf("world"));
+                                 roster.securityFilesOf("world"), nullptr, dds::Announce::kToEveryone,
+                                 dds::Participant::Transport::kUdpOnly);
     auto* writer = participant.createWriter(dds::TopicKind::kWorldState);
     std::vector<std::string> partitions;
     partitions.reserve(ids.size());

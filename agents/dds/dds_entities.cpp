@@ -53,6 +53,27 @@ constexpr std::uint32_t kUnheardPortOffset = 2;
 // finds it at the next one (the default 3 s would hold a restarted agent's rejoin that long).
 constexpr std::chrono::milliseconds kEveryoneAnnouncementPeriod{500};
 
+// The world state reaches every reader on one host or segment with one send (issue 25): its readers
+// also listen on this multicast group, at the domain's user-multicast port (RTPS offset d2 = 1).
+// Only where discovery itself is multicast (SIMPLE, no initial peers, no discovery server, over
+// UDPv4) and not secured; HERDING_UNICAST_STATES=1 turns it off.
+constexpr const char* kStateGroup = "239.255.0.2";
+constexpr std::uint32_t kStateGroupPortOffset = 1;
+
+// Fast DDS's builtin transports, or UDPv4 among an XML profile's (docker/fastdds_udp.xml) or ours.
+bool carriesUdp(const fdds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return true;
+  for (const auto& t : qos.transport().user_transports) {
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) return true;
+  }
+  return false;
+}
+
+bool unicastStatesAsked() {
+  const char* v = std::getenv("HERDING_UNICAST_STATES");
+  return v != nullptr && std::string(v) != "0" && std::string(v) != "";
+}
+
 // A participant starts from a random free slot, not Fast DDS's lowest free one, so a process
 // restarted after a kill -9 does not get the dead one's ports, into which its peers would go on
 // writing until the dead port's health check fails (docs/reliability.md, "Restart"). Slots stay
@@ -237,6 +258,16 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
   if (qos.wire_protocol().participant_id < 0) {  // unless an XML profile chose it
     qos.wire_protocol().participant_id = randomFreeSlot(qos.wire_protocol().port, domain);
   }
+  const auto& builtin = qos.wire_protocol().builtin;
+  if (!security && !unicastStatesAsked() && std::getenv("ROS_DISCOVERY_SERVER") == nullptr &&
+      builtin.discovery_config.discoveryProtocol == eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE &&
+      builtin.initialPeersList.empty() && carriesUdp(qos)) {
+    eprosima::fastrtps::rtps::Locator_t group;
+    group.kind = LOCATOR_KIND_UDPv4;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(group, kStateGroup);
+    group.port = domainPortBase(qos.wire_protocol().port, domain) + kStateGroupPortOffset;
+    state_group_ = group;
+  }
   if (announce == Announce::kToThoseHeard) {
     announceOnlyToThoseHeard(domain, security.has_value(), qos);
   } else {
@@ -328,6 +359,7 @@ fdds::DataReader* Participant::createReader(TopicKind kind, const std::vector<st
   if (reliability == Reliability::kBestEffort && perStep(kind)) {
     q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
   }
+  if (kind == TopicKind::kWorldState && state_group_) q.endpoint().multicast_locator_list.push_back(*state_group_);
   const int instances = std::max(1, capacity);
   q.resource_limits().max_instances = instances;
   q.resource_limits().max_samples_per_instance = 1;

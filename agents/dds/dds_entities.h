@@ -1,6 +1,7 @@
 #pragma once
 // RAII owner of one DDS domain participant and everything created from it, with the project's
 // topics and explicit QoS (docs/architecture.md). One participant per process.
+#include <fastdds/rtps/common/Locator.h>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -101,6 +102,8 @@ class Participant {
   fdds::DomainParticipant* participant_ = nullptr;
   std::vector<fdds::Topic*> topics_;  // by TopicKind
   bool secured_ = false;
+  // The multicast group world-state readers also listen on (dds_entities.cpp), where it applies.
+  std::optional<eprosima::fastrtps::rtps::Locator_t> state_group_;
 };
 
 // Waits on a reader's data-available status, the WaitSet way (no polling loop).
