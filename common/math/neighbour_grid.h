@@ -13,8 +13,8 @@ namespace herding::core {
 
 class NeighbourGrid {
  public:
-  // Below this many points an all-pairs loop is cheaper than sorting them into cells (bench_core:
-  // the paper scenario ran at 500k steps/s with grids, 850k without).
+  // Below this many points an all-pairs loop is cheaper than a grid (docs/performance.md,
+  // "Neighbour grid").
   static constexpr std::size_t kWorthFrom = 16;
   // The grid spans the points' bounding box with at most this many cells per point (plus a few):
   // where the points spread farther the cells grow (cell() >= the side asked for), which keeps
