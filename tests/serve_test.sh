@@ -150,8 +150,8 @@ browser)
     '[ "$(pc teamChecks)" -ge 4 ] && [ "$(pc teamWrong)" = 0 ] && [ "$(pc legendWrong)" = 0 ]'
   check "no horizontal overflow, no cut cell, numbers rounded (positions to 0.01 m)" \
     '[ "$(pc overflow)" = 0 ] && [ "$(pc cellsCut)" = 0 ] && [ "$(pc longNumbers)" = 0 ] && [ "$(pc positionsUnrounded)" = 0 ]'
-  check "the view fits P, S, the obstacles and every start, and holds still over a run" \
-    '[ "$(pc fitChecks)" -ge 5 ] && [ "$(pc fitWrong)" = 0 ] && [ "$(pc moved)" = 0 ]'
+  check "the view fits P, S, the obstacles and every start, and holds still over a run (it never grew)" \
+    '[ "$(pc fitChecks)" -ge 5 ] && [ "$(pc fitWrong)" = 0 ] && [ "$(pc moved)" = 0 ] && [ "$(pc grew)" = 0 ]'
   check "resized to 1000x700, it redraws the same box at the new size" \
     '[ "$(pc resized.sameBox)" = true ] && [ "$(pc resized.width)" != "$(pc "resized.before[0]")" ]'
   check "a new run on the same server: a new run id, its own box, its end said (success)" \

@@ -132,7 +132,7 @@ function check(out, run1Dir, run2Dir) {
     compared: 0, mismatched: 0, placedWrong: 0, outside: 0, pixels: 0, pixelsWrong: 0,
     labelSnapshots: 0, labelsWrong: 0, labelsUnseen: 0, sceneTextsOfAgents: 0,
     teamChecks: 0, teamWrong: 0, legendWrong: 0, overflow: 0, cellsCut: 0, longNumbers: 0, positionsUnrounded: 0,
-    fitChecks: 0, fitWrong: 0, moved: 0, resized: null, run2Reset: null, banners: {},
+    fitChecks: 0, fitWrong: 0, moved: 0, grew: 0, resized: null, run2Reset: null, banners: {},
   };
   const fail = (what) => { c.first ??= what; };
   const views = new Map();  // page + run + size -> the first transform once the scene's box is in
@@ -172,6 +172,10 @@ function check(out, run1Dir, run2Dir) {
       const v = views.get(key);
       if (!v) views.set(key, cv);
       else if (v.scale !== cv.scale || v.ox !== cv.ox || v.oy !== cv.oy) { c.moved++; fail(`${key}: the view moved at step ${s.step}`); }
+      // Whichever states a snapshot caught: no agent of these runs leaves the extent's box with
+      // its margin, so the box never grew (a box that grew moved between two snapshots or before
+      // the first one).
+      if (s.fit.grown > 0) { c.grew++; fail(`${key}: the box grew ${s.fit.grown} times by step ${s.step}`); }
     }
     c.banners[s.stage] = s.banner.kind;
     if (!s.stage.endsWith("_end") && s.stage !== "resized") continue;
