@@ -47,6 +47,10 @@ check "--world-nice goes to the world, --agent-cpus to the four agents" \
 check "a backward CPU range is refused with exit 2, saying so" '[ $rc -eq 2 ] && grep -q "the range .3-1. runs backwards" "$tmp/cpus"'
 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --world-cpus 0,x > "$tmp/cpus" 2>&1; rc=$?
 check "herd_launch names its own option in the error" '[ $rc -eq 2 ] && grep -q -- "--world-cpus .0,x.: .x. is not a CPU number" "$tmp/cpus"'
+# Refused before any participant exists (so no traffic on the domain).
+HERDING_MULTICAST_STATES=yes timeout 20 "$BIN/herd_defender" --id d1 --domain 232 > "$tmp/env" 2>&1; rc=$?
+check "a HERDING_MULTICAST_STATES other than 0 or 1 is refused with exit 2, saying so" \
+  '[ $rc -eq 2 ] && grep -q "HERDING_MULTICAST_STATES is .yes.: 1 (multicast world states, the default) or 0 (unicast)" "$tmp/env"'
 for tool in herd_sim herd_field herd_metrics bench_core make_scale_scenario herd_world herd_attacker herd_defender herd_launch herd_logger bench_dds; do
   "$BIN/$tool" --help > "$tmp/help" 2>&1; rc=$?
   check "$tool --help exits 0" '[ $rc -eq 0 ] && grep -q -- "--help" "$tmp/help"'

@@ -136,7 +136,7 @@ wait_for_world)
   kill -9 "${pids[-1]}"
   # Each agent says so once its fresh participant exists. A world started by hand runs `fastdds shm
   # clean`, which could delete the port of a participant being made at that moment: start it after.
-  require "the agents did not all wait for a new world" wait_for_lines "$tmp/agents.log" "waiting for a new world" 4 20
+  require --show "$tmp/agents.log" "the agents did not all wait for a new world" wait_for_lines "$tmp/agents.log" "waiting for a new world" 4 20
   timeout 60 "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off)) --out "$tmp/second" > "$tmp/second.log" 2>&1; rc=$?
   check "agents with --wait-for-world join a new world, which runs to success" '[ $rc -eq 0 ] && grep -q "\"success\": true" "$tmp/second/summary.json"'
   ;;

@@ -2,8 +2,7 @@
 # Several hosts on one machine: one network namespace per process (world, attacker, d1..d3),
 # joined by a bridge in a hub namespace, UDP only (docker/fastdds_udp.xml). Checks that the
 # paper scenario gives the same trajectory as herd_sim, byte for byte:
-#   multicast          multicast discovery, and (HERDING_MULTICAST_STATES=1) the world state sent
-#                      once a step to all agents
+#   multicast          multicast discovery, and the world state sent once a step to all agents
 #   discovery_server   multicast off on every link, a `fastdds discovery` server in its own host
 #   loss10 / loss30    multicast discovery, 10% / 30% of packets dropped on every host (iptables)
 #   standby_partition  a standby world in a host of its own; the two worlds cannot reach each other
@@ -61,7 +60,7 @@ discovery_env=()
 agent_flags=()
 world_flags=()
 case "$case_name" in
-  multicast) discovery_env=(HERDING_MULTICAST_STATES=1) ;;
+  multicast) ;;
   discovery_server)
     # No multicast on this network: every host drops it both ways.
     command -v iptables > /dev/null || die "iptables is not installed (tools/setup.sh installs it)"

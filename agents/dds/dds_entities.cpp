@@ -53,10 +53,10 @@ constexpr std::uint32_t kUnheardPortOffset = 2;
 // finds it at the next one (the default 3 s would hold a restarted agent's rejoin that long).
 constexpr std::chrono::milliseconds kEveryoneAnnouncementPeriod{500};
 
-// With HERDING_MULTICAST_STATES=1 the world state reaches every reader on one host or segment with
-// one send: its readers also listen on this multicast group, at the domain's user-multicast port
-// (RTPS offset d2 = 1). Only where discovery itself is multicast (SIMPLE, no initial peers, no
-// discovery server, over UDPv4) and not secured. Off by default (docs/architecture.md says why).
+// The world state reaches every reader on one host or segment with one send (issue 25): its readers
+// also listen on this multicast group, at the domain's user-multicast port (RTPS offset d2 = 1).
+// Only where discovery itself is multicast (SIMPLE, no initial peers, no discovery server, over
+// UDPv4) and not secured; HERDING_MULTICAST_STATES=0 turns it off (docs/architecture.md).
 constexpr const char* kStateGroup = "239.255.0.2";
 constexpr std::uint32_t kStateGroupPortOffset = 1;
 
@@ -69,9 +69,13 @@ bool carriesUdp(const fdds::DomainParticipantQos& qos) {
   return false;
 }
 
-bool multicastStatesAsked() {
+// HERDING_MULTICAST_STATES: unset, empty or 1 multicast states (where they apply), 0 unicast only.
+bool multicastStatesWanted() {
   const char* v = std::getenv("HERDING_MULTICAST_STATES");
-  return v != nullptr && std::string(v) != "0" && std::string(v) != "";
+  const std::string value = v == nullptr ? "" : v;
+  if (value.empty() || value == "1") return true;
+  if (value == "0") return false;
+  throw DdsError("HERDING_MULTICAST_STATES is '" + value + "': 1 (multicast world states, the default) or 0 (unicast)");
 }
 
 // A participant starts from a random free slot, not Fast DDS's lowest free one, so a process
@@ -259,7 +263,7 @@ Participant::Participant(int domain, const std::string& name, const std::optiona
     qos.wire_protocol().participant_id = randomFreeSlot(qos.wire_protocol().port, domain);
   }
   const auto& builtin = qos.wire_protocol().builtin;
-  if (!security && multicastStatesAsked() && std::getenv("ROS_DISCOVERY_SERVER") == nullptr &&
+  if (!security && multicastStatesWanted() && std::getenv("ROS_DISCOVERY_SERVER") == nullptr &&
       builtin.discovery_config.discoveryProtocol == eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE &&
       builtin.initialPeersList.empty() && carriesUdp(qos)) {
     eprosima::fastrtps::rtps::Locator_t group;
