@@ -39,6 +39,7 @@ struct Child {
   std::vector<std::string> argv;
   bool agent = false;  // the attacker or a defender (what --respawn restarts)
   bool world = false;  // the world or its standby: the launch lasts until every world ended
+  bool recorder() const { return !agent && !world; }
   pid_t pid = -1;
   int output = -1;      // read end of the child's stdout+stderr
   std::string pending;  // a partial line
@@ -146,26 +147,49 @@ void pump(std::vector<Child>& children, int timeout_ms) {
   reap(children);
 }
 
-bool anyRunning(const std::vector<Child>& children) {
+// The recorder's file is the user's data: after the run it gets this long to end by itself (it
+// leaves once the run's writers have, 10 s at most), and after SIGTERM this long again to write
+// what it still holds and close the file, before it is killed (a recorder that falls behind the
+// run on a loaded machine holds seconds of it: docs/architecture.md, "Recording").
+constexpr std::chrono::seconds kRecorderEnd{30};
+constexpr std::chrono::seconds kRecorderWrite{30};
+
+enum class Which { kAll, kAllButRecorder, kRecorder };
+bool selected(const Child& c, Which which) {
+  return which == Which::kAll || (which == Which::kRecorder) == c.recorder();
+}
+
+bool anyRunning(const std::vector<Child>& children, Which which = Which::kAll) {
   for (const Child& c : children)
-    if (c.running) return true;
+    if (c.running && selected(c, which)) return true;
   return false;
 }
 
-// SIGTERM to everyone still running, SIGKILL after `grace`.
-bool stopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
+// SIGTERM to those of `which` still running, SIGKILL after `grace`. True if any was killed.
+bool stop(std::vector<Child>& children, std::chrono::milliseconds grace, Which which) {
   for (Child& c : children)
-    if (c.running) kill(c.pid, SIGTERM);
+    if (c.running && selected(c, which)) kill(c.pid, SIGTERM);
   const auto until = Clock::now() + grace;
-  while (anyRunning(children) && Clock::now() < until) pump(children, 20);
+  while (anyRunning(children, which) && Clock::now() < until) pump(children, 20);
   bool killed = false;
   for (Child& c : children) {
-    if (!c.running) continue;
+    if (!c.running || !selected(c, which)) continue;
     kill(c.pid, SIGKILL);
     killed = true;
+    if (c.recorder()) {
+      std::cerr << "herd_launch: the recorder did not finish writing in time; killed (its file ends at its last "
+                   "complete chunk)"
+                << std::endl;
+    }
   }
-  while (anyRunning(children)) pump(children, 20);
+  while (anyRunning(children, which)) pump(children, 20);
   return killed;
+}
+
+// Everyone stopped: the processes with a 2 s grace, then the recorder with its own.
+bool stopAll(std::vector<Child>& children) {
+  const bool killed = stop(children, std::chrono::milliseconds(2000), Which::kAllButRecorder);
+  return stop(children, kRecorderWrite, Which::kRecorder) || killed;
 }
 
 // Forwards the children's output until every world has ended, and answers an agent's death
@@ -180,7 +204,7 @@ int supervise(std::vector<Child>& children, bool respawn, Clock::duration restar
     pump(children, 50);
     if (agents::stopFlag()) {
       std::cerr << "herd_launch: interrupted; stopping every process\n";
-      if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
+      if (stopAll(children)) agents::cleanSharedMemory();
       return core::kExitInterrupted;
     }
     bool worlds_running = false;
@@ -309,7 +333,7 @@ int runLaunch(const std::vector<herding::agents::PlannedProcess>& plan, const La
   for (Child& c : children) {
     if (!spawn(c)) {
       std::cerr << "herd_launch: cannot start " << c.argv[0] << ": " << std::strerror(errno) << "\n";
-      stopAll(children, std::chrono::milliseconds(2000));
+      stopAll(children);
       return core::kExitBadInput;
     }
   }
@@ -322,8 +346,14 @@ int runLaunch(const std::vector<herding::agents::PlannedProcess>& plan, const La
   if (code == core::kExitInterrupted && agents::stopFlag()) return code;
   // The world is done; the agents saw the end of the run and are leaving.
   const auto until = Clock::now() + std::chrono::seconds(3);
-  while (anyRunning(children) && Clock::now() < until) pump(children, 20);
-  if (stopAll(children, std::chrono::milliseconds(2000))) agents::cleanSharedMemory();
+  while (anyRunning(children, Which::kAllButRecorder) && Clock::now() < until) pump(children, 20);
+  bool killed = stop(children, std::chrono::milliseconds(2000), Which::kAllButRecorder);
+  if (anyRunning(children, Which::kRecorder)) {
+    const auto recorder_until = Clock::now() + kRecorderEnd;
+    while (anyRunning(children, Which::kRecorder) && Clock::now() < recorder_until) pump(children, 20);
+    killed = stop(children, kRecorderWrite, Which::kRecorder) || killed;
+  }
+  if (killed) agents::cleanSharedMemory();
   for (Child& c : children) forward(c, true);
   if (cli.resources) {
     for (const Child& c : children) {

@@ -107,16 +107,22 @@ target_compile_definitions(run_export_test PRIVATE HERDING_SOURCE_DIR="${PROJECT
 set_target_properties(run_export_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(run_export_test DISCOVERY_TIMEOUT 60)
 
+add_executable(step_coverage_test step_coverage_test.cpp)
+target_link_libraries(step_coverage_test PRIVATE herding_run_export GTest::gtest_main herding_warnings)
+set_target_properties(step_coverage_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(step_coverage_test DISCOVERY_TIMEOUT 60)
+
 add_executable(mcap_file_test mcap_file_test.cpp)
 target_link_libraries(mcap_file_test PRIVATE herding_mcap GTest::gtest_main herding_warnings)
 set_target_properties(mcap_file_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(mcap_file_test DISCOVERY_TIMEOUT 60)
 
-foreach(case record_export independent_reader scene play_rerecord kill9 bad_input live_tools)
+foreach(case record_export independent_reader scene play_rerecord stalled_recorder kill9 bad_input live_tools)
   add_test(NAME logger_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logger_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(logger_${case} PROPERTIES TIMEOUT 180 LABELS dds)
 endforeach()
+set_tests_properties(logger_stalled_recorder PROPERTIES TIMEOUT 300)  # three runs, one stopped 7 s
 
 foreach(case agent_loss detection rejoin world_loss wait_for_world shutdown launch_agent_loss launch_respawn)
   add_test(NAME fault_${case}

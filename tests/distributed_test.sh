@@ -88,8 +88,9 @@ several_attackers)
   check "trajectory.csv identical to herd_sim, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   check "summary.json identical to herd_sim (attackers, teams)" 'cmp -s "$tmp/sim/summary.json" "$tmp/dist/summary.json"'
   check "each attacker process is named by its id" 'grep -q "^\[north\] " "$tmp/log" && grep -q "^\[east\] " "$tmp/log"'
-  "$BIN/herd_logger" export "$tmp/run.mcap" --out "$tmp/exported" > /dev/null 2>&1; rc=$?
+  "$BIN/herd_logger" export "$tmp/run.mcap" --out "$tmp/exported" > "$tmp/export.log" 2>&1; rc=$?
   check "the recording exports to herd_sim's trajectory (rc $rc)" '[ $rc -eq 0 ] && cmp -s "$tmp/sim/trajectory.csv" "$tmp/exported/trajectory.csv"'
+  [ $rc -eq 0 ] || { cat "$tmp/export.log"; grep -E '^(\[recorder\]|herd_launch)' "$tmp/log"; }
   grep "steps/s" "$tmp/log"
 
   scenario="$SRC/scenarios/two_attackers.yaml"

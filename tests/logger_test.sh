@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# herd_logger end to end: record, export, an independent MCAP reader, play, kill -9, bad input,
-# and the live tools. Usage: logger_test.sh CASE BUILD_DIR SOURCE_DIR. Each case has its own DDS
-# domain ids; every process a case starts is killed when it ends.
+# herd_logger end to end: record, export, an independent MCAP reader, play, a stalled recorder,
+# kill -9, bad input, and the live tools. Usage: logger_test.sh CASE BUILD_DIR SOURCE_DIR. Each
+# case has its own DDS domain ids; every process a case starts is killed when it ends.
 set -u
 case_name="$1"; BUILD="$2"; SRC="$3"
 BIN="$BUILD/bin"
@@ -105,6 +105,68 @@ play_rerecord)
   check "and the same run" 'cmp -s "$tmp/ea/trajectory.csv" "$tmp/eb/trajectory.csv" && cmp -s "$tmp/ea/summary.json" "$tmp/eb/summary.json"'
   cmp -s "$tmp/ea/summary.json" "$tmp/eb/summary.json" || diff "$tmp/ea/summary.json" "$tmp/eb/summary.json" | head -20
   cmp "$tmp/ea/trajectory.csv" "$tmp/eb/trajectory.csv" | head -3
+  ;;
+stalled_recorder)
+  # A recorder of herd_launch --record descheduled (SIGSTOP, then SIGCONT) while the run goes on:
+  # for fewer states than the world's writer history holds (1024 with --wait-readers) it loses
+  # none; for more, it names the states it lacks and export refuses the file, naming them too. A
+  # recorder still busy at the end of the run is given the time to finish its file.
+  steps_bytes() { echo $(( $1 * 348 )); }  # a paper state is four trajectory rows, 348 bytes
+  stalled() {  # NAME DURATION_S: a paper run of that length with its recorder; its launcher's pid
+    sed "s/^duration: .*/duration: $2/" "$SRC/scenarios/paper.yaml" > "$tmp/$1.yaml"
+    "$BIN/herd_sim" "$tmp/$1.yaml" --out "$tmp/sim_$1" > /dev/null; sim_rc=$?  # 1: not herded yet
+    setsid "$BIN/herd_launch" "$tmp/$1.yaml" --domain 68 --out "$tmp/$1" --record "$tmp/$1.mcap" > "$tmp/launch_$1.log" 2>&1 &
+    launcher=$!; pids+=($launcher)
+  }
+  recorder_of() { pgrep -f "herd_logger record -o $tmp/$1.mcap"; }
+  stop_for_steps() {  # NAME FROM TO: SIGSTOP its recorder once the run is at step FROM, SIGCONT at TO
+    require --show "$tmp/launch_$1.log" "$1: the run did not reach step $2" wait_for_size "$tmp/$1/trajectory.csv" "$(steps_bytes "$2")" 120
+    recorder=$(recorder_of "$1")
+    require "$1: the recorder's process was not found" [ -n "$recorder" ]
+    kill -STOP "$recorder"
+    wait_for_size "$tmp/$1/trajectory.csv" "$(steps_bytes "$3")" 120 || echo "note: $1: the run did not reach step $3"
+    kill -CONT "$recorder"
+  }
+  exported() {  # NAME: export's exit code; its stderr in $tmp/export_NAME.err
+    "$BIN/herd_logger" export "$tmp/$1.mcap" --out "$tmp/exported_$1" > /dev/null 2> "$tmp/export_$1.err"
+  }
+
+  stalled within 30
+  stop_for_steps within 500 1100
+  wait "$launcher"; rc=$?
+  exported within; erc=$?
+  check "stopped for 600 states: the run ends as herd_sim's (rc $rc) and the recorder names no missing state" \
+    '[ $rc -eq $sim_rc ] && ! grep -q "are missing" "$tmp/launch_within.log"'
+  check "and the recording exports (rc $erc) to herd_sim's trajectory, byte for byte" \
+    '[ $erc -eq 0 ] && cmp -s "$tmp/sim_within/trajectory.csv" "$tmp/exported_within/trajectory.csv"'
+
+  # A recorder still busy when the run ends (one under ThreadSanitizer was seconds behind): its
+  # stand-in records, then takes 7 s more, ignoring SIGTERM. herd_launch takes the binaries beside
+  # itself, so a copy of it runs with the real ones and the stand-in.
+  mkdir -p "$tmp/slow_bin"
+  bin=$(cd "$BIN" && pwd)
+  cp "$bin/herd_launch" "$tmp/slow_bin/"
+  for b in herd_world herd_attacker herd_defender; do ln -s "$bin/$b" "$tmp/slow_bin/$b"; done
+  printf '#!/usr/bin/env bash\ntrap "" TERM\n"%s" "$@"\nsleep 7\necho "the stand-in is done"\n' "$bin/herd_logger" > "$tmp/slow_bin/herd_logger"
+  chmod +x "$tmp/slow_bin/herd_logger"
+  sed "s/^duration: .*/duration: 5/" "$SRC/scenarios/paper.yaml" > "$tmp/at_end.yaml"
+  setsid "$tmp/slow_bin/herd_launch" "$tmp/at_end.yaml" --domain 68 --out "$tmp/at_end" --record "$tmp/at_end.mcap" > "$tmp/launch_at_end.log" 2>&1 &
+  launcher=$!; pids+=($launcher)
+  wait "$launcher"
+  exported at_end; erc=$?
+  check "a recorder busy for 7 s after the run: herd_launch waits for it to finish" \
+    'grep -q "^\[recorder\] the stand-in is done" "$tmp/launch_at_end.log" && ! grep -q "did not finish writing" "$tmp/launch_at_end.log"'
+  check "and its file exports (rc $erc)" '[ $erc -eq 0 ]'
+
+  stalled beyond 70
+  stop_for_steps beyond 1000 5000
+  wait "$launcher"; rc=$?
+  exported beyond; erc=$?
+  grep "are missing" "$tmp/launch_beyond.log" "$tmp/export_beyond.err" | cut -c1-200 | sed 's/^/  /'
+  check "stopped for 4000 states: the recorder names the world states it lacks" \
+    'grep -Eq "^\[recorder\] herd_logger: warning: world states [0-9]+-[0-9]+.* are missing from .*beyond.mcap \([0-9]+ of 7001\)" "$tmp/launch_beyond.log"'
+  check "and export refuses the file (rc $erc), naming them" \
+    '[ $erc -eq 2 ] && grep -Eq "beyond.mcap: world states [0-9]+-[0-9]+.* are missing from the recording \([0-9]+ of 7001\)" "$tmp/export_beyond.err"'
   ;;
 kill9)
   need_reader

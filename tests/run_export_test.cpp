@@ -125,6 +125,20 @@ TEST_F(RunExport, AMissingStateIsAnErrorNamingItAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out_ / "trajectory.csv"));
 }
 
+TEST_F(RunExport, MissingStatesAreNamedAsRangesWithTheirCount) {
+  RecordedRun run = *recording_;
+  for (std::int64_t k = 100; k <= 199; ++k) run.states.erase(k);
+  run.states.erase(300);
+  try {
+    exportRecordedRun(run, out_.string());
+    FAIL() << "a recording with gaps exported";
+  } catch (const ExportError& e) {
+    EXPECT_EQ(std::string(e.what()), "world states 100-199 and 300 are missing from the recording (101 of " +
+                                         std::to_string(run.states.rbegin()->first + 1) + ")");
+  }
+  EXPECT_FALSE(fs::exists(out_ / "trajectory.csv"));
+}
+
 TEST_F(RunExport, ARecordingThatStartsLateIsAnError) {
   RecordedRun run = *recording_;
   run.states.erase(0);

@@ -17,8 +17,9 @@ add_library(herding_scene STATIC scene/scene.cpp ${CMAKE_CURRENT_BINARY_DIR}/sce
 target_include_directories(herding_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(herding_scene PUBLIC herding_core PRIVATE nlohmann_json::nlohmann_json herding_warnings)
 
-# herd_logger export: a recorded run back into herd_sim's run folder, over the core.
-add_library(herding_run_export STATIC recording/run_export.cpp)
+# herd_logger export: a recorded run back into herd_sim's run folder, over the core; and which
+# steps a recording holds (the recorder's check too).
+add_library(herding_run_export STATIC recording/run_export.cpp recording/step_coverage.cpp)
 target_include_directories(herding_run_export PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(herding_run_export PUBLIC herding_core PRIVATE herding_warnings)
 
@@ -44,7 +45,8 @@ target_include_directories(herding_logger_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(herding_logger_wire PUBLIC herding_dds PRIVATE nlohmann_json::nlohmann_json herding_warnings)
 
 add_library(herding_recording STATIC recording/recorder.cpp)
-target_link_libraries(herding_recording PUBLIC herding_logger_wire herding_mcap PRIVATE herding_scene herding_warnings)
+target_link_libraries(herding_recording PUBLIC herding_logger_wire herding_mcap PRIVATE herding_scene herding_run_export
+                      herding_warnings)
 
 add_executable(herd_logger herd_logger_main.cpp serve.cpp)
 target_link_libraries(herd_logger PRIVATE herding_nodes herding_fastdds_race_fix herding_recording herding_run_export

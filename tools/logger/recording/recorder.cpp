@@ -33,6 +33,7 @@ class SceneRecorder {
     channel_ = writer_.addChannel(schema, kSceneTopic, "json");
   }
 
+  // A scenario or diagnostics sample (states: takeState).
   void take(const RawSample& s) {
     if (s.kind == dds::TopicKind::kScenario) {
       takeScenario(s);
@@ -42,9 +43,24 @@ class SceneRecorder {
       core::DiagnosticsMessage plain;
       dds::fromWire(d, plain);
       builder_->addDiagnostics(plain);
-    } else if (s.kind == dds::TopicKind::kWorldState && builder_) {
-      takeState(s);
     }
+  }
+  // A world state, `w` its decoded sample `s`.
+  void takeState(const RawSample& s, const msg::WorldState& w) {
+    if (!builder_ || w.run_id() != run_id_) return;
+    dds::fromWire(w, plain_);
+    std::string why;
+    if (plain_.phase == core::RunPhase::kJoining || !core::readWorldState(plain_, *scenario_, state_, why)) return;
+    const bool finished = plain_.phase == core::RunPhase::kFinished;
+    builder_->setPhase(finished ? "finished" : "running");
+    if (state_.step % kSceneEverySteps != 0 && !finished) {
+      builder_->observe(state_);
+      return;
+    }
+    const std::string json = builder_->update(state_);
+    writer_.write(channel_, s.receive_ns, s.publish_ns, reinterpret_cast<const std::uint8_t*>(json.data()),
+                  json.size());
+    ++written_;
   }
   std::uint64_t written() const { return written_; }
 
@@ -60,24 +76,6 @@ class SceneRecorder {
     run_id_ = d.run_id();
     builder_ = std::make_unique<SceneBuilder>(*scenario_, run_id_);
   }
-  void takeState(const RawSample& s) {
-    msg::WorldState w;
-    if (!decode(s.cdr, w) || w.run_id() != run_id_) return;
-    dds::fromWire(w, plain_);
-    std::string why;
-    if (plain_.phase == core::RunPhase::kJoining || !core::readWorldState(plain_, *scenario_, state_, why)) return;
-    const bool finished = plain_.phase == core::RunPhase::kFinished;
-    builder_->setPhase(finished ? "finished" : "running");
-    if (state_.step % kSceneEverySteps != 0 && !finished) {
-      builder_->observe(state_);
-      return;
-    }
-    const std::string json = builder_->update(state_);
-    writer_.write(channel_, s.receive_ns, s.publish_ns, reinterpret_cast<const std::uint8_t*>(json.data()),
-                  json.size());
-    ++written_;
-  }
-
   mcap::Writer& writer_;
   std::uint16_t channel_ = 0;
   std::uint64_t run_id_ = 0;
@@ -183,8 +181,29 @@ void Recorder::readStatesWhenReady() {
 void Recorder::writeToFile(const std::vector<RawSample>& samples) {
   for (const RawSample& s : samples) {
     writer_->write(channel_.at(s.kind), s.receive_ns, s.publish_ns, s.cdr.data(), s.cdr.size());
-    if (scene_) scene_->take(s);
+    if (s.kind != dds::TopicKind::kWorldState) {
+      if (scene_) scene_->take(s);
+      continue;
+    }
+    msg::WorldState w;
+    if (!decode(s.cdr, w)) continue;
+    if (w.phase() != msg::PHASE_JOINING) {
+      if (w.run_id() != covered_run_) {  // a new run: its own steps
+        covered_run_ = w.run_id();
+        coverage_ = StepCoverage{};
+      }
+      coverage_.add(w.step());
+    }
+    if (scene_) scene_->takeState(s, w);
   }
+}
+
+std::string Recorder::missingStates() const {
+  if (coverage_.missingCount() == 0) return "";
+  return "herd_logger: warning: world states " + coverage_.describeMissing() + " are missing from " + options_.path +
+         " (" + std::to_string(coverage_.missingCount()) + " of " + std::to_string(coverage_.lastStep() + 1) +
+         "): the world's writer dropped them before this recorder acknowledged them (it fell more than the "
+         "writer's history behind); herd_logger export refuses the file";
 }
 
 // After the end of the run, until every writer has left (kLingerAfterEnd at most): another
@@ -225,6 +244,7 @@ std::string Recorder::run(const std::function<bool()>& stop) {
     total = received_;
   }
   writer_->close();
+  if (const std::string missing = missingStates(); !missing.empty()) std::cerr << missing << std::endl;
   const std::uint64_t scenes = scene_ ? scene_->written() : 0;
   std::ostringstream line;
   line << "herd_logger: " << total << " samples received, " << writer_->messagesWritten() - scenes << " written to "

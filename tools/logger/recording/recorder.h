@@ -18,6 +18,7 @@
 #include "agents/dds/roster.h"
 #include "common/protocol/state_read_gate.h"
 #include "tools/logger/mcap/mcap_file.h"
+#include "tools/logger/recording/step_coverage.h"
 #include "tools/logger/wire/taps.h"
 #include "tools/logger/wire/wire_samples.h"
 
@@ -51,6 +52,7 @@ class Recorder {
   // The world state is read once every agent's command writer is matched (core::StateReadGate).
   void readStatesWhenReady();
   void writeToFile(const std::vector<RawSample>& samples);
+  std::string missingStates() const;  // a warning naming the run's missing states, or ""
   bool runOver(Clock::time_point start);
 
   Options options_;
@@ -72,6 +74,8 @@ class Recorder {
   bool states_read_ = true;
   std::vector<TopicInfo> first_topics_;  // without the world state while it is deferred
   core::StateReadGate gate_;
+  std::uint64_t covered_run_ = 0;  // the run whose steps coverage_ holds (the latest state's)
+  StepCoverage coverage_;
   // In this order so that the taps go before their participant, the participant before the
   // listener it reports to. Secured, a watch on the handshakes tells a stuck one.
   std::unique_ptr<dds::HandshakeWatch> watch_;

@@ -4,6 +4,7 @@
 
 #include "common/herding/herding_model.h"
 #include "common/io/run_output.h"
+#include "tools/logger/recording/step_coverage.h"
 
 namespace herding::logger {
 namespace {
@@ -35,12 +36,14 @@ ExportReport exportRecordedRun(const RecordedRun& run, const std::string& out_di
   if (run.states.empty() || run.states.begin()->first != 0) {
     throw ExportError("the recording has no world state from step 0");
   }
-  std::int64_t expected = 0;
-  for (const auto& entry : run.states) {
-    if (entry.first != expected) {
-      throw ExportError("world state " + std::to_string(expected) + " is missing from the recording");
-    }
-    ++expected;
+  StepCoverage coverage;
+  for (const auto& entry : run.states) coverage.add(entry.first);
+  if (coverage.missingCount() == 1) {
+    throw ExportError("world state " + coverage.describeMissing() + " is missing from the recording");
+  }
+  if (coverage.missingCount() > 1) {
+    throw ExportError("world states " + coverage.describeMissing() + " are missing from the recording (" +
+                      std::to_string(coverage.missingCount()) + " of " + std::to_string(coverage.lastStep() + 1) + ")");
   }
   const core::HerdingModel model = core::buildHerdingModel(run.scenario);
   core::RunMonitor monitor(run.scenario, model);

@@ -1,0 +1,50 @@
+#include "tools/logger/recording/step_coverage.h"
+
+#include <gtest/gtest.h>
+
+namespace herding::logger {
+namespace {
+
+TEST(StepCoverage, EveryStepOnceOrRepeatedMissesNothing) {
+  StepCoverage c;
+  for (int k = 0; k <= 100; ++k) {
+    c.add(k);
+    c.add(k);  // a re-published state
+  }
+  EXPECT_EQ(c.missingCount(), 0);
+  EXPECT_EQ(c.lastStep(), 100);
+  EXPECT_EQ(c.describeMissing(), "");
+}
+
+TEST(StepCoverage, AJumpCountsEveryStepItSkipsAndNamesThemAsRanges) {
+  StepCoverage c;
+  for (int k : {0, 1, 2, 6, 7, 9, 10}) c.add(k);
+  EXPECT_EQ(c.missingCount(), 4);  // 3, 4, 5 and 8
+  EXPECT_EQ(c.describeMissing(), "3-5 and 8");
+}
+
+TEST(StepCoverage, ALateCopyFillsItsHole) {
+  // A takeover re-publishes the states before it: they arrive after later ones.
+  StepCoverage c;
+  for (int k : {0, 1, 4, 5, 2, 3}) c.add(k);
+  EXPECT_EQ(c.missingCount(), 0);
+}
+
+TEST(StepCoverage, StepZeroMissingIsAGapAndNegativeStepsAreIgnored) {
+  StepCoverage c;
+  c.add(-1);  // a join request's step
+  c.add(1);
+  EXPECT_EQ(c.missingCount(), 1);
+  EXPECT_EQ(c.describeMissing(), "0");
+}
+
+TEST(StepCoverage, ManyGapsNameTheFirstOnesAndCountTheRest) {
+  StepCoverage c;
+  for (int k = 0; k <= 20; k += 2) c.add(k);  // 1, 3, ..., 19 missing
+  EXPECT_EQ(c.missingCount(), 10);
+  EXPECT_EQ(c.describeMissing(), "1, 3, 5 and 7 more");
+  EXPECT_EQ(c.describeMissing(2), "1, 3 and 8 more");
+}
+
+}  // namespace
+}  // namespace herding::logger
