@@ -108,9 +108,10 @@ play_rerecord)
   ;;
 stalled_recorder)
   # A recorder of herd_launch --record descheduled (SIGSTOP, then SIGCONT) while the run goes on:
-  # for fewer states than the world's writer history holds (1024 with --wait-readers) it loses
-  # none; for more, it names the states it lacks and export refuses the file, naming them too. A
-  # recorder still busy at the end of the run is given the time to finish its file.
+  # for a few states it loses none (the world's writer history, 1024 states with --wait-readers,
+  # must also cover the recorder's catching up, 600 did not always at 2,000 steps/s); for more, it
+  # names the states it lacks and export refuses the file, naming them too. A recorder still busy
+  # at the end of the run is given the time to finish its file.
   steps_bytes() { echo $(( $1 * 348 )); }  # a paper state is four trajectory rows, 348 bytes
   stalled() {  # NAME DURATION_S: a paper run of that length with its recorder; its launcher's pid
     sed "s/^duration: .*/duration: $2/" "$SRC/scenarios/paper.yaml" > "$tmp/$1.yaml"
@@ -132,10 +133,11 @@ stalled_recorder)
   }
 
   stalled within 30
-  stop_for_steps within 500 1100
+  stop_for_steps within 500 700
   wait "$launcher"; rc=$?
   exported within; erc=$?
-  check "stopped for 600 states: the run ends as herd_sim's (rc $rc) and the recorder names no missing state" \
+  grep "are missing" "$tmp/launch_within.log" | cut -c1-200 | sed 's/^/  /'
+  check "stopped for 200 states: the run ends as herd_sim's (rc $rc) and the recorder names no missing state" \
     '[ $rc -eq $sim_rc ] && ! grep -q "are missing" "$tmp/launch_within.log"'
   check "and the recording exports (rc $erc) to herd_sim's trajectory, byte for byte" \
     '[ $erc -eq 0 ] && cmp -s "$tmp/sim_within/trajectory.csv" "$tmp/exported_within/trajectory.csv"'

@@ -30,12 +30,17 @@ TEST(StepCoverage, ALateCopyFillsItsHole) {
   EXPECT_EQ(c.missingCount(), 0);
 }
 
-TEST(StepCoverage, StepZeroMissingIsAGapAndNegativeStepsAreIgnored) {
+TEST(StepCoverage, ALateStartIsNoGapAndNegativeStepsAreIgnored) {
   StepCoverage c;
-  c.add(-1);  // a join request's step
-  c.add(1);
+  c.add(-1);                               // a join request's step
+  for (int k : {500, 501, 503}) c.add(k);  // a recorder started mid-run
+  EXPECT_EQ(c.firstStep(), 500);
   EXPECT_EQ(c.missingCount(), 1);
-  EXPECT_EQ(c.describeMissing(), "0");
+  EXPECT_EQ(c.describeMissing(), "502");
+  c.add(498);  // an earlier state after them: a gap before it no more
+  EXPECT_EQ(c.firstStep(), 498);
+  EXPECT_EQ(c.missingCount(), 2);
+  EXPECT_EQ(c.describeMissing(), "499 and 502");
 }
 
 TEST(StepCoverage, ManyGapsNameTheFirstOnesAndCountTheRest) {

@@ -6,6 +6,7 @@ namespace herding::logger {
 
 void StepCoverage::add(std::int64_t step) {
   if (step < 0) return;
+  if (seen_.empty() || step < first_) first_ = step;
   const auto i = static_cast<std::size_t>(step);
   if (i >= seen_.size()) {
     missing_ += static_cast<std::int64_t>(i - seen_.size());  // the steps jumped over
@@ -20,7 +21,7 @@ void StepCoverage::add(std::int64_t step) {
 
 std::string StepCoverage::describeMissing(std::size_t max_ranges) const {
   std::vector<std::pair<std::size_t, std::size_t>> ranges;
-  for (std::size_t i = 0; i < seen_.size(); ++i) {
+  for (auto i = static_cast<std::size_t>(first_); i < seen_.size(); ++i) {
     if (seen_[i]) continue;
     if (!ranges.empty() && ranges.back().second + 1 == i) {
       ranges.back().second = i;
