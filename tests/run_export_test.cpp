@@ -120,7 +120,8 @@ TEST_F(RunExport, AMissingStateIsAnErrorNamingItAndWritesNothing) {
     exportRecordedRun(run, out_.string());
     FAIL() << "a recording with a gap exported";
   } catch (const ExportError& e) {
-    EXPECT_STREQ(e.what(), "world state 5 is missing from the recording");
+    EXPECT_EQ(std::string(e.what()), "world state 5 is missing from the recording (1 of " +
+                                         std::to_string(run.states.rbegin()->first + 1) + ")");
   }
   EXPECT_FALSE(fs::exists(out_ / "trajectory.csv"));
 }

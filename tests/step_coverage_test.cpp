@@ -51,5 +51,15 @@ TEST(StepCoverage, ManyGapsNameTheFirstOnesAndCountTheRest) {
   EXPECT_EQ(c.describeMissing(2), "1, 3 and 8 more");
 }
 
+TEST(StepCoverage, TheSentenceCountsFromTheFirstStepSeenAndAgreesInNumber) {
+  StepCoverage c;
+  for (int k : {10, 11, 12}) c.add(k);
+  EXPECT_EQ(c.missingSentence("run.mcap"), "");
+  c.add(14);
+  EXPECT_EQ(c.missingSentence("run.mcap"), "world state 13 is missing from run.mcap (1 of 5)");
+  c.add(18);
+  EXPECT_EQ(c.missingSentence("the recording"), "world states 13 and 15-17 are missing from the recording (4 of 9)");
+}
+
 }  // namespace
 }  // namespace herding::logger

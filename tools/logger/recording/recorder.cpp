@@ -199,12 +199,10 @@ void Recorder::writeToFile(const std::vector<RawSample>& samples) {
 }
 
 std::string Recorder::missingStates() const {
-  const std::int64_t missing = coverage_.missingCount();
-  if (missing == 0) return "";
-  return "herd_logger: warning: world state" + std::string(missing > 1 ? "s " : " ") + coverage_.describeMissing() +
-         (missing > 1 ? " are" : " is") + " missing from " + options_.path + " (" + std::to_string(missing) + " of " +
-         std::to_string(coverage_.lastStep() - coverage_.firstStep() + 1) +
-         "): the world's writer dropped them before this recorder acknowledged them (it fell more than the "
+  const std::string sentence = coverage_.missingSentence(options_.path);
+  if (sentence.empty()) return "";
+  return "herd_logger: warning: " + sentence +
+         ": the world's writer dropped them before this recorder acknowledged them (it fell more than the "
          "writer's history behind); herd_logger export refuses the file";
 }
 

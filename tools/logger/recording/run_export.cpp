@@ -38,12 +38,8 @@ ExportReport exportRecordedRun(const RecordedRun& run, const std::string& out_di
   }
   StepCoverage coverage;
   for (const auto& entry : run.states) coverage.add(entry.first);
-  if (coverage.missingCount() == 1) {
-    throw ExportError("world state " + coverage.describeMissing() + " is missing from the recording");
-  }
-  if (coverage.missingCount() > 1) {
-    throw ExportError("world states " + coverage.describeMissing() + " are missing from the recording (" +
-                      std::to_string(coverage.missingCount()) + " of " + std::to_string(coverage.lastStep() + 1) + ")");
+  if (const std::string missing = coverage.missingSentence("the recording"); !missing.empty()) {
+    throw ExportError(missing);
   }
   const core::HerdingModel model = core::buildHerdingModel(run.scenario);
   core::RunMonitor monitor(run.scenario, model);

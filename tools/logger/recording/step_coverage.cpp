@@ -39,4 +39,12 @@ std::string StepCoverage::describeMissing(std::size_t max_ranges) const {
   return text;
 }
 
+std::string StepCoverage::missingSentence(const std::string& where) const {
+  const std::int64_t missing = missingCount();
+  if (missing == 0) return "";
+  return "world state" + std::string(missing > 1 ? "s " : " ") + describeMissing() + (missing > 1 ? " are" : " is") +
+         " missing from " + where + " (" + std::to_string(missing) + " of " +
+         std::to_string(lastStep() - firstStep() + 1) + ")";
+}
+
 }  // namespace herding::logger

@@ -18,6 +18,9 @@ class StepCoverage {
   std::int64_t missingCount() const { return missing_ - first_; }  // between the first and the last
   // The missing steps as ranges, at most `max_ranges` of them: "5", "1090-2113, 4000 and 2 more".
   std::string describeMissing(std::size_t max_ranges = 3) const;
+  // The one sentence of the recorder's warning and of export's error, "" when nothing is missing:
+  // "world states 3-5 and 8 are missing from WHERE (4 of 9)", counted from the first step seen.
+  std::string missingSentence(const std::string& where) const;
 
  private:
   std::vector<bool> seen_;    // by step, up to the last one seen
