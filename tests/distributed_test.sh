@@ -14,7 +14,7 @@ short_scenario() {  # $1 duration, $2 output file
 case "$case_name" in
 launch_matches_sim)
   "$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/sim" > /dev/null
-  timeout 120 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 41 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?
+  timeout "$(deadline 120)" "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 41 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?
   check "herd_launch exits 0" '[ $rc -eq 0 ]'
   check "summary success" 'grep -q "\"success\": true" "$tmp/dist/summary.json"'
   check "trajectory.csv identical to herd_sim, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
@@ -57,7 +57,7 @@ by_hand_matches_sim)
   for j in 4 2; do start "$BIN/herd_defender" --id d$j --domain 42 --reliability best-effort; done
   for j in 3 1; do start "$BIN/herd_defender" --id d$j --domain 42; done
   start "$BIN/herd_attacker" --domain 42
-  timeout 120 "$BIN/herd_world" "$scenario" --domain 42 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?
+  timeout "$(deadline 120)" "$BIN/herd_world" "$scenario" --domain 42 --out "$tmp/dist" > "$tmp/log" 2>&1; rc=$?
   check "herd_world exits 0" '[ $rc -eq 0 ]'
   check "trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   ok=1; for p in "${pids[@]}"; do wait "$p" || ok=0; done
@@ -83,7 +83,7 @@ several_attackers)
   # --id) give herd_sim's bytes; the recording exports to them too; an unknown attacker id exits 2.
   scenario="$SRC/scenarios/two_attackers_obstacles.yaml"
   "$BIN/herd_sim" "$scenario" --out "$tmp/sim" > /dev/null
-  timeout 150 "$BIN/herd_launch" "$scenario" --domain 190 --out "$tmp/dist" --record "$tmp/run.mcap" > "$tmp/log" 2>&1; rc=$?
+  timeout "$(deadline 150)" "$BIN/herd_launch" "$scenario" --domain 190 --out "$tmp/dist" --record "$tmp/run.mcap" > "$tmp/log" 2>&1; rc=$?
   check "herd_launch of two attackers exits 0 (rc $rc)" '[ $rc -eq 0 ]'
   check "trajectory.csv identical to herd_sim, byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   check "summary.json identical to herd_sim (attackers, teams)" 'cmp -s "$tmp/sim/summary.json" "$tmp/dist/summary.json"'
@@ -100,7 +100,7 @@ several_attackers)
   start "$BIN/herd_attacker" --id a1 --domain 191
   timeout 30 "$BIN/herd_attacker" --id a3 --domain 191 > "$tmp/unknown" 2>&1 &
   unknown_pid=$!; pids+=($unknown_pid)
-  timeout 150 "$BIN/herd_world" "$scenario" --domain 191 --out "$tmp/hand" > "$tmp/hand.log" 2>&1; rc=$?
+  timeout "$(deadline 150)" "$BIN/herd_world" "$scenario" --domain 191 --out "$tmp/hand" > "$tmp/hand.log" 2>&1; rc=$?
   check "herd_world with a1, a2 and six defenders by hand exits 0 (rc $rc)" '[ $rc -eq 0 ]'
   check "by hand: trajectory.csv identical to herd_sim" 'cmp -s "$tmp/sim2/trajectory.csv" "$tmp/hand/trajectory.csv"'
   wait "$unknown_pid"; rc=$?
@@ -148,7 +148,7 @@ realtime)
 interrupt)
   setsid "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain 49 --mode realtime --out "$tmp/int" --log-json "$tmp/events" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  require "the run did not start" wait_for_event "$tmp/events" all_joined "" 60
+  require "the run did not start" wait_for_event "$tmp/events" all_joined "" "$(deadline 60)"
   kill -INT "$launcher"
   t0=$(date +%s%N)
   wait "$launcher"; rc=$?
@@ -167,7 +167,7 @@ hostile_commands)
   start "$BIN/herd_defender" --id d1 --domain 50
   start "$BUILD/tests/hostile_agent" 50 d2
   start "$BIN/herd_defender" --id d3 --domain 50
-  timeout 60 "$BIN/herd_world" "$tmp/s.yaml" --domain 50 --out "$tmp/h" > "$tmp/log" 2>&1; rc=$?
+  timeout "$(deadline 60)" "$BIN/herd_world" "$tmp/s.yaml" --domain 50 --out "$tmp/h" > "$tmp/log" 2>&1; rc=$?
   check "the run goes to its end despite hostile commands (exit 1: 20 s is too short to herd)" '[ $rc -eq 1 ]'
   [ $rc -eq 1 ] || tail -n 15 "$tmp/log" | sed 's/^/  world: /'
   check "2000 steps" 'grep -q "\"steps\": 2000" "$tmp/h/summary.json"'

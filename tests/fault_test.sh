@@ -44,7 +44,7 @@ agent_loss)
   agents $((51 + off))
   start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((51 + off)) --out "$tmp/run"
   world=${pids[-1]}
-  require "the run did not start" wait_for_steps "$tmp/run" 60
+  require "the run did not start" wait_for_steps "$tmp/run" "$(deadline 60)"
   kill -9 "$pid_d1"
   wait "$world"; rc=$?
   check "the run goes on to its end without d1 (exit $rc)" '[ $rc -eq 0 ] || [ $rc -eq 1 ]'
@@ -62,7 +62,7 @@ detection)
   agents $((52 + off))
   setsid "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((52 + off)) --out "$tmp/run" --log-json "$tmp/events" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
-  require "the run did not start" wait_for_steps "$tmp/run" 60
+  require "the run did not start" wait_for_steps "$tmp/run" "$(deadline 60)"
   kill -9 "$pid_d2"
   ms=$(wait_for_event "$tmp/events" agent_lost d2 5)
   check "the world notices the loss within 1 s (took ${ms} ms)" '[ "$ms" -ge 0 ] && [ "$ms" -le 1000 ]'
@@ -78,7 +78,7 @@ rejoin)
   agents $((53 + off))
   setsid "$BIN/herd_world" "${rel[@]}" "$tmp/long.yaml" --domain $((53 + off)) --out "$tmp/run" --log-json "$tmp/events" > "$tmp/world.log" 2>&1 &
   world=$!; pids+=($world)
-  require "the run did not start" wait_for_steps "$tmp/run" 60
+  require "the run did not start" wait_for_steps "$tmp/run" "$(deadline 60)"
   kill -9 "$pid_d2"
   require "the world did not notice d2's loss" wait_for_event "$tmp/events" agent_lost d2 5
   start "$BIN/herd_defender" "${rel[@]}" --id d2 --domain $((53 + off))
@@ -101,7 +101,7 @@ world_loss)
   done
   start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((54 + off)) --out "$tmp/run"
   world=${pids[-1]}
-  require "the run did not start" wait_for_steps "$tmp/run" 60
+  require "the run did not start" wait_for_steps "$tmp/run" "$(deadline 60)"
   t0=$(now_ms)
   kill -9 "$world"
   # When each agent says the world vanished (its notice), polled in its log every 10 ms; the
@@ -132,7 +132,7 @@ wait_for_world)
     pids+=($!)
   done
   start "$BIN/herd_world" "${rel[@]}" "$SRC/scenarios/paper.yaml" --domain $((55 + off)) --out "$tmp/first"
-  require "the first run did not start" wait_for_steps "$tmp/first" 60
+  require "the first run did not start" wait_for_steps "$tmp/first" "$(deadline 60)"
   kill -9 "${pids[-1]}"
   # Each agent says so once its fresh participant exists. A world started by hand runs `fastdds shm
   # clean`, which could delete the port of a participant being made at that moment: start it after.
@@ -173,7 +173,7 @@ launch_agent_loss|launch_respawn)
   sed "s/^duration: .*/duration: 300/" "$SRC/scenarios/paper.yaml" > "$tmp/long.yaml"
   setsid "$BIN/herd_launch" "${rel[@]}" "$tmp/long.yaml" --domain $domain --out "$tmp/run" --log-json "$tmp/events" "${flags[@]}" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  require "the run did not start" wait_for_steps "$tmp/run" 60
+  require "the run did not start" wait_for_steps "$tmp/run" "$(deadline 60)"
   victim=$(pgrep -f "herd_defender --id d1 --domain $domain ")
   require "d1's process was not found" [ -n "$victim" ]
   kill -9 $victim

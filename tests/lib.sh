@@ -18,6 +18,13 @@ trap cleanup EXIT
 start() { setsid "$@" & pids+=($!); }   # a background process (group) that cleanup() will kill
 json() { node -e "const j=JSON.parse(require('fs').readFileSync(0,'utf8')); console.log($1)"; }  # EXPR of the JSON j on stdin
 
+# Hang guards (a run's `timeout`, the wait for a premise) are sized for a release build. A slower
+# build (ThreadSanitizer: 5-15x) sets HERDING_TEST_SLOWDOWN, a whole factor, to stretch them.
+# Bounds that a check asserts (a rejoin within 3 s) are the behaviour under test: never stretched.
+slowdown=${HERDING_TEST_SLOWDOWN:-1}
+[[ "$slowdown" =~ ^[1-9][0-9]*$ ]] || { echo "HERDING_TEST_SLOWDOWN must be a whole number >= 1, not '$slowdown'" >&2; exit 2; }
+deadline() { echo $(( $1 * slowdown )); }  # SECONDS: a hang guard, stretched for a slow build
+
 # Waiting for what a test needs, with a deadline, instead of sleeping.
 now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
 wait_for_line() {  # FILE PATTERN TIMEOUT_S: prints the ms waited, or -1 (and fails) at the deadline

@@ -13,7 +13,7 @@ need_reader() {
   fi
 }
 recorded_run() {  # $1 domain, $2 mcap, $3 run dir
-  timeout 120 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain "$1" --out "$3" --record "$2" > "$tmp/launch_$1.log" 2>&1
+  timeout "$(deadline 120)" "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain "$1" --out "$3" --record "$2" > "$tmp/launch_$1.log" 2>&1
 }
 
 case "$case_name" in

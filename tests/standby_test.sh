@@ -34,7 +34,7 @@ kill_early|kill_approach|kill_after_ts)
   case "$case_name" in kill_early) at=300; domain=91 ;; kill_approach) at=4000; domain=92 ;; *) at=9000; domain=93 ;; esac
   setsid "$BIN/herd_launch" "$paper" --standby --domain $domain --out "$tmp/run" > "$tmp/log" 2>&1 &
   launcher=$!; pids+=($launcher)
-  require --show "$tmp/log" "the run did not reach step $at" wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step $at)" 120
+  require --show "$tmp/log" "the run did not reach step $at" wait_for_size "$tmp/run/trajectory.csv" "$(bytes_at_step $at)" "$(deadline 120)"
   victim=$(primary_pid $domain)
   require "the primary world's process was not found" [ -n "$victim" ]
   kill -9 "$victim"

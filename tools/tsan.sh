@@ -26,6 +26,9 @@ fi
 cmake --build "$build" -j2 --target "${targets[@]}"
 reports="$build/tsan-reports"
 rm -rf "$reports"; mkdir -p "$reports"
+# The cases' hang guards (a run's timeout, a premise's wait) stretched 4x: the project's CI ran
+# two_attackers_obstacles at 87 steps/s here, 172 s for a run its 150 s guard cut (tests/lib.sh).
+export HERDING_TEST_SLOWDOWN=4
 export TSAN_OPTIONS="suppressions=$root/tools/tsan.supp log_path=$reports/tsan second_deadlock_stack=1 history_size=4"
 failed=()
 for c in "${cases[@]}"; do
