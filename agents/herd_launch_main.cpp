@@ -270,16 +270,18 @@ CLI::Option* addLaunchOptions(CLI::App& app, LaunchCommand& cli) {
   app.add_option("--domain", cli.o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", cli.o.mode, "lockstep (default) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate", cli.o.rate, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
+  app.add_option("--rate", cli.o.rate, "realtime: steps per second (default 1/dt)")
+      ->check(herding::agents::positiveNumber());
   app.add_option("--out", cli.o.out_dir, "folder for summary.json and trajectory.csv");
-  app.add_option("--join-timeout", cli.o.join_timeout, "s the world waits for every agent")->check(CLI::PositiveNumber);
+  app.add_option("--join-timeout", cli.o.join_timeout, "s the world waits for every agent")
+      ->check(herding::agents::positiveNumber());
   app.add_option("--agent-timeout", cli.o.agent_timeout,
                  "passed to herd_world: s of silence before an agent is lost (raise it for large teams "
                  "on few cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(herding::agents::positiveNumber());
   app.add_option("--world-timeout", cli.o.world_timeout,
                  "passed to every agent: s a silent world may take to come back (default 0.5, 1.5 with --standby)")
-      ->check(CLI::PositiveNumber);
+      ->check(herding::agents::positiveNumber());
   app.add_option("--record", cli.o.record_path, "also record every topic to this MCAP file (herd_logger record)");
   app.add_option(
       "--log-json", cli.o.log_json,
@@ -299,7 +301,7 @@ CLI::Option* addLaunchOptions(CLI::App& app, LaunchCommand& cli) {
   app.add_option("--respawn-delay", cli.respawn_delay,
                  "s before a dead agent is started again (default: the world's --agent-timeout + 0.25 s, "
                  "by when the world has declared it lost)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(herding::agents::nonNegativeNumber());
   app.add_flag("--resources", cli.resources,
                "at the end, print each process's peak resident memory and CPU time "
                "(\"herd_launch: resources NAME RSS MB CPU s\")");

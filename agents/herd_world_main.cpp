@@ -26,28 +26,29 @@ int main(int argc, char** argv) {
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep (default; timing-independent) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate", protocol.rate_hz, "realtime: steps per second (default 1/dt)")->check(CLI::PositiveNumber);
+  app.add_option("--rate", protocol.rate_hz, "realtime: steps per second (default 1/dt)")
+      ->check(herding::agents::positiveNumber());
   app.add_option("--out", options.out_dir, "folder for summary.json and trajectory.csv");
   app.add_option("--join-timeout", protocol.join_timeout, "s to wait for every agent to join")
-      ->check(CLI::PositiveNumber);
+      ->check(herding::agents::positiveNumber());
   app.add_option("--command-timeout", protocol.command_timeout,
                  "lockstep: s without a live agent's command before giving up")
-      ->check(CLI::PositiveNumber);
+      ->check(herding::agents::positiveNumber());
   app.add_option("--agent-timeout", protocol.agent_timeout,
                  "s of silence after which an agent is lost and the run goes on without it (raise it "
                  "on lossy networks)")
-      ->check(CLI::PositiveNumber);
+      ->check(herding::agents::positiveNumber());
   CLI::Option* standby =
       app.add_flag("--standby", protocol.standby,
                    "follow the primary world of this scenario (same file) and take the run over if it goes "
                    "silent; writes nothing meanwhile (loads DIR/standby/ with --security)");
   app.add_option("--takeover-after", protocol.takeover_after,
                  "standby: s without the primary's states or any sign the run goes on before taking over")
-      ->check(CLI::PositiveNumber)
+      ->check(herding::agents::positiveNumber())
       ->needs(standby);
   app.add_option("--wait-readers", protocol.wait_readers,
                  "start only once this many readers matched the world state (agents + recorders)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(herding::agents::nonNegativeNumber());
   agents::addReliabilityOption(app, options.reliability, "the world's command reader", "reliable");
   // Accepted as before; the world no longer cleans at all: a clean racing with agents that are
   // just making their ports deletes them, and a restarted world no longer needs it (each

@@ -169,7 +169,7 @@ endif()
 
 # herd_logger serve: a Foxglove client, slow and vanished clients, bad client messages, the page in
 # headless Chromium, a secured run watched live (domains 200-204, ports 18765-18769).
-foreach(case foxglove_client slow_clients malformed browser secured)
+foreach(case foxglove_client slow_clients max_rate malformed browser secured)
   add_test(NAME serve_${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(serve_${case} PROPERTIES TIMEOUT 300 LABELS dds)

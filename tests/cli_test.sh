@@ -51,6 +51,10 @@ check "herd_launch names its own option in the error" '[ $rc -eq 2 ] && grep -q 
 HERDING_MULTICAST_STATES=yes timeout 20 "$BIN/herd_defender" --id d1 --domain 232 > "$tmp/env" 2>&1; rc=$?
 check "a HERDING_MULTICAST_STATES other than 0 or 1 is refused with exit 2, saying so" \
   '[ $rc -eq 2 ] && grep -q "HERDING_MULTICAST_STATES is .yes.: 1 (multicast world states, the default) or 0 (unicast)" "$tmp/env"'
+"$BIN/herd_logger" serve --max-rate -3 > "$tmp/num" 2>&1; rc=$?
+check "a negative --max-rate is refused with exit 2, saying what it takes" '[ $rc -eq 2 ] && grep -qx -- "--max-rate: must be a number >= 0, not .-3." "$tmp/num"'
+"$BIN/herd_world" "$SRC/scenarios/paper.yaml" --rate 0 > "$tmp/num" 2>&1; rc=$?
+check "a zero --rate too (a number > 0)" '[ $rc -eq 2 ] && grep -qx -- "--rate: must be a number > 0, not .0." "$tmp/num"'
 for tool in herd_sim herd_field herd_metrics bench_core make_scale_scenario herd_world herd_attacker herd_defender herd_launch herd_logger bench_dds; do
   "$BIN/$tool" --help > "$tmp/help" 2>&1; rc=$?
   check "$tool --help exits 0" '[ $rc -eq 0 ] && grep -q -- "--help" "$tmp/help"'

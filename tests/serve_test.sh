@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # herd_logger serve end to end: a Foxglove WebSocket client (@foxglove/ws-protocol, decoding with
-# @foxglove/omgidl-serialization), slow and vanished clients, malformed client messages, and the
+# @foxglove/omgidl-serialization), slow, vanished and rate-limited (--max-rate) clients, malformed client messages, and the
 # viewer page in headless Chromium. Usage: serve_test.sh CASE BUILD_DIR SOURCE_DIR. Each case has
 # its own DDS domain (200-209) and TCP port; every process a case starts is killed when it ends.
 # `secured` watches a secured run with the logger identity, which renews its participant when a
@@ -31,24 +31,27 @@ stop_serve() {  # its last lines: the counts and the DDS latency
   for _ in $(seq 100); do kill -0 "$serve_pid" 2>/dev/null || break; sleep 0.05; done
   sed 's/^/  serve: /' "$tmp/serve.out"
 }
-launch() {  # DOMAIN OUT_DIR: the paper run, in the foreground
-  timeout 150 "$BIN/herd_launch" "$SRC/scenarios/paper.yaml" --domain "$1" --out "$2" > "$tmp/launch.log" 2>&1
+launch() {  # DOMAIN OUT_DIR [SCENARIO]: the paper run (or SCENARIO), in the foreground
+  timeout 150 "$BIN/herd_launch" "${3:-$SRC/scenarios/paper.yaml}" --domain "$1" --out "$2" > "$tmp/launch.log" 2>&1
 }
 topics_ok() {  # OUT.json of a watch client: the four herding channels (cdr, omgidl) and the scene
   [ "$(json "j.channels.filter(c=>c.topic.startsWith('herding/')&&c.encoding==='cdr'&&c.schemaEncoding==='omgidl'&&c.schemaName.startsWith('herding::msg::')).length" < "$1")" = 4 ] &&
   [ "$(json "j.channels.filter(c=>c.topic==='/scene'&&c.encoding==='json'&&c.schemaEncoding==='jsonschema'&&c.schemaName==='foxglove.SceneUpdate').length" < "$1")" = 1 ]
 }
 wait_file() { wait_for_size "$1" 1 "$2"; }
+watched_run() {  # DOMAIN: the paper run in tmp/dist, watched by client c; its check in tmp/check.json
+  launch "$1" "$tmp/dist"; rc=$?
+  check "the run exits 0" '[ $rc -eq 0 ]'
+  grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
+  require --show "$tmp/c.log" "no result from the client" wait_file "$tmp/c.json" 60
+  client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
+}
 
 case "$case_name" in
 foxglove_client)
   serve 200 18765
   watcher c --all
-  launch 200 "$tmp/dist"; rc=$?
-  check "the run exits 0" '[ $rc -eq 0 ]'
-  grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
-  require --show "$tmp/c.log" "no result from the client" wait_file "$tmp/c.json" 60
-  client check "$tmp/c.json" "$tmp/dist/trajectory.csv" > "$tmp/check.json"; cat "$tmp/check.json"
+  watched_run 200
   check "the client lists the four herding channels (cdr, omgidl) and the scene (json, jsonschema)" 'topics_ok "$tmp/c.json"'
   check "the serverInfo names herd_logger" '[ "$(json "j.serverInfo.name" < "$tmp/c.json")" = herd_logger ]'
   check "it decoded 1000 world states at least" '[ "$(json "j.states" < "$tmp/check.json")" -ge 1000 ]'
@@ -61,14 +64,18 @@ foxglove_client)
   stop_serve
   ;;
 slow_clients)
-  "$BIN/herd_sim" "$SRC/scenarios/paper.yaml" --out "$tmp/sim" > /dev/null
+  # The paused client resumes after the run: serve closes a client silent for 60 s (no pong to
+  # its ping), and a loaded machine once took 114 s for the paper run's 15,000 steps, closing it
+  # first. So 4,000 steps (30 s at that rate), and the client resumes after 50 s in any case.
+  sed "s/^duration: .*/duration: 40/" "$SRC/scenarios/paper.yaml" > "$tmp/s.yaml"
+  "$BIN/herd_sim" "$tmp/s.yaml" --out "$tmp/sim" > /dev/null
   serve 201 18766
-  watcher paused --pause-after 50 --resume-file "$tmp/resume" --deadline 200
+  watcher paused --pause-after 50 --resume-file "$tmp/resume" --max-pause 50 --deadline 200
   watcher killed --kill-after 300
   killed_pid=${pids[-1]}
   watcher normal
-  launch 201 "$tmp/dist"; rc=$?
-  check "the run exits 0" '[ $rc -eq 0 ]'
+  launch 201 "$tmp/dist" "$tmp/s.yaml"; rc=$?
+  check "the run goes to its end (exit 1: 40 s is too short to herd)" '[ $rc -eq 1 ] && grep -q "\"steps\": 4000" "$tmp/dist/summary.json"'
   grep -o "[0-9.]* steps/s" "$tmp/launch.log" | sed 's/^/  run: /'
   check "its trajectory equals herd_sim's byte for byte" 'cmp -s "$tmp/sim/trajectory.csv" "$tmp/dist/trajectory.csv"'
   check "the killed client is gone (SIGKILL after 300 states)" 'st=$(ps -o stat= -p $killed_pid); { [ -z "$st" ] || [[ "$st" == Z* ]]; } && [ ! -f "$tmp/killed.json" ]'
@@ -90,6 +97,29 @@ slow_clients)
   check "the server still answers" '[ "$(curl -s -o /dev/null -w "%{http_code}" http://127.0.0.1:18766/)" = 200 ]'
   stop_serve
   check "it counted messages dropped for the slow client" 'grep -Eq " [1-9][0-9]* dropped for slow clients" "$tmp/serve.out"'
+  ;;
+max_rate)
+  # --max-rate 20: each channel at most 20 messages a second to each client, the newest, so a
+  # viewer of a lockstep run (thousands of states a second) gets its display rate and the end.
+  serve 206 18770 --max-rate 20
+  watcher c --all
+  watched_run 206
+  n=$(json "j.states.length" < "$tmp/c.json")
+  span=$(json "(j.states[j.states.length-1].client_ns-j.states[0].client_ns)/1e9" < "$tmp/c.json")
+  echo "  $n world states in ${span} s"
+  check "world states: 20 a second at most ($n in ${span} s), more than one" \
+    'awk -v n="$n" -v t="$span" "BEGIN{exit !(n >= 2 && n <= 20 * t + 2)}"'
+  check "each the run's own (equal to trajectory.csv), the last the end of the run" \
+    '[ "$(json "j.mismatched" < "$tmp/check.json")" = 0 ] && [ "$(json "j.last_phase" < "$tmp/check.json")" = PHASE_FINISHED ]'
+  # One channel holds every agent's commands: each agent's newest goes at each turn, so each gets
+  # about as many as the world states (one agent's newest for all would give each about a quarter).
+  most=$(json "Math.max(...Object.entries(j.others).filter(([k])=>k.startsWith('herding/command ')).map(([,n])=>n))" < "$tmp/c.json")
+  least=$(json "Math.min(...Object.entries(j.others).filter(([k])=>k.startsWith('herding/command ')).map(([,n])=>n))" < "$tmp/c.json")
+  check "every agent's commands: each at most 20 a second ($most), each about as many as the states ($least)" \
+    '[ "$(json "Object.keys(j.others).filter(k=>k.startsWith(\"herding/command \")).length" < "$tmp/c.json")" = 4 ] &&
+     awk -v m="$most" -v l="$least" -v n="$n" -v t="$span" "BEGIN{exit !(m <= 20 * (t + 2) + 2 && 2 * l >= n)}"'
+  stop_serve
+  check "serve counted what it left out" 'grep -Eq " [1-9][0-9]* left out by --max-rate" "$tmp/serve.out"'
   ;;
 malformed)
   serve 202 18767

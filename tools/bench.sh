@@ -129,11 +129,12 @@ printf "| %-26s | %9s | %12s | %9s | %9s |\n" option "steps/s" "CPU us/step" "ex
 printf "|%s|%s|%s|%s|%s|\n" ---------------------------- ----------- -------------- ----------- -----------
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat" 2> /dev/null || echo 0; }
 base_cpu=""
+serve_options=()  # herd_logger serve's options for the next row
 option_row() {  # LABEL GOAL_PERCENT SERVE_CLIENTS(-1: no serve) [herd_launch options]
   local label="$1" goal="$2" clients="$3"; shift 3
   local serve_pid="" port=$((18900 + domain)) before=0 client_pids=()
   if [ "$clients" -ge 0 ]; then
-    "$bin/herd_logger" serve --domain "$domain" --port "$port" > /dev/null 2> "$tmp/serve.err" & serve_pid=$!
+    "$bin/herd_logger" serve --domain "$domain" --port "$port" "${serve_options[@]}" > /dev/null 2> "$tmp/serve.err" & serve_pid=$!
     for _ in $(seq 200); do grep -q "serving on" "$tmp/serve.err" 2> /dev/null && break; sleep 0.05; done
     for k in $(seq "$clients"); do
       node "$root/tests/serve_client/client.mjs" watch "ws://127.0.0.1:$port/" "$tmp/client$k.json" --deadline 120 \
@@ -166,6 +167,8 @@ option_row "standby (--standby)" "<= +10%" -1 --standby
 option_row "serve, no client" "<= +5%" 0
 if [ -d "$root/tests/serve_client/node_modules/@foxglove/ws-protocol" ]; then
   option_row "serve, 3 viewers" "<= +25%" 3
+  # Viewers at a display rate: each gets 30 turns a second of each channel's newest per agent.
+  serve_options=(--max-rate 30); option_row "serve, 3 viewers, 30 Hz" "<= +25%" 3; serve_options=()
 else
   printf "| %-26s | skipped: tests/serve_client's npm packages are missing (tools/test.sh installs them) |\n" "serve, 3 viewers"
 fi

@@ -1,6 +1,29 @@
 #include "agents/nodes/cli_options.h"
 
+#include <cmath>
+#include <cstdlib>
+
 namespace herding::agents {
+
+namespace {
+
+CLI::Validator numberCheck(bool zero_allowed) {
+  const std::string wanted = zero_allowed ? "a number >= 0" : "a number > 0";
+  return CLI::Validator(
+      [zero_allowed, wanted](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool number = !text.empty() && end == text.c_str() + text.size() && std::isfinite(v);
+        if (number && (v > 0 || (zero_allowed && v == 0))) return "";
+        return "must be " + wanted + ", not '" + text + "'";
+      },
+      zero_allowed ? "NUMBER >= 0" : "NUMBER > 0");
+}
+
+}  // namespace
+
+CLI::Validator positiveNumber() { return numberCheck(false); }
+CLI::Validator nonNegativeNumber() { return numberCheck(true); }
 
 CLI::Option* addReliabilityOption(CLI::App& app, dds::Reliability& reliability, const std::string& readers,
                                   const std::string& default_name) {

@@ -30,10 +30,11 @@ int agentMain(int argc, char** argv, const std::string& program, const std::stri
                        "a1..aM or its `id` for one with `attackers:`");
   }
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--join-timeout", options.join_timeout, "s to wait for a world to appear")->check(CLI::PositiveNumber);
+  app.add_option("--join-timeout", options.join_timeout, "s to wait for a world to appear")
+      ->check(herding::agents::positiveNumber());
   app.add_option("--world-timeout", options.world_timeout,
                  "s a vanished world may take to come back before this agent exits with 3")
-      ->check(CLI::PositiveNumber);
+      ->check(herding::agents::positiveNumber());
   app.add_option("--security", options.security_dir,
                  "DDS Security keystore from tools/security/make-keys.sh; loads DIR/<id>/")
       ->check(CLI::ExistingDirectory);

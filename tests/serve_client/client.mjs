@@ -1,9 +1,10 @@
 // Clients of herd_logger serve for tests/serve_test.sh.
-//   node client.mjs watch URL OUT.json [--pause-after N] [--resume-file F] [--kill-after N] [--deadline S]
+//   node client.mjs watch URL OUT.json [--pause-after N] [--resume-file F] [--max-pause S] [--kill-after N] [--deadline S]
 //     @foxglove/ws-protocol: lists the channels, subscribes to herding/world_state (and /scene),
 //     decodes each state with @foxglove/omgidl-serialization and writes what it got to OUT.json at
 //     the end of the run (a FINISHED state) or the deadline. Prints "subscribed" once subscribed.
-//     --pause-after N: stops reading its socket after N states, until F exists; --kill-after N:
+//     --pause-after N: stops reading its socket after N states, until F exists or S s have passed
+//     (a server closes a client that answers no ping for 60 s); --kill-after N:
 //     SIGKILLs itself after N states (an abrupt disconnect).
 //   node client.mjs malformed URL OUT.json: a raw WebSocket client sending bad messages.
 //   node client.mjs check OUT.json TRAJECTORY.csv: the states against the run's trajectory.
@@ -28,6 +29,7 @@ const PHASES = ["PHASE_JOINING", "PHASE_RUNNING", "PHASE_FINISHED"];
 function watch(url, out) {
   const pauseAfter = Number(opt("--pause-after", 0));
   const resumeFile = opt("--resume-file", "");
+  const maxPause = Number(opt("--max-pause", 0));
   const killAfter = Number(opt("--kill-after", 0));
   const deadline = Number(opt("--deadline", 120));
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
@@ -90,8 +92,9 @@ function watch(url, out) {
       paused = true;
       result.paused_at = n;
       ws._socket.pause();  // stop reading: the kernel buffers fill, then the server's writes stall
+      const pausedAt = Date.now();
       const poll = setInterval(() => {
-        if (fs.existsSync(resumeFile)) {
+        if (fs.existsSync(resumeFile) || (maxPause > 0 && Date.now() - pausedAt > maxPause * 1000)) {
           clearInterval(poll);
           paused = false;
           result.resumed_at = result.states.length;

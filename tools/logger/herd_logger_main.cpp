@@ -19,6 +19,7 @@
 #include "agents/dds/handshake_watch.h"
 #include "agents/dds/roster.h"
 #include "agents/dds/translators.h"
+#include "agents/nodes/cli_options.h"
 #include "agents/nodes/process_signals.h"
 #include "common/herding/herding_model.h"
 #include "common/io/run_output.h"
@@ -457,7 +458,8 @@ void addDomainOptions(CLI::App* sub, LoggerCommand& c) {
 void addWatchCommands(CLI::App& app, LoggerCommand& c) {
   c.list = app.add_subcommand("list", "the participants, topics and agents (id, role, alive) on the domain");
   addDomainOptions(c.list, c);
-  c.list->add_option("--duration", c.list_duration, "s of discovery before printing")->check(CLI::PositiveNumber);
+  c.list->add_option("--duration", c.list_duration, "s of discovery before printing")
+      ->check(herding::agents::positiveNumber());
 
   c.echo = app.add_subcommand("echo", "one line per sample of a topic");
   addDomainOptions(c.echo, c);
@@ -465,12 +467,14 @@ void addWatchCommands(CLI::App& app, LoggerCommand& c) {
   c.echo->add_option("--id", c.id, "only this agent (attacker, d1..)");
   c.echo->add_option("--every", c.every, "print every K-th sample")->check(CLI::Range(1, 1000000000));
   c.echo->add_flag("--json", c.json, "JSON lines");
-  c.echo->add_option("--count", c.count, "stop after this many lines")->check(CLI::NonNegativeNumber);
-  c.echo->add_option("--duration", c.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+  c.echo->add_option("--count", c.count, "stop after this many lines")->check(herding::agents::nonNegativeNumber());
+  c.echo->add_option("--duration", c.duration, "stop after this many seconds")
+      ->check(herding::agents::nonNegativeNumber());
 
   c.hz = app.add_subcommand("hz", "the rate of every topic, refreshed each second");
   addDomainOptions(c.hz, c);
-  c.hz->add_option("--duration", c.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+  c.hz->add_option("--duration", c.duration, "stop after this many seconds")
+      ->check(herding::agents::nonNegativeNumber());
 }
 
 // record, play, export, info: recordings.
@@ -479,13 +483,14 @@ void addRecordingCommands(CLI::App& app, LoggerCommand& c) {
   addDomainOptions(c.record, c);
   c.record->add_option("-o,--output", c.output, "the MCAP file")->required();
   c.record->add_option("--topics", c.names, "topics to record (default: all)");
-  c.record->add_option("--duration", c.duration, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+  c.record->add_option("--duration", c.duration, "stop after this many seconds")
+      ->check(herding::agents::nonNegativeNumber());
 
   c.play = app.add_subcommand("play", "republish a recording with its original timing");
   addDomainOptions(c.play, c);
   c.play->add_option("FILE", c.input, "the MCAP file")->required();
   c.play->add_option("--rate", c.rate, "speed factor (2 = twice as fast; 0 = as fast as possible)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(herding::agents::nonNegativeNumber());
   c.play->add_option("--topics", c.names, "topics to play (default: all)");
 
   c.export_run =
@@ -504,7 +509,11 @@ void addServeCommand(CLI::App& app, LoggerCommand& c) {
   c.serve->add_option("--port", c.serve_options.port, "TCP port of the WebSocket and the page (0: any free one)");
   c.serve->add_option("--address", c.serve_options.address, "address to listen on");
   c.serve->add_option("--duration", c.serve_options.duration, "stop after this many seconds")
-      ->check(CLI::NonNegativeNumber);
+      ->check(herding::agents::nonNegativeNumber());
+  c.serve
+      ->add_option("--max-rate", c.serve_options.max_rate,
+                   "at most this many messages a second to each client on each channel, the newest (0: every one)")
+      ->check(herding::agents::nonNegativeNumber());
 }
 
 int runCommand(const LoggerCommand& c) {

@@ -208,7 +208,7 @@ class Feed : public fdds::DataReaderListener {
     std::vector<RawSample> samples;
     takeRaw(reader, kind, samples);
     for (const RawSample& s : samples) {
-      server_.publish(channels_.at(kind), s.receive_ns, s.cdr.data(), s.cdr.size());
+      server_.publish(channels_.at(kind), s.receive_ns, s.cdr.data(), s.cdr.size(), s.instance);
       if (kind == dds::TopicKind::kScenario) scene_.scenario(s.cdr);
       if (kind == dds::TopicKind::kDiagnostics) scene_.diagnostics(s.cdr);
     }
@@ -259,7 +259,7 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
   std::unique_ptr<foxglove::Server> server;
   try {
     server = std::make_unique<foxglove::Server>(
-        foxglove::ServerOptions{options.address, options.port, "herd_logger", viewerPage()});
+        foxglove::ServerOptions{options.address, options.port, "herd_logger", viewerPage(), options.max_rate});
   } catch (const std::exception& e) {
     std::cerr << "herd_logger: " << e.what() << "\n";
     return 2;
@@ -315,8 +315,9 @@ int serve(const ParticipantFactory& make_participant, const ServeOptions& option
     const foxglove::ServerStats s = server->stats();
     std::cout << "herd_logger: served " << s.clients_total << " clients (" << s.clients_now << " connected), "
               << received_before + feed->received() << " samples received, " << s.messages_sent << " messages sent, "
-              << s.messages_dropped << " dropped for slow clients, " << s.publishes_dropped << " dropped behind, "
-              << s.status_sent << " status answers, " << s.http_requests << " HTTP requests, " << renewal.renewals()
+              << s.messages_dropped << " dropped for slow clients, " << s.messages_skipped
+              << " left out by --max-rate, " << s.publishes_dropped << " dropped behind, " << s.status_sent
+              << " status answers, " << s.http_requests << " HTTP requests, " << renewal.renewals()
               << " participant renewals" << std::endl;
     std::cout << "herd_logger: " << feed->latencyLine() << std::endl;
   }

@@ -15,6 +15,7 @@ struct ServeOptions {
   std::string address = "0.0.0.0";
   std::uint16_t port = 8765;
   double duration = 0;  // s; 0: until SIGINT or SIGTERM
+  double max_rate = 0;  // messages a second per client and channel, the newest (0: every message)
   // Secured: a peer of the roster (`id_of` maps a participant name to its id) discovered but not
   // authenticated for this long makes serve renew its participant (agents/dds/handshake_watch.h);
   // 0: never.

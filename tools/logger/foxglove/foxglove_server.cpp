@@ -12,6 +12,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -25,6 +26,7 @@ namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 using nlohmann::json;
+using Clock = std::chrono::steady_clock;
 
 namespace {
 
@@ -41,6 +43,7 @@ struct Message {
   std::uint32_t channel;
   std::uint64_t receive_ns;
   std::uint64_t seq;  // arrival order across channels
+  std::uint64_t key;  // messages of one key replace one another under max_rate
   std::vector<std::uint8_t> payload;
 };
 using MessagePtr = std::shared_ptr<const Message>;
@@ -83,7 +86,8 @@ class Server::Impl {
   ~Impl();
 
   std::uint32_t addChannel(const ChannelSpec& spec);
-  void publish(std::uint32_t channel, std::uint64_t receive_ns, const std::uint8_t* data, std::size_t size);
+  void publish(std::uint32_t channel, std::uint64_t receive_ns, const std::uint8_t* data, std::size_t size,
+               std::uint64_t key);
   bool hasSubscribers(std::uint32_t channel) const {
     std::lock_guard<std::mutex> lock(channels_mutex_);
     const auto it = channels_.find(channel);
@@ -140,14 +144,19 @@ class Server::Impl {
   std::atomic<int> pending_publishes_{0};
 
   std::atomic<std::uint64_t> stats_clients_total{0}, stats_clients_now{0}, stats_sent{0}, stats_dropped{0},
-      stats_publishes_dropped{0}, stats_status{0}, stats_http{0};
+      stats_skipped{0}, stats_publishes_dropped{0}, stats_status{0}, stats_http{0};
 };
 
 // One WebSocket client: its subscriptions, its bounded backlog, one write in flight at a time.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(Server::Impl& server, std::uint64_t id, beast::tcp_stream&& stream)
-      : server_(server), id_(id), ws_(std::move(stream)) {}
+      : server_(server), id_(id), ws_(std::move(stream)), rate_timer_(ws_.get_executor()) {
+    if (server.options_.max_rate > 0) {
+      min_interval_ =
+          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / server.options_.max_rate));
+    }
+  }
 
   // Beast builds the upgrade response from `request` before async_accept returns.
   void run(const http::request<http::string_body>& request) {
@@ -193,6 +202,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     std::uint32_t channel;
     std::deque<MessagePtr> queue;
     std::size_t bytes = 0;
+    // With max_rate: the earliest start of the next turn, and the newest message the turn under
+    // way sends (a turn sends what was queued when it began: each key's newest, once).
+    Clock::time_point next_turn{};
+    std::optional<std::uint64_t> turn_last_seq;
   };
 
   void onAccept(beast::error_code ec) {
@@ -301,8 +314,20 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   // The backlog of one subscription: over its budget, its oldest messages go (never the newest).
+  // With max_rate, only the newest of each key waits for its turn.
   void enqueue(std::uint32_t sub, const MessagePtr& m) {
     Backlog& b = subs_.at(sub);
+    if (rateLimited()) {
+      for (auto it = b.queue.begin(); it != b.queue.end();) {
+        if ((*it)->key != m->key) {
+          ++it;
+          continue;
+        }
+        b.bytes -= (*it)->payload.size();
+        it = b.queue.erase(it);
+        ++server_.stats_skipped;
+      }
+    }
     b.queue.push_back(m);
     b.bytes += m->payload.size();
     while (b.bytes > kChannelBacklogBytes && b.queue.size() > 1) {
@@ -327,13 +352,27 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
     Backlog* next = nullptr;
     std::uint32_t next_sub = 0;
+    const Clock::time_point now = rateLimited() ? Clock::now() : Clock::time_point{};
+    std::optional<Clock::time_point> wake;  // the earliest turn of a message that must wait
     for (auto& [sub, b] : subs_) {
-      if (!b.queue.empty() && (!next || b.queue.front()->seq < next->queue.front()->seq)) {
+      if (b.queue.empty()) continue;
+      if (rateLimited() && !inTurn(b) && b.next_turn > now) {
+        if (!wake || b.next_turn < *wake) wake = b.next_turn;
+        continue;
+      }
+      if (!next || b.queue.front()->seq < next->queue.front()->seq) {
         next = &b;
         next_sub = sub;
       }
     }
-    if (!next) return;
+    if (!next) {
+      if (wake) armRateTimer(*wake);
+      return;
+    }
+    if (rateLimited() && !inTurn(*next)) {  // a new turn: what is queued now
+      next->turn_last_seq = next->queue.back()->seq;
+      next->next_turn = now + min_interval_;
+    }
     writing_message_ = next->queue.front();
     next->queue.pop_front();
     next->bytes -= writing_message_->payload.size();
@@ -344,6 +383,17 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     ws_.binary(true);
     const std::array<net::const_buffer, 2> frame{net::buffer(header_), net::buffer(writing_message_->payload)};
     ws_.async_write(frame, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onWrite(ec, true); });
+  }
+  bool rateLimited() const { return min_interval_ > Clock::duration::zero(); }
+  static bool inTurn(const Backlog& b) { return b.turn_last_seq && b.queue.front()->seq <= *b.turn_last_seq; }
+  void armRateTimer(Clock::time_point at) {
+    if (timer_armed_) return;
+    timer_armed_ = true;
+    rate_timer_.expires_at(at);
+    rate_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+      self->timer_armed_ = false;
+      if (!ec) self->pump();
+    });
   }
   void onWrite(beast::error_code ec, bool data) {
     writing_ = false;
@@ -356,6 +406,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void finish() {
     if (closed_) return;
     closed_ = true;
+    rate_timer_.cancel();
     while (!subs_.empty()) drop(subs_.begin());
     control_.clear();
     server_.forget(id_);
@@ -374,6 +425,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::string writing_text_;
   MessagePtr writing_message_;
   std::array<std::uint8_t, 13> header_{};
+  net::steady_timer rate_timer_;
+  bool timer_armed_ = false;
+  Clock::duration min_interval_{};  // 1 / max_rate; zero: every message
 };
 
 // The first request of a connection: a WebSocket upgrade becomes a WsSession, anything else gets
@@ -485,7 +539,7 @@ std::uint32_t Server::Impl::addChannel(const ChannelSpec& spec) {
 }
 
 void Server::Impl::publish(std::uint32_t channel_id, std::uint64_t receive_ns, const std::uint8_t* data,
-                           std::size_t size) {
+                           std::size_t size, std::uint64_t key) {
   if (pending_publishes_.load() >= kMaxPendingPublishes) {
     ++stats_publishes_dropped;
     return;
@@ -493,6 +547,7 @@ void Server::Impl::publish(std::uint32_t channel_id, std::uint64_t receive_ns, c
   auto made = std::make_shared<Message>();
   made->channel = channel_id;
   made->receive_ns = receive_ns;
+  made->key = key;
   made->payload.assign(data, data + size);
   ++pending_publishes_;
   net::post(io_, [this, fresh = std::move(made)] {
@@ -512,8 +567,9 @@ void Server::Impl::publish(std::uint32_t channel_id, std::uint64_t receive_ns, c
 Server::Server(const ServerOptions& options) : impl_(std::make_unique<Impl>(options)) {}
 Server::~Server() = default;
 std::uint32_t Server::addChannel(const ChannelSpec& spec) { return impl_->addChannel(spec); }
-void Server::publish(std::uint32_t channel, std::uint64_t receive_ns, const std::uint8_t* data, std::size_t size) {
-  impl_->publish(channel, receive_ns, data, size);
+void Server::publish(std::uint32_t channel, std::uint64_t receive_ns, const std::uint8_t* data, std::size_t size,
+                     std::uint64_t key) {
+  impl_->publish(channel, receive_ns, data, size, key);
 }
 bool Server::hasSubscribers(std::uint32_t channel) const { return impl_->hasSubscribers(channel); }
 std::uint16_t Server::port() const { return impl_->port_; }
@@ -523,6 +579,7 @@ ServerStats Server::stats() const {
   s.clients_now = impl_->stats_clients_now;
   s.messages_sent = impl_->stats_sent;
   s.messages_dropped = impl_->stats_dropped;
+  s.messages_skipped = impl_->stats_skipped;
   s.publishes_dropped = impl_->stats_publishes_dropped;
   s.status_sent = impl_->stats_status;
   s.http_requests = impl_->stats_http;

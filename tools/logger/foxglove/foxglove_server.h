@@ -7,6 +7,10 @@
 // (always the newest message at least); a message over that drops the channel's oldest queued
 // ones. So a slow client gets the newest messages with a bounded lag, never a growing queue, and
 // publish() never waits for any socket (it only hands the payload to the server's own thread).
+//
+// With ServerOptions::max_rate, a client's subscription has at most that many turns a second,
+// and a turn sends the newest message of each key (publish()'s `key`: an agent's commands), the
+// ones between left out: a live view at its display rate instead of every lockstep step.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -34,7 +38,8 @@ struct ServerOptions {
   std::string address = "0.0.0.0";
   std::uint16_t port = 8765;  // 0: any free port (see Server::port())
   std::string name = "herd_logger";
-  std::string page;  // the HTML answered to GET /
+  std::string page;     // the HTML answered to GET /
+  double max_rate = 0;  // messages a second per client and channel, the newest; 0: every message
 };
 
 struct ServerStats {
@@ -42,6 +47,7 @@ struct ServerStats {
   std::uint64_t clients_now = 0;
   std::uint64_t messages_sent = 0;      // binary message frames written to clients
   std::uint64_t messages_dropped = 0;   // replaced by newer ones in a slow client's backlog
+  std::uint64_t messages_skipped = 0;   // replaced by newer ones within a max_rate interval
   std::uint64_t publishes_dropped = 0;  // the server's own thread fell too far behind
   std::uint64_t status_sent = 0;        // status messages (answers to bad client messages)
   std::uint64_t http_requests = 0;
@@ -58,8 +64,10 @@ class Server {
   // A channel advertised to current and future clients; returns its id. Thread-safe.
   std::uint32_t addChannel(const ChannelSpec& spec);
   // One message on a channel, to each subscriber. Thread-safe and never blocks on a socket.
-  // `receive_ns`: the frame's timestamp (nanoseconds since the epoch).
-  void publish(std::uint32_t channel, std::uint64_t receive_ns, const std::uint8_t* data, std::size_t size);
+  // `receive_ns`: the frame's timestamp (nanoseconds since the epoch). `key`: which messages of
+  // the channel replace one another under max_rate (one key: the channel's newest only).
+  void publish(std::uint32_t channel, std::uint64_t receive_ns, const std::uint8_t* data, std::size_t size,
+               std::uint64_t key = 0);
   void publish(std::uint32_t channel, std::uint64_t receive_ns, const std::string& data) {
     publish(channel, receive_ns, reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
   }

@@ -49,6 +49,11 @@ void takeTyped(dds::fdds::DataReader* reader, dds::TopicKind kind, std::vector<R
     s.kind = kind;
     s.cdr = serialize<PubSub>(m);
     s.publish_ns = static_cast<std::uint64_t>(info.source_timestamp.to_ns());
+    if (dds::perAgent(kind)) {  // FNV-1a over the instance handle's 16 bytes
+      std::uint64_t h = 14695981039346656037ULL;
+      for (std::size_t i = 0; i < 16; ++i) h = (h ^ info.instance_handle.value[i]) * 1099511628211ULL;
+      s.instance = h;
+    }
     s.receive_ns = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
             .count());

@@ -31,6 +31,7 @@ struct RawSample {
   std::vector<std::uint8_t> cdr;  // the serialized payload, encapsulation header included
   std::uint64_t publish_ns = 0;   // the writer's source timestamp
   std::uint64_t receive_ns = 0;   // when the logger took it
+  std::uint64_t instance = 0;     // a keyed topic's instance (an agent's commands) as a number; 0: unkeyed
 };
 
 // Takes every pending sample of `reader` (whose topic is `kind`) as CDR bytes.
