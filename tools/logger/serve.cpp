@@ -34,10 +34,11 @@ namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
 // The scene is built on a thread of its own: every world state is observed in order (trails and
-// teams), only the newest one drawn and sent, only while a client subscribes, and at most every
-// kSceneInterval of wall time (a run's end at once), since a scene is 30-50 KB of JSON
-// (docs/architecture.md, "Scenes at most 20 a second"). States that come while it builds wait,
-// 4,096 at most: past that the oldest go. The DDS listener only copies bytes.
+// teams), in batches at most every kSceneInterval of wall time, and the newest of each batch drawn
+// and sent while a client subscribes, since a scene is 30-50 KB of JSON (docs/architecture.md,
+// "Scenes at most 20 a second"). States wait for their batch, 4,096 at most: past that the oldest
+// go. The DDS listener only copies bytes, and wakes the thread only for a batch's first state:
+// one wake-up per state cost serve more CPU than its work (perf: 40% in the scheduler).
 class SceneWorker {
  public:
   SceneWorker(foxglove::Server& server, std::uint32_t channel) : server_(server), channel_(channel) {
@@ -62,41 +63,39 @@ class SceneWorker {
     diagnostics_[d.agent_id()] = d;
   }
   void state(const RawSample& s) {
+    bool first;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      first = states_.empty();
       states_.push_back(s);
       if (states_.size() > kMaxPendingStates) states_.pop_front();
     }
-    wake_.notify_one();
+    if (first) wake_.notify_one();
   }
 
  private:
-  // The newest state observed and not drawn yet (rate limit), with when serve took it from DDS.
+  // The newest state of a batch, to draw, with when serve took it from DDS.
   struct Undrawn {
     core::WorldState state;
     std::uint64_t receive_ns = 0;
-    bool finished = false;
   };
 
   void loop() {
     std::optional<core::Scenario> scenario;
     std::uint64_t run_id = 0;
     std::unique_ptr<SceneBuilder> builder;
-    std::optional<Undrawn> undrawn;
-    Clock::time_point next_scene = Clock::now();
+    Clock::time_point next_batch = Clock::now();
     while (true) {
       std::deque<RawSample> states;
       std::optional<std::vector<std::uint8_t>> scenario_cdr;
       std::map<std::string, msg::Diagnostics> diagnostics;
+      std::optional<Undrawn> undrawn;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        const auto woken = [&] { return stop_ || !states_.empty(); };
-        if (undrawn) {
-          wake_.wait_until(lock, next_scene, woken);
-        } else {
-          wake_.wait(lock, woken);
-        }
+        wake_.wait(lock, [&] { return stop_ || !states_.empty(); });  // a batch's first state
+        wake_.wait_until(lock, next_batch, [&] { return stop_; });    // and the others until its time
         if (stop_) return;
+        next_batch = Clock::now() + kSceneInterval;
         states.swap(states_);
         scenario_cdr.swap(scenario_cdr_);
         diagnostics.swap(diagnostics_);
@@ -104,7 +103,6 @@ class SceneWorker {
       if (scenario_cdr) {
         msg::ScenarioDescription d;
         if (decode(*scenario_cdr, d) && (!scenario || d.run_id() != run_id)) {
-          undrawn.reset();
           try {
             scenario = dds::scenarioFromWire(d);
             run_id = d.run_id();
@@ -134,20 +132,13 @@ class SceneWorker {
             !core::readWorldState(plain, *scenario, next.state, why)) {
           continue;
         }
-        next.finished = plain.phase == core::RunPhase::kFinished;
         next.receive_ns = sample.receive_ns;
-        builder->setPhase(next.finished ? "finished" : "running");
+        builder->setPhase(plain.phase == core::RunPhase::kFinished ? "finished" : "running");
         builder->observe(next.state);
         undrawn = std::move(next);
       }
-      if (!server_.hasSubscribers(channel_)) {
-        undrawn.reset();
-        continue;
-      }
-      if (undrawn && (undrawn->finished || Clock::now() >= next_scene)) {
+      if (undrawn && server_.hasSubscribers(channel_)) {
         server_.publish(channel_, undrawn->receive_ns, builder->update(undrawn->state));
-        next_scene = Clock::now() + kSceneInterval;
-        undrawn.reset();
       }
     }
   }

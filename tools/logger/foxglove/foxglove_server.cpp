@@ -36,7 +36,7 @@ enum StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
 // messages and reads nothing must not grow our memory).
 constexpr std::size_t kControlBacklogBytes = std::size_t{256} * 1024;
 // Publishes handed to the server's thread and not yet fanned out; beyond this they are dropped.
-constexpr int kMaxPendingPublishes = 10000;
+constexpr std::size_t kMaxPendingPublishes = 10000;
 constexpr int kSocketSendBuffer = 64 * 1024;
 
 struct Message {
@@ -141,7 +141,11 @@ class Server::Impl {
   std::uint64_t next_seq_ = 0;                                 // server thread
   std::uint64_t next_client_ = 1;                              // server thread
   std::map<std::uint64_t, std::weak_ptr<WsSession>> clients_;  // server thread
-  std::atomic<int> pending_publishes_{0};
+  // Handed over by publish(), fanned out by the server's thread in batches: one wake-up of it
+  // per batch, not per message (a wake-up cost more than the fan-out).
+  std::mutex pending_mutex_;
+  std::vector<std::shared_ptr<Message>> pending_;
+  void fanOut();
 
   std::atomic<std::uint64_t> stats_clients_total{0}, stats_clients_now{0}, stats_sent{0}, stats_dropped{0},
       stats_skipped{0}, stats_publishes_dropped{0}, stats_status{0}, stats_http{0};
@@ -283,7 +287,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         status(kWarning, "subscribe: already subscribed to channel " + std::to_string(channel) + "; ignored");
         continue;
       }
-      subs_[sub] = Backlog{channel, {}, 0};
+      subs_[sub] = Backlog{channel, {}, 0, {}, {}};
       by_channel_[channel] = sub;
       ++c->subscribers;
       if (c->spec.latched && c->latest) offer(c->latest);
@@ -540,28 +544,44 @@ std::uint32_t Server::Impl::addChannel(const ChannelSpec& spec) {
 
 void Server::Impl::publish(std::uint32_t channel_id, std::uint64_t receive_ns, const std::uint8_t* data,
                            std::size_t size, std::uint64_t key) {
-  if (pending_publishes_.load() >= kMaxPendingPublishes) {
-    ++stats_publishes_dropped;
-    return;
+  {
+    const std::shared_ptr<Channel> c = channel(channel_id);
+    if (!c || (!c->spec.latched && c->subscribers == 0)) return;  // nobody would get it
   }
   auto made = std::make_shared<Message>();
   made->channel = channel_id;
   made->receive_ns = receive_ns;
   made->key = key;
   made->payload.assign(data, data + size);
-  ++pending_publishes_;
-  net::post(io_, [this, fresh = std::move(made)] {
-    --pending_publishes_;
+  {
+    std::lock_guard<std::mutex> lock(pending_mutex_);
+    if (pending_.size() >= kMaxPendingPublishes) {
+      ++stats_publishes_dropped;
+      return;
+    }
+    pending_.push_back(std::move(made));
+    if (pending_.size() > 1) return;  // the batch's fan-out is posted already
+  }
+  net::post(io_, [this] { fanOut(); });
+}
+
+void Server::Impl::fanOut() {
+  std::vector<std::shared_ptr<Message>> batch;
+  {
+    std::lock_guard<std::mutex> lock(pending_mutex_);
+    batch.swap(pending_);
+  }
+  for (std::shared_ptr<Message>& fresh : batch) {
     const std::shared_ptr<Channel> c = channel(fresh->channel);
-    if (!c) return;
+    if (!c) continue;
     fresh->seq = next_seq_++;  // set here, before any client shares it: immutable from now on
-    const MessagePtr m = fresh;
+    const MessagePtr m = std::move(fresh);
     if (c->spec.latched) c->latest = m;
-    if (c->subscribers == 0) return;
+    if (c->subscribers == 0) continue;
     for (const auto& [id, weak] : clients_) {
       if (auto s = weak.lock()) s->offer(m);
     }
-  });
+  }
 }
 
 Server::Server(const ServerOptions& options) : impl_(std::make_unique<Impl>(options)) {}
