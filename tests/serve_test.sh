@@ -64,9 +64,9 @@ foxglove_client)
   stop_serve
   ;;
 slow_clients)
-  # The paused client resumes after the run: serve closes a client silent for 60 s (no pong to
-  # its ping), and a loaded machine once took 114 s for the paper run's 15,000 steps, closing it
-  # first. So 4,000 steps (30 s at that rate), and the client resumes after 50 s in any case.
+  # The paused client resumes after the run and within the 60 s after which serve closes a client
+  # that answers no ping: a short run (4,000 steps), and a resume after 50 s at the latest for a
+  # loaded machine's slower run (docs/reliability.md).
   sed "s/^duration: .*/duration: 40/" "$SRC/scenarios/paper.yaml" > "$tmp/s.yaml"
   "$BIN/herd_sim" "$tmp/s.yaml" --out "$tmp/sim" > /dev/null
   serve 201 18766

@@ -26,8 +26,8 @@ fi
 cmake --build "$build" -j2 --target "${targets[@]}"
 reports="$build/tsan-reports"
 rm -rf "$reports"; mkdir -p "$reports"
-# The cases' hang guards (a run's timeout, a premise's wait) stretched 4x: the project's CI ran
-# two_attackers_obstacles at 87 steps/s here, 172 s for a run its 150 s guard cut (tests/lib.sh).
+# The cases' hang guards (a run's timeout, a premise's wait: tests/lib.sh) stretched 4x for the
+# sanitizer's slowdown, which nine processes on 2 cores make larger (docs/checks.md).
 export HERDING_TEST_SLOWDOWN=4
 export TSAN_OPTIONS="suppressions=$root/tools/tsan.supp log_path=$reports/tsan second_deadlock_stack=1 history_size=4"
 failed=()

@@ -37,8 +37,8 @@ using Clock = std::chrono::steady_clock;
 // teams), in batches at most every kSceneInterval of wall time, and the newest of each batch drawn
 // and sent while a client subscribes, since a scene is 30-50 KB of JSON (docs/architecture.md,
 // "Scenes at most 20 a second"). States wait for their batch, 4,096 at most: past that the oldest
-// go. The DDS listener only copies bytes, and wakes the thread only for a batch's first state:
-// one wake-up per state cost serve more CPU than its work (perf: 40% in the scheduler).
+// go. The DDS listener only copies bytes, and wakes the thread only for a batch's first state: a
+// wake-up per state cost more than the work it carried (docs/performance.md).
 class SceneWorker {
  public:
   SceneWorker(foxglove::Server& server, std::uint32_t channel) : server_(server), channel_(channel) {
